@@ -9,7 +9,7 @@ use clap::ValueEnum;
 use radiant::formfactor::hemicube::HemicubeOptions;
 use radiant::formfactor::{self, MatrixStats};
 use radiant::geom::{Mesh, Subdivision};
-use radiant::io::{MatrixFormat, MatrixOptions};
+use radiant::io::{MatrixFormat, MatrixOptions, plot};
 use radiant::scene::{self, SurfaceMode};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -19,6 +19,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant viewfactors enclosure.obj --subdivide 4 --output F.csv
   radiant viewfactors mesh.obj --surfaces faces --method hybrid --output F.npy
   radiant viewfactors big.obj --output F.npz --threshold 1e-6
+  radiant viewfactors --builtin geometry2 --plot F.png          # picture of log10 F_ij
   radiant viewfactors --builtin geometry2 --method raycast --samples 100000 --json";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -72,6 +73,13 @@ pub struct Args {
     /// Output file: .csv, .npy, .txt (dense) or .npz (sparse CSR).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
+    /// Writes a picture of the matrix (PNG): row i, column j coloured by
+    /// log10 F_ij (viridis, from --plot-floor to the largest entry).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Smallest factor the --plot picture resolves; smaller ones are dark.
+    #[arg(long, default_value_t = 1e-6)]
+    pub plot_floor: f64,
     /// Entries below this are dropped from a .npz output.
     #[arg(long, default_value_t = 0.0)]
     pub threshold: f64,
@@ -96,6 +104,14 @@ fn validate(args: &Args) -> Result<()> {
     }
     if let Some(a) = args.max_area.filter(|a| !(a.is_finite() && *a > 0.0)) {
         return Err(bad_input_msg(format!("--max-area {a}: give a positive area")));
+    }
+    if !(args.plot_floor.is_finite() && args.plot_floor > 0.0) {
+        return Err(bad_input_msg(format!("--plot-floor {}: give a positive number", args.plot_floor)));
+    }
+    if let Some(path) =
+        args.plot.as_ref().filter(|p| !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")))
+    {
+        return Err(bad_input_msg(format!("--plot {}: the picture is a PNG; name it .png", path.display())));
     }
     if args.samples == 0 {
         return Err(bad_input_msg("--samples 0: give at least one ray per patch"));
@@ -170,6 +186,19 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
+    let plot = match &args.plot {
+        Some(path) => {
+            let scale =
+                plot::write_matrix_png(path, matrix.values(), matrix.len(), args.plot_floor, PLOT_SIDE)
+                    .input()?;
+            Some(PlotReport {
+                path: path.display().to_string(),
+                log10_low: scale.low,
+                log10_high: scale.high,
+            })
+        }
+        None => None,
+    };
     let summary = Summary {
         surfaces: matrix.len(),
         patches: patches.patches().len(),
@@ -181,8 +210,21 @@ pub fn run(args: Args) -> Result<()> {
         repair: repair.as_ref(),
         dropped_mass_max: dropped,
         output: args.output.as_ref().map(|p| p.display().to_string()),
+        plot,
     };
     summary.print(args.common.json, args.common.quiet)
+}
+
+/// Largest side of a --plot picture in pixels (entries are scaled up to
+/// fill it; larger matrices are reduced by block maxima).
+const PLOT_SIDE: usize = 1024;
+
+/// Where the matrix picture went and the range its colours span.
+#[derive(serde::Serialize)]
+struct PlotReport {
+    path: String,
+    log10_low: f64,
+    log10_high: f64,
 }
 
 /// What a run reports.
@@ -199,6 +241,7 @@ struct Summary<'a> {
     /// Largest row mass dropped by the .npz threshold.
     dropped_mass_max: Option<f64>,
     output: Option<String>,
+    plot: Option<PlotReport>,
 }
 
 impl Summary<'_> {
@@ -246,6 +289,12 @@ impl Summary<'_> {
         }
         if let Some(o) = &self.output {
             eprintln!("wrote {o}");
+        }
+        if let Some(p) = &self.plot {
+            eprintln!(
+                "wrote {} (viridis, log10 F from {:.1} to {:.2}; darkest = F <= 10^{:.1})",
+                p.path, p.log10_low, p.log10_high, p.log10_low
+            );
         }
         Ok(())
     }

@@ -162,3 +162,23 @@ fn ctrl_c_stops_cleanly_without_output() {
     assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
     assert!(!dir.join("F.csv").exists());
 }
+
+#[test]
+fn plot_is_a_picture_of_the_matrix() {
+    let dir = scratch("plot");
+    let out = radiant(&["viewfactors", "--builtin", "cube", "--plot", "F.png", "--json", "-q"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // Every off-diagonal factor of the cube is about 0.2: the top of the scale.
+    assert!((summary["plot"]["log10_high"].as_f64().unwrap() - 0.20004f64.log10()).abs() < 1e-4);
+    let png = std::fs::read(dir.join("F.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // 6 x 6 entries scaled up to fill 1024 px: 170 px blocks.
+    let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+    assert_eq!(width, 6 * (1024 / 6));
+
+    let bad = radiant(&["viewfactors", "--builtin", "cube", "--plot", "F.jpg"], &dir);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--plot F.jpg"), "{}", stderr(&bad));
+    assert!(!dir.join("F.jpg").exists());
+}

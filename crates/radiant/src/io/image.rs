@@ -87,8 +87,14 @@ pub fn write_png(path: &Path, image: &Image, exposure_stops: f64) -> Result<(), 
             bytes.push((srgb_encode((c * scale).clamp(0.0, 1.0)) * 255.0).round() as u8);
         }
     }
+    write_png_rgb8(path, image.width, image.height, bytes)
+}
+
+/// Writes 8-bit sRGB bytes (row-major, RGB interleaved, top row first) as
+/// PNG, atomically.
+pub fn write_png_rgb8(path: &Path, width: u32, height: u32, bytes: Vec<u8>) -> Result<(), ImageWriteError> {
     atomically(path, |tmp| {
-        let buffer = ::image::RgbImage::from_raw(image.width, image.height, bytes)
+        let buffer = ::image::RgbImage::from_raw(width, height, bytes)
             .ok_or_else(|| "pixel count does not match the image size".to_string())?;
         buffer.save_with_format(tmp, ::image::ImageFormat::Png).map_err(|e| e.to_string())
     })

@@ -1,5 +1,6 @@
 //! Writers: view-factor matrices (CSV, NPY, plain text, sparse NPZ),
-//! meshes (OBJ, VTU with point and cell data, PLY with vertex colours) and images (EXR, PNG), all written atomically (see
+//! meshes (OBJ, VTU with point and cell data, PLY with vertex colours), images (EXR, PNG) and
+//! false-colour pictures ([`plot`]), all written atomically (see
 //! [`atomic`]).
 //!
 //! A matrix writer is a sink that takes the rows of an N x N matrix in
@@ -14,13 +15,14 @@ mod image;
 mod npy;
 mod npz;
 mod obj;
+pub mod plot;
 mod ply;
 mod text;
 mod vtu;
 
 pub use atomic::AtomicFile;
 pub use csv::CsvWriter;
-pub use image::{ImageWriteError, read_exr, srgb_encode, write_exr, write_png};
+pub use image::{ImageWriteError, read_exr, srgb_encode, write_exr, write_png, write_png_rgb8};
 pub use npy::{NpyWriter, ReadError, read_npy_f64};
 pub use npz::NpzWriter;
 pub use obj::write_obj;
