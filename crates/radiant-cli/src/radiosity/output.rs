@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use radiant::io::{CellMesh, DataArray, srgb_encode, write_exr, write_ply, write_png, write_vtu};
 use radiant::material::Rgb;
 use radiant::radiosity::ShotReport;
-use radiant::render::{Budget, Camera, Flow, Image, RadiosityView, RenderOptions, render_radiosity};
+use radiant::render::{Camera, GouraudMesh, Image, rasterize};
 use std::io::Write;
 use std::path::Path;
 
@@ -74,17 +74,16 @@ fn write_ply_file(path: &Path, d: &Display) -> Result<()> {
     Ok(write_ply(path, &d.cells, &colours)?)
 }
 
-/// Antialiasing samples per pixel of the image (each one BVH ray).
-const IMAGE_SPP: u32 = 16;
+/// Antialiasing samples per pixel axis of the image (a k x k grid of
+/// sub-pixel centres, box-averaged: 16 per pixel).
+const IMAGE_SAMPLES: u32 = 4;
 
-/// The image through `camera` by the library's radiosity integrator: the
-/// display radiosity interpolated from the vertices (Gouraud), as radiance
-/// B / π.
+/// The image through `camera` by the library's z-buffer rasteriser (the
+/// hemi-cube's scan converter): the display radiosity interpolated from
+/// the vertices (Gouraud, perspective-correct), as radiance B / π.
 pub fn image(d: &Display, camera: &Camera) -> Result<Image> {
-    let view = RadiosityView::from_points(&d.cells, d.bands, &d.point_display);
-    let options = RenderOptions { budget: Budget::Samples(IMAGE_SPP), ..RenderOptions::default() };
-    let output = render_radiosity(&view, camera, &options, &mut |_, _| Flow::Continue)?;
-    Ok(output.film.display_image())
+    let mesh = GouraudMesh::from_points(&d.cells, d.bands, &d.point_display);
+    rasterize(&mesh, camera, IMAGE_SAMPLES).map_err(crate::failure::bad_input)
 }
 
 /// Writes the convergence log as CSV (`shots,seconds,unshot_fraction`) and

@@ -7,6 +7,7 @@ mod filter;
 mod geometry;
 pub mod integrator;
 mod light;
+pub mod raster;
 mod sampler;
 mod splat;
 
@@ -23,4 +24,5 @@ pub use integrator::{
     render, render_radiosity,
 };
 pub use light::{LightSample, LightSet};
+pub use raster::{GouraudMesh, RasterError, rasterize};
 pub use sampler::Sampler;

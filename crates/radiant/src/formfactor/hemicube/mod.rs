@@ -47,10 +47,12 @@ mod sum;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use clip::{FacePolygon, MAX_CLIPPED, clip_to_frustum};
 pub use delta::{DeltaFormFactors, MAX_RESOLUTION, validate_resolution};
 pub use engine::{HemicubeEngine, HemicubeWorkspace};
 pub use frame::{Face, HemicubeFrame};
 pub use grid::{MAX_CELLS_PER_AXIS, auto_cells};
+pub(crate) use raster::{DepthPlane, FaceTarget, ScreenPolygon};
 pub use raster::{ItemBuffer, NONE};
 
 use thiserror::Error;

@@ -83,6 +83,17 @@ pub struct FaceTarget<'a> {
     item: &'a mut [u32],
 }
 
+impl<'a> FaceTarget<'a> {
+    /// A `width` x `height` target over caller-owned buffers (row-major,
+    /// `width * height` each, cleared to w = 0 and [`NONE`] by the caller):
+    /// the same scan conversion and depth test for other views, such as
+    /// the camera image of `render::raster`.
+    pub fn new(width: usize, height: usize, depth: &'a mut [f32], item: &'a mut [u32]) -> FaceTarget<'a> {
+        assert!(depth.len() == width * height && item.len() == width * height, "buffers of the face size");
+        FaceTarget { width, height, depth, item }
+    }
+}
+
 /// 1/d = x_coef · x + y_coef · y + constant, in pixel coordinates.
 #[derive(Clone, Copy, Debug)]
 pub struct DepthPlane {
