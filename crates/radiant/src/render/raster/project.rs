@@ -106,15 +106,16 @@ impl Eye {
     }
 }
 
-/// The projected triangles of a mesh and, per band of [`BAND_ROWS`] pixel
-/// rows, the ids of those reaching it (ascending).
+/// The projected triangles of a mesh (by mesh index; `None` for those
+/// out of view or degenerate) and, per band of [`BAND_ROWS`] pixel rows,
+/// the ids of those reaching it (ascending).
 #[derive(Clone, Debug)]
 pub struct Views {
     /// Samples per pixel axis, k.
     pub samples: usize,
     /// Sample grid width, W k.
     pub width: usize,
-    pub triangles: Vec<Projected>,
+    pub triangles: Vec<Option<Projected>>,
     pub bins: Vec<Vec<u32>>,
 }
 
@@ -132,13 +133,12 @@ impl Views {
         }
         let eye = Eye::new(camera, samples);
         let near = NEAR * diagonal(&mesh.triangles);
-        let triangles: Vec<Projected> = (mesh.triangles.iter().zip(&mesh.radiance))
-            .filter_map(|(t, l)| project(&eye, near, t, l))
-            .collect();
+        let triangles: Vec<Option<Projected>> =
+            (mesh.triangles.iter().zip(&mesh.radiance)).map(|(t, l)| project(&eye, near, t, l)).collect();
         let k = samples as usize;
         let bands = (h as usize).div_ceil(BAND_ROWS);
         let mut bins = vec![Vec::new(); bands];
-        for (id, t) in triangles.iter().enumerate() {
+        for (id, t) in triangles.iter().enumerate().filter_map(|(id, t)| Some((id, t.as_ref()?))) {
             for band in bands_reached(&t.screen, BAND_ROWS * k, bands) {
                 bins[band].push(id as u32);
             }

@@ -108,18 +108,20 @@ fn rasterised_and_ray_cast_images_agree() {
     let l_max = raster.pixels.iter().chain(&cast.pixels).fold(0.0f64, |m, p| m.max(p.max_component()));
 
     // Interior pixels: every sample of the pixel and its neighbours on one
-    // triangle, where both images average the same perspective-correct
-    // Gouraud function over the pixel: the grid mean of a (nearly) affine
-    // function is its pixel mean, the ray-cast's is within its own
-    // standard error; 1e-5 L_max covers the f32 ray-triangle barycentrics.
+    // surface, where Gouraud shading is continuous (welded vertices) and
+    // both images average the same perspective-correct function over the
+    // pixel: the grid mean of a (nearly) affine function is its pixel
+    // mean, the ray-cast's is within its own standard error; 1e-5 L_max
+    // covers the f32 ray-triangle barycentrics.
     let (w, h, kk) = (camera.width() as usize, camera.height() as usize, k as usize);
     let ids = items(&GouraudMesh::from_points(&cells, 3, &points), &camera, k);
-    let id = |x: usize, y: usize| ids[y * w * kk + x];
+    let surfaces = triangle_surfaces(&cells);
+    let surface = |x: usize, y: usize| surfaces.get(ids[y * w * kk + x] as usize).copied();
     let interior = |px: usize, py: usize| {
         let (x0, x1) = (px.saturating_sub(1) * kk, ((px + 2).min(w)) * kk);
         let (y0, y1) = (py.saturating_sub(1) * kk, ((py + 2).min(h)) * kk);
-        let first = id(x0, y0);
-        first != NONE_ID && (y0..y1).all(|y| (x0..x1).all(|x| id(x, y) == first))
+        let first = surface(x0, y0);
+        first.is_some() && (y0..y1).all(|y| (x0..x1).all(|x| surface(x, y) == first))
     };
     let (mut inner, mut edge, mut sum_diff, mut sum_error) = (0usize, 0usize, 0.0, 0.0);
     for py in 0..h {
@@ -148,6 +150,29 @@ fn rasterised_and_ray_cast_images_agree() {
     let bound = 2.0 * sum_error / (3 * w * h) as f64 + edge as f64 / (w * h) as f64 * 1.5 * l_max / k as f64;
     eprintln!("mean |raster - ray cast| {mad:.3e}, bound {bound:.3e}; {inner} interior, {edge} edge pixels");
     assert!(mad <= bound, "mean |raster - ray cast| {mad} above {bound} ({edge} edge pixels)");
+}
+
+/// A surface label per fanned triangle: the connected components of the
+/// cells' shared points (welded cells share points only within a surface).
+fn triangle_surfaces(cells: &CellMesh) -> Vec<usize> {
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut parent: Vec<usize> = (0..cells.points.len()).collect();
+    for pair in cells.cells.iter().flat_map(|c| c.windows(2)) {
+        let (a, b) = (root(&mut parent, pair[0] as usize), root(&mut parent, pair[1] as usize));
+        parent[a] = b;
+    }
+    let mut labels = Vec::new();
+    for c in &cells.cells {
+        let r = root(&mut parent, c[0] as usize);
+        labels.extend(std::iter::repeat_n(r, c.len().saturating_sub(2)));
+    }
+    labels
 }
 
 const NONE_ID: u32 = crate::formfactor::hemicube::NONE;
@@ -227,4 +252,43 @@ fn bad_sample_counts_are_errors() {
     assert_eq!(rasterize(&mesh, &camera, MAX_SAMPLES + 1), Err(RasterError::Samples(MAX_SAMPLES + 1)));
     let wide = camera.with_size(1 << 17, 1).unwrap();
     assert_eq!(rasterize(&mesh, &wide, 16), Err(RasterError::TooLarge(1 << 17, 1, 16)));
+}
+
+/// Times the Cornell box image (default radiosity settings) at 512 x 512:
+/// rasterised (4 x 4 samples) against ray-cast (16 spp, the Gaussian pixel
+/// filter), as `radiant radiosity` makes it now and made it before.
+#[test]
+#[ignore = "benchmark: cargo test -p radiant --release raster_vs_ray_cast -- --ignored --nocapture"]
+fn raster_vs_ray_cast_cornell_512() {
+    use crate::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene};
+    use crate::render::{DiffuseOptics, RadiositySettings};
+    use std::time::Instant;
+    let scene = crate::scene::cornell_box();
+    let settings = RadiositySettings::default();
+    let optics = DiffuseOptics::of(&scene);
+    let patches = scene.mesh().subdivided(settings.patches);
+    let system =
+        RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission).unwrap();
+    let shooter = HemicubeShooter::new(&system, settings.hemicube).unwrap();
+    let mut prr = ProgressiveRefinement::new(&system, &shooter);
+    prr.run(&settings.stop, |_, _| crate::progress::Flow::Continue);
+    let cells = CellMesh::welded(system.elements());
+    let points = cells.point_average(&prr.display_radiosity(), system.bands());
+    let camera = scene.camera().with_size(512, 512).unwrap();
+
+    let start = Instant::now();
+    let mesh = GouraudMesh::from_points(&cells, system.bands(), &points);
+    let raster = rasterize(&mesh, &camera, 4).unwrap();
+    let raster_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let view = RadiosityView::from_points(&cells, system.bands(), &points);
+    let options = RenderOptions { budget: Budget::Samples(16), ..Default::default() };
+    let film = render_radiosity(&view, &camera, &options, &mut |_, _| Flow::Continue).unwrap().film;
+    let cast_s = start.elapsed().as_secs_f64();
+    let (a, b) = (raster.mean(), film.display_image().mean());
+    eprintln!(
+        "{} triangles, {} threads: raster {raster_s:.3} s, ray cast {cast_s:.3} s; image means {a:?} vs {b:?}",
+        mesh.len(),
+        rayon::current_num_threads()
+    );
 }

@@ -37,8 +37,8 @@ pub fn render_band(views: &Views, band: usize, buffers: &mut Buffers, out: &mut 
             let y = (first_row + sy) as f64 + 0.5;
             for sx in px * k..(px + 1) * k {
                 let id = items[sy * views.width + sx];
-                if id != NONE {
-                    sum += views.triangles[id as usize].shade.at(sx as f64 + 0.5, y);
+                if let Some(t) = views.triangles.get(id as usize).and_then(Option::as_ref) {
+                    sum += t.shade.at(sx as f64 + 0.5, y);
                 }
             }
         }
@@ -62,8 +62,10 @@ pub fn visible<'b>(
     item.fill(NONE);
     let mut target = FaceTarget::new(views.width, sample_rows, depth, item);
     for &id in &views.bins[band] {
-        let (screen, plane) = shifted(&views.triangles[id as usize], first_row as f64);
-        target.draw(&screen, &plane, id, |_, _| {});
+        if let Some(t) = &views.triangles[id as usize] {
+            let (screen, plane) = shifted(t, first_row as f64);
+            target.draw(&screen, &plane, id, |_, _| {});
+        }
     }
     &buffers.item[..n]
 }
