@@ -2,6 +2,7 @@
 //! results as CSV (per surface) or VTU (per patch), and a view-factor cache.
 
 mod cache;
+mod image;
 
 use crate::Common;
 use crate::engines::{AnyEngine, CoherenceArg, EngineVisitor, Method as FfMethod, MethodOptions};
@@ -25,7 +26,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant heat furnace.toml --output results.csv --json
   radiant heat furnace.toml --subdivide 8 --output results.vtu --cache .vfcache
   radiant heat big.toml --method gauss-seidel --ff-method hemicube --resolution 300
-  radiant heat case.toml --require-closed";
+  radiant heat case.toml --require-closed
+  radiant heat examples/furnace/furnace.toml --subdivide 6 --ff-method exact --image T.png --eye 3.2,-1.6,2.2";
 
 /// Largest dense matrix the cache builds (bytes).
 const CACHE_LIMIT_BYTES: u64 = 4 << 30;
@@ -78,6 +80,8 @@ pub struct Args {
     #[arg(long, short)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
+    pub picture: image::ImageArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -121,7 +125,7 @@ fn validate(args: &Args) -> Result<()> {
     if let Some(path) = &args.output {
         output_format(path)?;
     }
-    Ok(())
+    args.picture.validate()
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -149,6 +153,9 @@ pub fn run(args: Args) -> Result<()> {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };
     }
     let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: None });
+    if args.picture.image.is_some() {
+        args.picture.camera(&patches)?;
+    }
     let options = args.method_options();
     let (solution, cache_note) = match &args.cache {
         Some(dir) => solve_cached(&problem, &patches, &options, &args, dir)?,
@@ -160,7 +167,18 @@ pub fn run(args: Args) -> Result<()> {
             Format::Vtu => write_patch_vtu(path, &patches, &solution)?,
         }
     }
-    Summary::new(&solution, &args, cache_note).print(&solution, args.common.json, args.common.quiet)?;
+    let picture = match &args.picture.image {
+        Some(path) => {
+            let field = args.picture.field;
+            Some(args.picture.write(path, &patches, &patch_values(&patches, &solution, |r| field.of(r)))?)
+        }
+        None => None,
+    };
+    Summary::new(&solution, &args, cache_note, picture).print(
+        &solution,
+        args.common.json,
+        args.common.quiet,
+    )?;
     if solution.termination == heat::Termination::Stopped {
         let written = match &args.output {
             Some(path) => format!("the partial result was written to {}", path.display()),
@@ -258,15 +276,19 @@ fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 
-/// Per-patch cell data: heat flux, temperature, radiosity, irradiance,
-/// emissivity (surface values on every patch of a surface node).
-fn write_patch_vtu(path: &Path, patches: &Mesh, solution: &HeatSolution) -> Result<()> {
+/// One value per patch (a surface node's value on each of its patches).
+fn patch_values(patches: &Mesh, solution: &HeatSolution, f: impl Fn(&heat::NodeResult) -> f64) -> Vec<f64> {
     let node = |k: usize| match solution.nodes {
         Nodes::Patches => &solution.node_results[k],
         Nodes::Surfaces => &solution.node_results[patches.patches()[k].surface as usize],
     };
-    let n = patches.patches().len();
-    let column = |f: fn(&heat::NodeResult) -> f64| (0..n).map(|k| f(node(k))).collect::<Vec<f64>>();
+    (0..patches.patches().len()).map(|k| f(node(k))).collect()
+}
+
+/// Per-patch cell data: heat flux, temperature, radiosity, irradiance,
+/// emissivity (surface values on every patch of a surface node).
+fn write_patch_vtu(path: &Path, patches: &Mesh, solution: &HeatSolution) -> Result<()> {
+    let column = |f: fn(&heat::NodeResult) -> f64| patch_values(patches, solution, f);
     let columns = [
         ("heat_flux", column(|r| r.heat_flux)),
         ("temperature", column(|r| r.temperature)),
@@ -294,10 +316,16 @@ struct Summary {
     seconds: f64,
     cache: Option<String>,
     output: Option<String>,
+    image: Option<image::ImageReport>,
 }
 
 impl Summary {
-    fn new(s: &HeatSolution, args: &Args, cache: Option<String>) -> Summary {
+    fn new(
+        s: &HeatSolution,
+        args: &Args,
+        cache: Option<String>,
+        image: Option<image::ImageReport>,
+    ) -> Summary {
         Summary {
             surfaces: s.surface_names.len(),
             nodes: s.node_results.len(),
@@ -311,6 +339,7 @@ impl Summary {
             seconds: s.elapsed.as_secs_f64(),
             cache,
             output: args.output.as_ref().map(|p| p.display().to_string()),
+            image,
         }
     }
 
@@ -344,6 +373,9 @@ impl Summary {
         }
         if let Some(path) = &self.output {
             eprintln!("wrote {path}");
+        }
+        if let Some(i) = &self.image {
+            eprintln!("wrote {} ({:?}, viridis from {:.6e} to {:.6e})", i.path, i.field, i.low, i.high);
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 //! for bad input, 1 for other failures and 130 when interrupted.
 
 mod bench;
+mod camera;
 mod engines;
 mod failure;
 mod heat;

@@ -212,3 +212,38 @@ fn heat_bad_inputs_exit_2_naming_file_and_line_without_output() {
     assert!(!dir.join("out.csv").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn heat_image_is_a_cutaway_of_the_field() {
+    let dir = scratch("heatimage");
+    let case = fixture("box.toml");
+    let case = case.to_str().unwrap();
+    let view = ["--eye", "2.5,-1.5,2", "--target", "0.5,0.5,0.5", "--up", "0,0,1"];
+    let args = [
+        &["heat", case, "--subdivide", "2", "--image", "T.png", "--width", "96", "--height", "64"][..],
+        &view,
+    ];
+    let o = radiant(&[&args.concat()[..], &["--json", "-q", "-r", "60"]].concat(), &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The colour scale spans the case's fixed temperatures: the re-radiating
+    // walls settle between them.
+    assert_eq!(summary["image"]["low"], 300.0);
+    assert_eq!(summary["image"]["high"], 1000.0);
+    let png = std::fs::read(dir.join("T.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert_eq!(u32::from_be_bytes(png[16..20].try_into().unwrap()), 96);
+    assert_eq!(u32::from_be_bytes(png[20..24].try_into().unwrap()), 64);
+
+    for (bad, what) in [
+        (vec!["heat", case, "--image", "T.jpg"], "--image T.jpg"),
+        (vec!["heat", case, "--eye", "1,2,3"], "give --image too"),
+        (vec!["heat", case, "--image", "U.png", "--width", "0"], "--width 0"),
+        (vec!["heat", case, "--image", "U.png", "--eye", "0.5,0.5,0.5", "--target", "0.5,0.5,0.5"], "camera"),
+    ] {
+        let o = radiant(&bad, &dir);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{bad:?}: {}", stderr(&o));
+        assert!(!dir.join("U.png").exists() && !dir.join("T.jpg").exists());
+    }
+}

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use radiant::io::{CellMesh, DataArray, srgb_encode, write_exr, write_ply, write_png, write_vtu};
 use radiant::material::Rgb;
 use radiant::radiosity::ShotReport;
-use radiant::render::{Camera, GouraudMesh, Image, rasterize};
+use radiant::render::{BackFaces, Camera, GouraudMesh, Image, rasterize};
 use std::io::Write;
 use std::path::Path;
 
@@ -83,7 +83,7 @@ const IMAGE_SAMPLES: u32 = 4;
 /// the vertices (Gouraud, perspective-correct), as radiance B / π.
 pub fn image(d: &Display, camera: &Camera) -> Result<Image> {
     let mesh = GouraudMesh::from_points(&d.cells, d.bands, &d.point_display);
-    rasterize(&mesh, camera, IMAGE_SAMPLES).map_err(crate::failure::bad_input)
+    rasterize(&mesh, camera, IMAGE_SAMPLES, BackFaces::Black).map_err(crate::failure::bad_input)
 }
 
 /// Writes the convergence log as CSV (`shots,seconds,unshot_fraction`) and

@@ -24,5 +24,5 @@ pub use integrator::{
     render, render_radiosity,
 };
 pub use light::{LightSample, LightSet};
-pub use raster::{GouraudMesh, RasterError, rasterize};
+pub use raster::{BackFaces, GouraudMesh, RasterError, rasterize};
 pub use sampler::Sampler;

@@ -18,8 +18,9 @@
 //! Visibility is the hemi-cube's own code ([`project`]): Sutherland-Hodgman
 //! clipping to the view frustum with its near plane, the top-left fill rule
 //! and the f32 1/d depth test, nearest triangle per sample in an item
-//! buffer; back sides are drawn, black, as the ray-cast and the path
-//! tracer's one-sided surfaces show them. Shading is deferred: one
+//! buffer; back sides are drawn black, as the ray-cast and the path
+//! tracer's one-sided surfaces show them, or culled for a cutaway view
+//! ([`BackFaces`]). Shading is deferred: one
 //! evaluation per covered sample. Each pixel is the box average of a k x k
 //! grid of samples at the centres of its k² sub-pixels ([`render`]), rows
 //! of pixels in parallel.
@@ -97,11 +98,29 @@ impl GouraudMesh {
     }
 }
 
+/// What the rasteriser does with a triangle seen from behind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BackFaces {
+    /// Drawn black and hiding what lies behind it, as the one-sided
+    /// surfaces of the path tracer show it.
+    #[default]
+    Black,
+    /// Not drawn: an enclosure seen from outside shows its inside (the
+    /// walls between the camera and the interior face away from the camera
+    /// and vanish) — a cutaway view.
+    Culled,
+}
+
 /// The image of `mesh` through `camera`: each pixel the mean radiance
 /// (W/(m² sr), RGB) of `samples` x `samples` sub-pixel centres, black where
 /// nothing is seen.
-pub fn rasterize(mesh: &GouraudMesh, camera: &Camera, samples: u32) -> Result<Image, RasterError> {
-    let views = project::Views::new(mesh, camera, samples)?;
+pub fn rasterize(
+    mesh: &GouraudMesh,
+    camera: &Camera,
+    samples: u32,
+    back_faces: BackFaces,
+) -> Result<Image, RasterError> {
+    let views = project::Views::new(mesh, camera, samples, back_faces)?;
     let (width, height) = (camera.width(), camera.height());
     let mut pixels = vec![Rgb::BLACK; width as usize * height as usize];
     let band_pixels = tile::BAND_ROWS * width as usize;

@@ -12,7 +12,7 @@
 //! y = (1 - b/d) H k / 2, matching [`Camera::direction`].
 
 use super::tile::BAND_ROWS;
-use super::{GouraudMesh, MAX_SAMPLE_EXTENT, MAX_SAMPLES, RasterError};
+use super::{BackFaces, GouraudMesh, MAX_SAMPLE_EXTENT, MAX_SAMPLES, RasterError};
 use crate::formfactor::hemicube::{DepthPlane, FacePolygon, MAX_CLIPPED, ScreenPolygon, clip_to_frustum};
 use crate::geom::{Aabb, Vec3};
 use crate::material::Rgb;
@@ -120,7 +120,12 @@ pub struct Views {
 }
 
 impl Views {
-    pub fn new(mesh: &GouraudMesh, camera: &Camera, samples: u32) -> Result<Views, RasterError> {
+    pub fn new(
+        mesh: &GouraudMesh,
+        camera: &Camera,
+        samples: u32,
+        back_faces: BackFaces,
+    ) -> Result<Views, RasterError> {
         if !(1..=MAX_SAMPLES).contains(&samples) {
             return Err(RasterError::Samples(samples));
         }
@@ -133,8 +138,9 @@ impl Views {
         }
         let eye = Eye::new(camera, samples);
         let near = NEAR * diagonal(&mesh.triangles);
-        let triangles: Vec<Option<Projected>> =
-            (mesh.triangles.iter().zip(&mesh.radiance)).map(|(t, l)| project(&eye, near, t, l)).collect();
+        let triangles: Vec<Option<Projected>> = (mesh.triangles.iter().zip(&mesh.radiance))
+            .map(|(t, l)| project(&eye, near, t, l, back_faces))
+            .collect();
         let k = samples as usize;
         let bands = (h as usize).div_ceil(BAND_ROWS);
         let mut bins = vec![Vec::new(); bands];
@@ -152,9 +158,20 @@ fn diagonal(triangles: &[[Vec3; 3]]) -> f64 {
     Aabb::from_points(triangles.iter().flatten()).extent().length()
 }
 
-/// Clips and projects one triangle; `None` when it misses the view or is
-/// degenerate or edge-on (det(A, B, C) = 0: it covers no sample).
-fn project(eye: &Eye, near: f64, world: &[Vec3; 3], radiance: &[Rgb; 3]) -> Option<Projected> {
+/// Clips and projects one triangle; `None` when it misses the view, is
+/// degenerate or edge-on (det(A, B, C) = 0: it covers no sample), or is a
+/// back face that `back_faces` culls.
+fn project(
+    eye: &Eye,
+    near: f64,
+    world: &[Vec3; 3],
+    radiance: &[Rgb; 3],
+    back_faces: BackFaces,
+) -> Option<Projected> {
+    let front = (world[1] - world[0]).cross(world[2] - world[0]).dot(world[0] - eye.origin) < 0.0;
+    if !front && back_faces == BackFaces::Culled {
+        return None;
+    }
     let [a, b, c] = world.map(|p| eye.view(p));
     let normal = (b - a).cross(c - a);
     let det = a.dot(normal);
@@ -170,7 +187,6 @@ fn project(eye: &Eye, near: f64, world: &[Vec3; 3], radiance: &[Rgb; 3]) -> Opti
     // 1/d = (r · N) / det on the triangle's plane (p = d r, p · N = det).
     let w = eye.along_ray(normal / det);
     let depth = DepthPlane { x_coef: w.x, y_coef: w.y, constant: w.c };
-    let front = (world[1] - world[0]).cross(world[2] - world[0]).dot(world[0] - eye.origin) < 0.0;
     let edges = [b.cross(c), c.cross(a), a.cross(b)];
     let band = |k: usize| {
         let weighted = (0..3).fold(Vec3::ZERO, |s, v| s + radiance[v].to_array()[k] * edges[v]);

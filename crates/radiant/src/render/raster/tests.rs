@@ -47,7 +47,7 @@ fn inside_camera(width: u32, height: u32) -> Camera {
 
 /// The item buffer of every sample (W k wide, row-major, top first).
 fn items(mesh: &GouraudMesh, camera: &Camera, k: u32) -> Vec<u32> {
-    let views = Views::new(mesh, camera, k).unwrap();
+    let views = Views::new(mesh, camera, k, BackFaces::Black).unwrap();
     let mut buffers = Buffers::new(&views);
     let height = camera.height() as usize;
     (0..views.bins.len())
@@ -71,7 +71,8 @@ fn constant_radiosity_gives_b_over_pi_everywhere() {
     let cells = room(4, false);
     let b = [PI, 2.0 * PI, 0.5 * PI];
     let cell_b: Vec<f64> = (0..cells.cells.len()).flat_map(|_| b).collect();
-    let image = rasterize(&GouraudMesh::new(&cells, 3, &cell_b), &inside_camera(40, 30), 3).unwrap();
+    let image = rasterize(&GouraudMesh::new(&cells, 3, &cell_b), &inside_camera(40, 30), 3, BackFaces::Black)
+        .unwrap();
     let expected = Rgb::new(1.0, 2.0, 0.5);
     for p in &image.pixels {
         assert!(close(*p, expected), "{p:?}");
@@ -95,7 +96,8 @@ fn rasterised_and_ray_cast_images_agree() {
     let points = cells.point_average(&varied_radiosity(&cells), 3);
     let camera = inside_camera(80, 60);
     let k = 8;
-    let raster = rasterize(&GouraudMesh::from_points(&cells, 3, &points), &camera, k).unwrap();
+    let raster =
+        rasterize(&GouraudMesh::from_points(&cells, 3, &points), &camera, k, BackFaces::Black).unwrap();
     let options = RenderOptions {
         budget: Budget::Samples(64),
         seed: 11,
@@ -203,15 +205,20 @@ fn a_near_patch_hides_a_far_one() {
     let near = (quad(2, 1.0, -0.2, 0.2, -Vec3::Z), 2.0);
     let back = (quad(2, 1.0, -0.2, 0.2, Vec3::Z), 2.0);
     for scene in [vec![far.clone(), near.clone()], vec![near.clone(), far.clone()]] {
-        let image = rasterize(&flat_mesh(&scene), &camera, 1).unwrap();
+        let image = rasterize(&flat_mesh(&scene), &camera, 1, BackFaces::Black).unwrap();
         for ((x, y), l) in [((8, 8), 2.0), ((7, 7), 2.0), ((0, 0), 1.0), ((15, 9), 1.0)] {
             assert!(close(image.pixel(x, y), Rgb::splat(l)), "({x}, {y})");
         }
     }
     // A back side is drawn, black, and still hides what is behind it.
-    let image = rasterize(&flat_mesh(&[far, back]), &camera, 1).unwrap();
+    let image = rasterize(&flat_mesh(&[far.clone(), back.clone()]), &camera, 1, BackFaces::Black).unwrap();
     assert_eq!(image.pixel(8, 8), Rgb::BLACK);
     assert!(close(image.pixel(0, 0), Rgb::splat(1.0)));
+    // Culled, the back side vanishes and the far patch shows through.
+    let cutaway = rasterize(&flat_mesh(&[far, back]), &camera, 1, BackFaces::Culled).unwrap();
+    for (x, y) in [(8, 8), (7, 7), (0, 0), (15, 9)] {
+        assert!(close(cutaway.pixel(x, y), Rgb::splat(1.0)), "({x}, {y})");
+    }
 }
 
 #[test]
@@ -248,10 +255,13 @@ fn shared_edges_are_drawn_once_and_a_full_screen_quad_covers_every_sample() {
 fn bad_sample_counts_are_errors() {
     let mesh = flat_mesh(&[(quad(2, 1.0, -1.0, 1.0, -Vec3::Z), 1.0)]);
     let camera = axial_camera(90.0, 8);
-    assert_eq!(rasterize(&mesh, &camera, 0), Err(RasterError::Samples(0)));
-    assert_eq!(rasterize(&mesh, &camera, MAX_SAMPLES + 1), Err(RasterError::Samples(MAX_SAMPLES + 1)));
+    assert_eq!(rasterize(&mesh, &camera, 0, BackFaces::Black), Err(RasterError::Samples(0)));
+    assert_eq!(
+        rasterize(&mesh, &camera, MAX_SAMPLES + 1, BackFaces::Black),
+        Err(RasterError::Samples(MAX_SAMPLES + 1))
+    );
     let wide = camera.with_size(1 << 17, 1).unwrap();
-    assert_eq!(rasterize(&mesh, &wide, 16), Err(RasterError::TooLarge(1 << 17, 1, 16)));
+    assert_eq!(rasterize(&mesh, &wide, 16, BackFaces::Black), Err(RasterError::TooLarge(1 << 17, 1, 16)));
 }
 
 /// Times the Cornell box image (default radiosity settings) at 512 x 512:
@@ -278,7 +288,7 @@ fn raster_vs_ray_cast_cornell_512() {
 
     let start = Instant::now();
     let mesh = GouraudMesh::from_points(&cells, system.bands(), &points);
-    let raster = rasterize(&mesh, &camera, 4).unwrap();
+    let raster = rasterize(&mesh, &camera, 4, BackFaces::Black).unwrap();
     let raster_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let view = RadiosityView::from_points(&cells, system.bands(), &points);
