@@ -9,6 +9,7 @@ mod heat;
 mod progress;
 mod radiosity;
 mod render;
+mod serve;
 mod viewfactors;
 
 use clap::{Parser, Subcommand};

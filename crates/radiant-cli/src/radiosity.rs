@@ -6,6 +6,7 @@ mod output;
 
 use crate::Common;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
+use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::geom::Subdivision;
@@ -105,6 +106,8 @@ pub struct Args {
     #[arg(long, requires = "width")]
     pub height: Option<u32>,
     #[command(flatten)]
+    pub serve: ServeArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -193,7 +196,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => AdaptiveRefinement::new(system.clone(), kind, adaptive),
     };
-    solve(&args, &scene, &system, prr)
+    let preview = Preview::start(&args.serve, None)?;
+    solve(&args, &scene, &system, prr, preview.as_ref())
 }
 
 /// Reads and checks a checkpoint; any problem is bad input naming the file.
@@ -224,7 +228,13 @@ fn write_checkpoint(
     Ok(file.commit()?)
 }
 
-fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRefinement) -> Result<()> {
+fn solve(
+    args: &Args,
+    scene: &Scene,
+    base: &RadiosityScene,
+    mut prr: AdaptiveRefinement,
+    preview: Option<&Preview>,
+) -> Result<()> {
     let rule = StopRule { unshot_fraction: args.stop, max_shots: args.max_shots, max_seconds: args.time };
     let mut log = vec![ShotReport {
         shots: prr.state().shots,
@@ -235,6 +245,9 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut checkpoint_error = None;
+    if let Some(p) = preview {
+        p.begin_radiosity(*scene.camera(), radiant::render::Filter::default());
+    }
     let reason = prr.run(&rule, |report, system, state| {
         log.push(*report);
         if let Some(path) = &args.checkpoint
@@ -246,14 +259,18 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
             }
             last_checkpoint = Instant::now();
         }
-        if crate::progress::stop_requested() { Flow::Stop } else { Flow::Continue }
+        let user_stop = preview.is_some_and(|p| p.shot(report, system, state) != Gate::Go);
+        if crate::progress::stop_requested() || user_stop { Flow::Stop } else { Flow::Continue }
     })?;
     if let Some(e) = checkpoint_error {
         return Err(e);
     }
     let seconds = start.elapsed().as_secs_f64();
     let (system, state) = (prr.scene(), prr.state());
-    let interrupted = reason == StopReason::Interrupted;
+    if let Some(p) = preview {
+        p.radiosity_frame(system, state, true);
+    }
+    let interrupted = reason == StopReason::Interrupted && !preview.is_some_and(Preview::ended_by_user);
     let checkpoint = match (&args.checkpoint, interrupted) {
         (Some(path), _) => Some(path.clone()),
         (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
@@ -276,6 +293,7 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
     }
     let summary = Summary::new(system, state, reason, seconds, args, checkpoint.as_deref());
     summary.print(args.common.json, args.common.quiet)?;
+    preview.iter().for_each(|p| p.finish());
     if interrupted {
         let ckpt = checkpoint.as_deref().unwrap_or(Path::new(DEFAULT_CHECKPOINT)).display().to_string();
         return Err(Stopped(format!(

@@ -11,6 +11,7 @@
 use crate::Common;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
+use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use radiant::accel::Bvh;
@@ -139,6 +140,8 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub serve: ServeArgs,
     #[command(flatten)]
     pub common: Common,
 }
@@ -380,9 +383,15 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
     })
 }
 
-/// Solves the scene's radiosity (Ctrl-C stops the shooting and renders
-/// what there is), printing a one-line summary.
-fn solve(plan: &Plan, settings: &RadiositySettings, quiet: bool) -> Result<RadiositySolution> {
+/// Solves the scene's radiosity (Ctrl-C, or the preview's interrupt,
+/// stops the shooting and renders what there is), printing a one-line
+/// summary.
+fn solve(
+    plan: &Plan,
+    settings: &RadiositySettings,
+    quiet: bool,
+    preview: Option<&Preview>,
+) -> Result<RadiositySolution> {
     let mut on_shot = |_: &radiant::radiosity::ShotReport| {
         if crate::progress::stop_requested() {
             radiant::progress::Flow::Stop
@@ -391,7 +400,11 @@ fn solve(plan: &Plan, settings: &RadiositySettings, quiet: bool) -> Result<Radio
         }
     };
     let start = Instant::now();
-    let solution = solve_radiosity(&plan.scene, settings, &mut on_shot).input()?;
+    let solution = match preview {
+        Some(p) => crate::serve::solve_radiosity(&plan.scene, settings, plan.options.filter, p),
+        None => solve_radiosity(&plan.scene, settings, &mut on_shot),
+    }
+    .input()?;
     if !quiet {
         solution.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
         eprintln!(
@@ -419,8 +432,11 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let plan = plan(&args)?;
-    let solution =
-        plan.radiosity.as_ref().map(|settings| solve(&plan, settings, args.common.quiet)).transpose()?;
+    let preview = Preview::start(&args.serve, args.accuracy)?;
+    let solution = (plan.radiosity.as_ref())
+        .map(|settings| solve(&plan, settings, args.common.quiet, preview.as_ref()))
+        .transpose()?;
+    preview.iter().for_each(Preview::begin_camera);
     let bar = Bar::new(1000, "‰ of the budget", args.common.quiet);
     let mut last_write = Instant::now();
     let mut write_error = None;
@@ -433,7 +449,8 @@ pub fn run(args: Args) -> Result<()> {
                 return Flow::Stop;
             }
         }
-        if flow == radiant::progress::Flow::Stop { Flow::Stop } else { Flow::Continue }
+        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
+        if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
     };
     let result = match &solution {
         Some(s) => render_radiosity(&s.view, plan.scene.camera(), &plan.options, &mut on_wave),
@@ -451,7 +468,8 @@ pub fn run(args: Args) -> Result<()> {
     plan.outputs.write(&output.film, args.exposure)?;
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
-    if output.stopped {
+    preview.iter().for_each(Preview::finish);
+    if output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user) {
         return Err(Stopped(format!(
             "interrupted after {} samples; the image so far was written",
             output.samples

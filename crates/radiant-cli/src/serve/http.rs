@@ -1,0 +1,158 @@
+//! The preview's HTTP server: the embedded page and its two assets, an
+//! event stream of the status (Server-Sent Events, at most one event per
+//! [`FRAME_INTERVAL`]), the newest frame as PNG, pixel values and the
+//! controls. Nothing else is served: no file system access, unknown paths
+//! are 404, request bodies over [`MAX_BODY`] bytes are 413 and event
+//! streams beyond [`MAX_STREAMS`] are 503.
+
+use super::FRAME_INTERVAL;
+use super::state::{Shared, lock};
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::{DefaultBodyLimit, Path, Query, State};
+use axum::http::{StatusCode, header};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use std::convert::Infallible;
+use std::sync::Arc;
+
+/// Largest request body accepted (the controls need none).
+const MAX_BODY: usize = 1024;
+
+/// Most event streams open at once.
+const MAX_STREAMS: usize = 16;
+
+/// Largest exposure accepted, in stops either way.
+const MAX_EXPOSURE: f64 = 40.0;
+
+const INDEX: &str = include_str!("page/index.html");
+const SCRIPT: &str = include_str!("page/app.js");
+const STYLE: &str = include_str!("page/style.css");
+
+type SharedState = State<Arc<Shared>>;
+
+/// Serves `shared` on `listener` from a new thread with its own
+/// current-thread runtime.
+pub fn spawn(listener: std::net::TcpListener, shared: Arc<Shared>) -> std::io::Result<()> {
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
+    std::thread::Builder::new().name("preview-http".into()).spawn(move || {
+        runtime.block_on(async move {
+            match tokio::net::TcpListener::from_std(listener) {
+                Ok(listener) => {
+                    if let Err(e) = axum::serve(listener, router(shared)).await {
+                        eprintln!("radiant: warning: the preview server stopped: {e}");
+                    }
+                }
+                Err(e) => eprintln!("radiant: warning: the preview server could not start: {e}"),
+            }
+        })
+    })?;
+    Ok(())
+}
+
+fn router(shared: Arc<Shared>) -> Router {
+    Router::new()
+        .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
+        .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", SCRIPT) }))
+        .route("/style.css", get(|| async { asset("text/css; charset=utf-8", STYLE) }))
+        .route("/events", get(events))
+        .route("/frame/{file}", get(frame))
+        .route("/pixel", get(pixel))
+        .route("/control/{action}", post(control))
+        .fallback(|| async { not_found() })
+        .layer(DefaultBodyLimit::max(MAX_BODY))
+        .with_state(shared)
+}
+
+fn asset(content_type: &'static str, body: &'static str) -> Response {
+    let policy = "default-src 'self'; img-src 'self' blob:; style-src 'self'; script-src 'self'";
+    (
+        [(header::CONTENT_TYPE, content_type), (header::CACHE_CONTROL, "no-store")],
+        [(header::CONTENT_SECURITY_POLICY, policy)],
+        body,
+    )
+        .into_response()
+}
+
+fn not_found() -> Response {
+    (StatusCode::NOT_FOUND, "not found\n").into_response()
+}
+
+fn json(text: String) -> Response {
+    ([(header::CONTENT_TYPE, "application/json"), (header::CACHE_CONTROL, "no-store")], text).into_response()
+}
+
+/// The status as an event stream: one event at once, then one per
+/// change, at most one per `FRAME_INTERVAL`.
+async fn events(State(shared): SharedState) -> Response {
+    let Some(guard) = shared.join(MAX_STREAMS) else {
+        return (StatusCode::SERVICE_UNAVAILABLE, "too many preview connections\n").into_response();
+    };
+    let rx = shared.version.subscribe();
+    let stream = futures_util::stream::unfold((rx, shared, guard, true), |(mut rx, shared, guard, first)| async move {
+        if !first {
+            tokio::time::sleep(FRAME_INTERVAL).await;
+            rx.changed().await.ok()?;
+        }
+        rx.borrow_and_update();
+        let text = serde_json::to_string(&*lock(&shared.status)).ok()?;
+        let event = Event::default().event("status").data(text);
+        Some((Ok::<_, Infallible>(event), (rx, shared, guard, false)))
+    });
+    Sse::new(stream).keep_alive(KeepAlive::default()).into_response()
+}
+
+#[derive(serde::Deserialize)]
+struct FrameQuery {
+    layer: Option<String>,
+    /// Stops: the PNG shows radiance × 2^exposure.
+    exposure: Option<f64>,
+}
+
+/// `/frame/N.png`: the newest frame (N only tells caches apart).
+async fn frame(State(shared): SharedState, Path(file): Path<String>, Query(q): Query<FrameQuery>) -> Response {
+    if file.strip_suffix(".png").and_then(|n| n.parse::<u64>().ok()).is_none() {
+        return not_found();
+    }
+    let exposure = q.exposure.unwrap_or(0.0);
+    if !(exposure.is_finite() && exposure.abs() <= MAX_EXPOSURE) {
+        return (StatusCode::BAD_REQUEST, "exposure: give stops from -40 to 40\n").into_response();
+    }
+    let Some(frame) = shared.latest_frame() else { return not_found() };
+    let layer = q.layer.unwrap_or_else(|| "final".into());
+    match tokio::task::spawn_blocking(move || frame.png(&layer, exposure)).await {
+        Ok(Some(png)) => ([(header::CONTENT_TYPE, "image/png"), (header::CACHE_CONTROL, "no-store")], png).into_response(),
+        _ => not_found(),
+    }
+}
+
+#[derive(serde::Deserialize)]
+struct PixelQuery {
+    x: u32,
+    y: u32,
+}
+
+/// `/pixel?x=&y=`: linear values of every layer of the newest frame.
+async fn pixel(State(shared): SharedState, Query(q): Query<PixelQuery>) -> Response {
+    let Some(frame) = shared.latest_frame() else { return not_found() };
+    let Some(values) = frame.pixel(q.x, q.y) else {
+        return (StatusCode::BAD_REQUEST, "pixel outside the image\n").into_response();
+    };
+    let layers: serde_json::Map<String, serde_json::Value> =
+        values.into_iter().map(|(name, rgb)| (name, serde_json::json!(rgb))).collect();
+    json(serde_json::json!({ "frame": frame.id, "x": q.x, "y": q.y, "layers": layers }).to_string())
+}
+
+/// `POST /control/{pause,resume,interrupt,stop}`. The body is read (and
+/// so limited) but not used.
+async fn control(State(shared): SharedState, Path(action): Path<String>, _body: Bytes) -> Response {
+    match action.as_str() {
+        "pause" => shared.control(|c| c.paused = true),
+        "resume" => shared.control(|c| c.paused = false),
+        "interrupt" => shared.control(|c| c.interrupt = true),
+        "stop" => shared.control(|c| c.stop = true),
+        _ => return not_found(),
+    }
+    StatusCode::NO_CONTENT.into_response()
+}

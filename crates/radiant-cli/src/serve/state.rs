@@ -1,0 +1,232 @@
+//! What the solver thread and the preview server share: the user's
+//! controls (pause, interrupt, stop), the progress shown on the page, the
+//! latest-value slot the solver publishes into and the newest encoded
+//! frame.
+//!
+//! The solver never waits on the server: publishing replaces the slot's
+//! content under a short lock, and the server's worker takes it when it is
+//! ready for the next frame (so a slow browser or encoder only skips
+//! frames). The only wait on the solver thread is a pause the user asked
+//! for.
+
+use super::frame::{Frame, Source};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError, RwLock};
+use std::time::{Duration, Instant};
+use tokio::sync::watch;
+
+/// Points kept in the convergence plot; beyond this every other one is
+/// dropped (so the plot spans the whole pass at half the density).
+const HISTORY: usize = 512;
+
+/// Locks a mutex, going on with the data if a thread panicked holding it
+/// (every value here stays consistent between statements).
+pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// The computation stage shown on the page.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Pass {
+    /// Before the first pass starts.
+    #[default]
+    Starting,
+    /// Progressive refinement radiosity shooting (seed lines 1772-1830).
+    Radiosity,
+    /// Camera samples (Monte Carlo or the radiosity solution's lookup).
+    Camera,
+    /// Finished; outputs written.
+    Done,
+}
+
+/// Requests from the page.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Controls {
+    pub paused: bool,
+    /// End the radiosity pass now (cleared when the next pass begins).
+    pub interrupt: bool,
+    /// Stop everything and save what there is.
+    pub stop: bool,
+}
+
+/// The progress the page shows (sent as JSON in every event).
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Status {
+    pub pass: Pass,
+    pub paused: bool,
+    /// Seconds since the pass began.
+    pub elapsed_s: f64,
+    /// Radiosity: shots done and unshot power / initial unshot power.
+    pub shots: u64,
+    pub unshot_fraction: f64,
+    /// Camera: mean, fewest and most samples per pixel.
+    pub spp: f64,
+    pub min_spp: u32,
+    pub max_spp: u32,
+    /// Camera: estimated fraction of the budget done (0..1).
+    pub fraction: f64,
+    /// Camera: pixels whose relative standard error is below the target.
+    pub converged_fraction: f64,
+    /// Camera: estimated seconds left, elapsed × (1 - f) / f.
+    pub eta_s: Option<f64>,
+    /// Id of the newest frame (0: none yet), its size and layers.
+    pub frame: u64,
+    pub width: u32,
+    pub height: u32,
+    pub layers: Vec<String>,
+    /// What the plot shows, and its points (x, y) for this pass.
+    pub plot: &'static str,
+    pub history: Vec<[f64; 2]>,
+}
+
+impl Status {
+    /// Adds a plot point, halving the density when the history is full.
+    pub fn record(&mut self, x: f64, y: f64) {
+        if !(x.is_finite() && y.is_finite()) {
+            return;
+        }
+        if self.history.len() >= HISTORY {
+            let kept: Vec<[f64; 2]> = self.history.iter().copied().step_by(2).collect();
+            self.history = kept;
+        }
+        self.history.push([x, y]);
+    }
+}
+
+/// State shared by the solver thread, the frame worker and the server.
+pub struct Shared {
+    pub controls: Mutex<Controls>,
+    /// Signalled when a pause ends or a stop is asked.
+    pub resumed: Condvar,
+    /// The latest source the solver published, not yet turned into a frame.
+    pub slot: Mutex<Option<Source>>,
+    pub slot_filled: Condvar,
+    pub status: Mutex<Status>,
+    pub frame: RwLock<Option<Arc<Frame>>>,
+    /// Bumped whenever the status or the frame changes (wakes SSE streams).
+    pub version: watch::Sender<u64>,
+    /// Open event streams.
+    pub clients: AtomicUsize,
+    /// When the current pass began.
+    pub pass_start: Mutex<Instant>,
+}
+
+impl Shared {
+    pub fn new() -> Shared {
+        Shared {
+            controls: Mutex::new(Controls::default()),
+            resumed: Condvar::new(),
+            slot: Mutex::new(None),
+            slot_filled: Condvar::new(),
+            status: Mutex::new(Status::default()),
+            frame: RwLock::new(None),
+            version: watch::Sender::new(0),
+            clients: AtomicUsize::new(0),
+            pass_start: Mutex::new(Instant::now()),
+        }
+    }
+
+    /// Changes the status and wakes the event streams.
+    pub fn update(&self, change: impl FnOnce(&mut Status)) {
+        change(&mut lock(&self.status));
+        self.version.send_modify(|v| *v += 1);
+    }
+
+    /// Applies a control request from the page.
+    pub fn control(&self, change: impl FnOnce(&mut Controls)) {
+        let paused = {
+            let mut c = lock(&self.controls);
+            change(&mut c);
+            c.paused && !c.stop
+        };
+        self.resumed.notify_all();
+        self.update(|s| s.paused = paused);
+    }
+
+    /// Replaces the slot's content with a newer source.
+    pub fn publish(&self, source: Source) {
+        *lock(&self.slot) = Some(source);
+        self.slot_filled.notify_one();
+    }
+
+    /// Waits up to `timeout` for a published source and takes it.
+    pub fn take(&self, timeout: Duration) -> Option<Source> {
+        let guard = lock(&self.slot);
+        let (mut guard, _) = self
+            .slot_filled
+            .wait_timeout_while(guard, timeout, |s| s.is_none())
+            .unwrap_or_else(PoisonError::into_inner);
+        guard.take()
+    }
+
+    pub fn latest_frame(&self) -> Option<Arc<Frame>> {
+        self.frame.read().unwrap_or_else(PoisonError::into_inner).clone()
+    }
+
+    /// Stores a new frame and announces it.
+    pub fn store_frame(&self, frame: Frame, change: impl FnOnce(&mut Status)) {
+        let (id, width, height) = (frame.id, frame.width, frame.height);
+        let layers = frame.layer_names();
+        *self.frame.write().unwrap_or_else(PoisonError::into_inner) = Some(Arc::new(frame));
+        self.update(|s| {
+            (s.frame, s.width, s.height, s.layers) = (id, width, height, layers);
+            change(s);
+        });
+    }
+
+    /// Seconds since the current pass began.
+    pub fn pass_seconds(&self) -> f64 {
+        lock(&self.pass_start).elapsed().as_secs_f64()
+    }
+
+    /// An event-stream slot, or `None` when `max` streams are open.
+    pub fn join(self: &Arc<Self>, max: usize) -> Option<ClientGuard> {
+        let taken = self.clients.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| (n < max).then_some(n + 1));
+        taken.ok().map(|_| ClientGuard(self.clone()))
+    }
+}
+
+/// Holds one of the capped event-stream slots until dropped.
+pub struct ClientGuard(Arc<Shared>);
+
+impl Drop for ClientGuard {
+    fn drop(&mut self) {
+        self.0.clients.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn history_halves_when_full_and_keeps_the_first_point() {
+        let mut s = Status::default();
+        (0..HISTORY + 1).for_each(|k| s.record(k as f64, 1.0));
+        assert_eq!(s.history.len(), HISTORY / 2 + 1);
+        assert_eq!(s.history[0], [0.0, 1.0]);
+        assert_eq!(s.history.last(), Some(&[HISTORY as f64, 1.0]));
+        s.record(f64::NAN, 1.0);
+        assert_eq!(s.history.len(), HISTORY / 2 + 1, "non-finite points are dropped");
+    }
+
+    #[test]
+    fn event_streams_are_capped_and_released() {
+        let shared = Arc::new(Shared::new());
+        let guards: Vec<_> = (0..3).filter_map(|_| shared.join(2)).collect();
+        assert_eq!(guards.len(), 2);
+        drop(guards);
+        assert!(shared.join(2).is_some(), "a dropped stream frees its slot");
+    }
+
+    #[test]
+    fn publishing_keeps_only_the_latest_source() {
+        let shared = Shared::new();
+        let film = |w| Source::Film(radiant::render::Film::new(w, 1, &["final"]));
+        shared.publish(film(1));
+        shared.publish(film(2));
+        assert!(matches!(shared.take(Duration::ZERO), Some(Source::Film(f)) if f.width() == 2));
+        assert!(shared.take(Duration::from_millis(1)).is_none());
+    }
+}

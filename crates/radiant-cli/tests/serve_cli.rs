@@ -1,0 +1,213 @@
+//! `--serve` end to end: a real `radiant` process, talked to with a tiny
+//! HTTP/1.1 client over std's TcpStream. Checks the page, the event
+//! stream and its frames, the answers to bad requests (unknown paths,
+//! large bodies, too many streams) while the render goes on, and that
+//! "stop" and "interrupt" end the run with its outputs written and exit 0.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("radiant-serve-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Starts `radiant ARGS` and returns it with the address of its preview,
+/// read from the URL it prints on stderr.
+fn start(dir: &Path, args: &[&str]) -> (Child, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_radiant"))
+        .current_dir(dir)
+        .args(args)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    let addr = loop {
+        let line = lines.next().expect("radiant exited before printing the preview URL").unwrap();
+        if let Some(rest) = line.split("preview at http://").nth(1) {
+            break rest.trim_end_matches('/').to_string();
+        }
+    };
+    // Keep draining stderr so the child never blocks on a full pipe.
+    std::thread::spawn(move || lines.for_each(drop));
+    (child, addr)
+}
+
+/// One request with `Connection: close`; (status, head, body).
+fn request(addr: &str, method: &str, path: &str, body: &[u8]) -> (u16, String, Vec<u8>) {
+    let mut stream = TcpStream::connect(addr).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    let head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    // A server may answer (413) without reading a large body; the answer
+    // is read even if the rest of the write or the read then fails.
+    let _ = stream.write_all(body);
+    let mut bytes = Vec::new();
+    let mut buf = [0u8; 8192];
+    while let Ok(n) = stream.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        bytes.extend_from_slice(&buf[..n]);
+    }
+    let split = bytes.windows(4).position(|w| w == b"\r\n\r\n").expect("no HTTP head");
+    let head = String::from_utf8_lossy(&bytes[..split]).into_owned();
+    let status = head.split(' ').nth(1).and_then(|s| s.parse().ok()).expect("no status");
+    (status, head, bytes[split + 4..].to_vec())
+}
+
+/// An open event stream.
+struct Events {
+    reader: BufReader<TcpStream>,
+}
+
+impl Events {
+    /// Opens `/events`; `None` when the server refuses (status != 200).
+    fn open(addr: &str) -> Result<Events, u16> {
+        let mut stream = TcpStream::connect(addr).unwrap();
+        stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        write!(stream, "GET /events HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n\r\n").unwrap();
+        let mut reader = BufReader::new(stream);
+        let mut status_line = String::new();
+        reader.read_line(&mut status_line).unwrap();
+        match status_line.split(' ').nth(1).and_then(|s| s.parse::<u16>().ok()) {
+            Some(200) => Ok(Events { reader }),
+            other => Err(other.unwrap_or(0)),
+        }
+    }
+
+    /// The next status event's JSON (chunk-size lines are skipped).
+    fn next(&mut self) -> serde_json::Value {
+        loop {
+            let mut line = String::new();
+            assert!(self.reader.read_line(&mut line).unwrap() > 0, "event stream closed");
+            if let Some(data) = line.strip_prefix("data: ") {
+                return serde_json::from_str(data.trim_end()).unwrap();
+            }
+        }
+    }
+
+    /// Reads events until one shows a frame newer than `after`; its id.
+    fn frame_after(&mut self, after: u64) -> u64 {
+        loop {
+            let frame = self.next()["frame"].as_u64().unwrap();
+            if frame > after {
+                return frame;
+            }
+        }
+    }
+}
+
+/// Waits for the child to exit (at most 30 s) and returns its exit code.
+fn wait(child: &mut Child) -> Option<i32> {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while Instant::now() < deadline {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code();
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    panic!("radiant did not exit after stop");
+}
+
+#[test]
+fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
+    let dir = scratch("render");
+    let args = ["render", "--serve", "127.0.0.1:0", "--width", "64", "--height", "64", "--time", "60", "-o", "out"];
+    let (mut child, addr) = start(&dir, &args);
+
+    let (status, head, page) = request(&addr, "GET", "/", b"");
+    assert_eq!(status, 200);
+    assert!(head.to_ascii_lowercase().contains("content-type: text/html"), "{head}");
+    let page = String::from_utf8_lossy(&page);
+    assert!(page.contains("<script src=\"/app.js\">") && page.contains("id=\"interrupt\""), "{page}");
+    assert_eq!(request(&addr, "GET", "/app.js", b"").0, 200);
+
+    // Two frames over the event stream, each fetched as a PNG.
+    let mut events = Events::open(&addr).unwrap();
+    let first = events.frame_after(0);
+    let second = events.frame_after(first);
+    for id in [first, second] {
+        let (status, head, png) = request(&addr, "GET", &format!("/frame/{id}.png?exposure=1"), b"");
+        assert_eq!(status, 200, "{head}");
+        assert_eq!(&png[..4], b"\x89PNG");
+    }
+    let status = events.next();
+    assert_eq!((status["pass"].as_str(), status["width"].as_u64()), (Some("camera"), Some(64)));
+    assert!(status["spp"].as_f64().unwrap() > 0.0);
+    let (status, _, body) = request(&addr, "GET", "/pixel?x=3&y=60", b"");
+    assert_eq!(status, 200);
+    let pixel: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(pixel["layers"]["final"].as_array().map(Vec::len), Some(3));
+
+    // Bad requests: 4xx or 503, none of them stopping the render.
+    assert_eq!(request(&addr, "GET", "/etc/passwd", b"").0, 404);
+    assert_eq!(request(&addr, "GET", "/../Cargo.toml", b"").0, 404);
+    assert_eq!(request(&addr, "GET", "/frame/x.png", b"").0, 404);
+    assert_eq!(request(&addr, "GET", "/frame/1.png?layer=nope", b"").0, 404);
+    assert_eq!(request(&addr, "GET", "/frame/1.png?exposure=1e9", b"").0, 400);
+    assert_eq!(request(&addr, "GET", "/pixel?x=64&y=0", b"").0, 400);
+    assert_eq!(request(&addr, "GET", "/pixel?x=a", b"").0, 400);
+    assert_eq!(request(&addr, "POST", "/control/launch", b"").0, 404);
+    assert_eq!(request(&addr, "POST", "/control/stop", &[b'x'; 4096]).0, 413);
+    let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
+    assert!(streams[..15].iter().all(Result::is_ok), "16 streams are allowed");
+    assert_eq!(streams[15].as_ref().err(), Some(&503), "the 17th is refused");
+    drop(streams);
+    let later = events.frame_after(second);
+    assert!(child.try_wait().unwrap().is_none(), "the render goes on");
+
+    // Stop and save: exit 0 with the image written.
+    let (status, _, _) = request(&addr, "POST", "/control/stop", b"");
+    assert_eq!(status, 204);
+    assert_eq!(wait(&mut child), Some(0));
+    let image = radiant::io::read_exr(&dir.join("out.exr")).unwrap();
+    assert_eq!((image.width, image.height), (64, 64));
+    assert!(image.mean().r > 0.0 && later > second);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn radiosity_preview_shows_the_pass_and_interrupt_writes_the_outputs() {
+    let dir = scratch("radiosity");
+    let args = [
+        "radiosity", "--builtin", "cornell-box", "--subdivide", "8", "--stop", "0", "--width", "32", "--height",
+        "32", "--output", "box.png", "--serve", "127.0.0.1:0",
+    ];
+    let (mut child, addr) = start(&dir, &args);
+    let mut events = Events::open(&addr).unwrap();
+    let first = events.frame_after(0);
+    let status = events.next();
+    assert_eq!(status["pass"].as_str(), Some("radiosity"));
+    assert!(status["shots"].as_u64().unwrap() >= 1 && status["unshot_fraction"].as_f64().unwrap() < 1.0);
+    assert!(first >= 1);
+    assert_eq!(request(&addr, "POST", "/control/interrupt", b"").0, 204);
+    assert_eq!(wait(&mut child), Some(0), "an interrupt from the page is a normal end");
+    assert!(dir.join("box.png").is_file());
+    assert!(!dir.join("radiosity.ckpt").exists(), "no checkpoint unless asked");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_non_loopback_address_needs_serve_public() {
+    let dir = scratch("public");
+    let out = Command::new(env!("CARGO_BIN_EXE_radiant"))
+        .current_dir(&dir)
+        .args(["render", "--width", "8", "--height", "8", "--spp", "1", "--serve", "0.0.0.0:0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--serve-public"));
+    assert!(!dir.join("radiant.exr").exists(), "nothing rendered");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
