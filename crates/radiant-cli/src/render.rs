@@ -441,6 +441,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut last_write = Instant::now();
     let mut write_error = None;
     let mut on_wave = |p: &Progress, film: &Film| {
+        // First, as a pause blocks here and Ctrl-C may come meanwhile.
+        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
         let flow = bar.advance((p.fraction * 1000.0) as usize, 1000);
         if plan.progress_every.is_some_and(|e| last_write.elapsed() >= e) {
             last_write = Instant::now();
@@ -449,7 +451,6 @@ pub fn run(args: Args) -> Result<()> {
                 return Flow::Stop;
             }
         }
-        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
         if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
     };
     let result = match &solution {

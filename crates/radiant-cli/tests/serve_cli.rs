@@ -123,7 +123,8 @@ fn wait(child: &mut Child) -> Option<i32> {
 #[test]
 fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     let dir = scratch("render");
-    let args = ["render", "--serve", "127.0.0.1:0", "--width", "64", "--height", "64", "--time", "60", "-o", "out"];
+    let args =
+        ["render", "--serve", "127.0.0.1:0", "--width", "64", "--height", "64", "--time", "60", "-o", "out"];
     let (mut child, addr) = start(&dir, &args);
 
     let (status, head, page) = request(&addr, "GET", "/", b"");
@@ -181,8 +182,21 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
 fn radiosity_preview_shows_the_pass_and_interrupt_writes_the_outputs() {
     let dir = scratch("radiosity");
     let args = [
-        "radiosity", "--builtin", "cornell-box", "--subdivide", "8", "--stop", "0", "--width", "32", "--height",
-        "32", "--output", "box.png", "--serve", "127.0.0.1:0",
+        "radiosity",
+        "--builtin",
+        "cornell-box",
+        "--subdivide",
+        "8",
+        "--stop",
+        "0",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--output",
+        "box.png",
+        "--serve",
+        "127.0.0.1:0",
     ];
     let (mut child, addr) = start(&dir, &args);
     let mut events = Events::open(&addr).unwrap();
@@ -195,6 +209,45 @@ fn radiosity_preview_shows_the_pass_and_interrupt_writes_the_outputs() {
     assert_eq!(wait(&mut child), Some(0), "an interrupt from the page is a normal end");
     assert!(dir.join("box.png").is_file());
     assert!(!dir.join("radiosity.ckpt").exists(), "no checkpoint unless asked");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn status(addr: &str) -> serde_json::Value {
+    let (code, _, body) = request(addr, "GET", "/status", b"");
+    assert_eq!(code, 200);
+    serde_json::from_slice(&body).unwrap()
+}
+
+/// Pause holds the render between waves (the wave in flight finishes);
+/// resume lets it go on; Ctrl-C (SIGINT) still stops a paused render with
+/// the image written and exit code 130.
+#[test]
+fn pause_holds_the_render_and_ctrl_c_still_stops_it() {
+    let dir = scratch("pause");
+    let args =
+        ["render", "--serve", "127.0.0.1:0", "--width", "32", "--height", "32", "--time", "60", "-o", "p"];
+    let (mut child, addr) = start(&dir, &args);
+    Events::open(&addr).unwrap().frame_after(0);
+    assert_eq!(request(&addr, "POST", "/control/pause", b"").0, 204);
+    // Longer than a 64 spp wave of 32 x 32 pixels (~65k samples, well
+    // under 0.3 s here), so the render is held when read.
+    std::thread::sleep(Duration::from_millis(600));
+    let held = status(&addr);
+    assert_eq!(held["paused"].as_bool(), Some(true));
+    std::thread::sleep(Duration::from_millis(600));
+    assert_eq!(status(&addr)["spp"], held["spp"], "no samples while paused");
+    assert_eq!(request(&addr, "POST", "/control/resume", b"").0, 204);
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while status(&addr)["spp"] == held["spp"] {
+        assert!(Instant::now() < deadline, "resume did not restart the render");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_eq!(request(&addr, "POST", "/control/pause", b"").0, 204);
+    std::thread::sleep(Duration::from_millis(600));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    assert_eq!(wait(&mut child), Some(130));
+    assert!(dir.join("p.exr").is_file() && dir.join("p.png").is_file());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

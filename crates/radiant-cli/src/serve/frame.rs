@@ -23,7 +23,7 @@ pub enum Source {
     Film(Film),
     /// The radiosity solution so far (display radiosity B_e + ρ_e × ambient
     /// per element, W/m², `bands` per element), to be seen through `camera`.
-    Radiosity { cells: Arc<CellMesh>, bands: usize, display: Vec<f64>, camera: Camera, filter: Filter },
+    Radiosity { cells: Arc<CellMesh>, bands: usize, display: Vec<f64>, camera: Box<Camera>, filter: Filter },
 }
 
 /// One preview image and its layers.
@@ -50,8 +50,11 @@ impl Frame {
             Source::Film(film) => Some(Frame::of_film(id, &film, accuracy)),
             Source::Radiosity { cells, bands, display, camera, filter } => {
                 let view = RadiosityView::new(&cells, bands, &display);
-                let options =
-                    RenderOptions { budget: Budget::Samples(PREVIEW_SPP), filter, ..RenderOptions::default() };
+                let options = RenderOptions {
+                    budget: Budget::Samples(PREVIEW_SPP),
+                    filter,
+                    ..RenderOptions::default()
+                };
                 let output = render_radiosity(&view, &camera, &options, &mut |_, _| Flow::Continue).ok()?;
                 Some(Frame::of_film(id, &output.film, accuracy))
             }
@@ -59,9 +62,12 @@ impl Frame {
     }
 
     fn of_film(id: u64, film: &Film, accuracy: f64) -> Frame {
-        let mut layers = vec![("final".to_string(), film.display_image()), ("stddev".to_string(), std_error(film))];
+        let mut layers =
+            vec![("final".to_string(), film.display_image()), ("stddev".to_string(), std_error(film))];
         if film.layers().len() > 1 {
-            layers.extend(film.layers().iter().filter_map(|l| Some((l.name().to_string(), film.mean_image(l.name())?))));
+            layers.extend(
+                film.layers().iter().filter_map(|l| Some((l.name().to_string(), film.mean_image(l.name())?))),
+            );
         }
         let pixels = film.layer(FINAL_LAYER).or(film.layers().first()).map_or(&[][..], |l| l.pixels());
         let (converged_fraction, noise) = convergence(pixels, accuracy);
@@ -115,7 +121,11 @@ fn std_error(film: &Film) -> Image {
             *s += se * se;
         }
     }
-    Image { width: film.width(), height: film.height(), pixels: sum.into_iter().map(|s| s.map(f64::sqrt)).collect() }
+    Image {
+        width: film.width(),
+        height: film.height(),
+        pixels: sum.into_iter().map(|s| s.map(f64::sqrt)).collect(),
+    }
 }
 
 /// (Converged-pixel fraction, relative RMS noise) of a layer's pixels.

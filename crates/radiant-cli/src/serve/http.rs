@@ -1,6 +1,6 @@
 //! The preview's HTTP server: the embedded page and its two assets, an
 //! event stream of the status (Server-Sent Events, at most one event per
-//! [`FRAME_INTERVAL`]), the newest frame as PNG, pixel values and the
+//! [`FRAME_INTERVAL`]; `/status` gives it once), the newest frame as PNG, pixel values and the
 //! controls. Nothing else is served: no file system access, unknown paths
 //! are 404, request bodies over [`MAX_BODY`] bytes are 413 and event
 //! streams beyond [`MAX_STREAMS`] are 503.
@@ -57,6 +57,7 @@ fn router(shared: Arc<Shared>) -> Router {
         .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", SCRIPT) }))
         .route("/style.css", get(|| async { asset("text/css; charset=utf-8", STYLE) }))
         .route("/events", get(events))
+        .route("/status", get(status))
         .route("/frame/{file}", get(frame))
         .route("/pixel", get(pixel))
         .route("/control/{action}", post(control))
@@ -90,17 +91,28 @@ async fn events(State(shared): SharedState) -> Response {
         return (StatusCode::SERVICE_UNAVAILABLE, "too many preview connections\n").into_response();
     };
     let rx = shared.version.subscribe();
-    let stream = futures_util::stream::unfold((rx, shared, guard, true), |(mut rx, shared, guard, first)| async move {
-        if !first {
-            tokio::time::sleep(FRAME_INTERVAL).await;
-            rx.changed().await.ok()?;
-        }
-        rx.borrow_and_update();
-        let text = serde_json::to_string(&*lock(&shared.status)).ok()?;
-        let event = Event::default().event("status").data(text);
-        Some((Ok::<_, Infallible>(event), (rx, shared, guard, false)))
-    });
+    let stream = futures_util::stream::unfold(
+        (rx, shared, guard, true),
+        |(mut rx, shared, guard, first)| async move {
+            if !first {
+                tokio::time::sleep(FRAME_INTERVAL).await;
+                rx.changed().await.ok()?;
+            }
+            rx.borrow_and_update();
+            let text = serde_json::to_string(&*lock(&shared.status)).ok()?;
+            let event = Event::default().event("status").data(text);
+            Some((Ok::<_, Infallible>(event), (rx, shared, guard, false)))
+        },
+    );
     Sse::new(stream).keep_alive(KeepAlive::default()).into_response()
+}
+
+/// `/status`: the status the events carry, once.
+async fn status(State(shared): SharedState) -> Response {
+    match serde_json::to_string(&*lock(&shared.status)) {
+        Ok(text) => json(text),
+        Err(_) => StatusCode::INTERNAL_SERVER_ERROR.into_response(),
+    }
 }
 
 #[derive(serde::Deserialize)]
@@ -111,7 +123,11 @@ struct FrameQuery {
 }
 
 /// `/frame/N.png`: the newest frame (N only tells caches apart).
-async fn frame(State(shared): SharedState, Path(file): Path<String>, Query(q): Query<FrameQuery>) -> Response {
+async fn frame(
+    State(shared): SharedState,
+    Path(file): Path<String>,
+    Query(q): Query<FrameQuery>,
+) -> Response {
     if file.strip_suffix(".png").and_then(|n| n.parse::<u64>().ok()).is_none() {
         return not_found();
     }
@@ -122,7 +138,9 @@ async fn frame(State(shared): SharedState, Path(file): Path<String>, Query(q): Q
     let Some(frame) = shared.latest_frame() else { return not_found() };
     let layer = q.layer.unwrap_or_else(|| "final".into());
     match tokio::task::spawn_blocking(move || frame.png(&layer, exposure)).await {
-        Ok(Some(png)) => ([(header::CONTENT_TYPE, "image/png"), (header::CACHE_CONTROL, "no-store")], png).into_response(),
+        Ok(Some(png)) => {
+            ([(header::CONTENT_TYPE, "image/png"), (header::CACHE_CONTROL, "no-store")], png).into_response()
+        }
         _ => not_found(),
     }
 }

@@ -76,7 +76,8 @@ pub struct Preview {
 
 /// The address `--serve` names, resolved.
 fn address(text: &str) -> Result<SocketAddr> {
-    let bad = |why: String| bad_input_msg(format!("--serve {text}: {why} (give HOST:PORT, e.g. {DEFAULT_ADDR})"));
+    let bad =
+        |why: String| bad_input_msg(format!("--serve {text}: {why} (give HOST:PORT, e.g. {DEFAULT_ADDR})"));
     let mut addrs = text.to_socket_addrs().map_err(|e| bad(e.to_string()))?;
     addrs.next().ok_or_else(|| bad("no address".into()))
 }
@@ -105,7 +106,12 @@ impl Preview {
         http::spawn(listener, shared.clone())?;
         spawn_worker(shared.clone(), accuracy.unwrap_or(DEFAULT_ACCURACY))?;
         eprintln!("radiant: preview at http://{bound}/");
-        Ok(Some(Preview { shared, last_publish: Cell::new(None), cells: RefCell::new(None), view: Cell::new(None) }))
+        Ok(Some(Preview {
+            shared,
+            last_publish: Cell::new(None),
+            cells: RefCell::new(None),
+            view: Cell::new(None),
+        }))
     }
 
     fn begin(&self, pass: Pass, plot: &'static str) {
@@ -167,7 +173,13 @@ impl Preview {
             }
         };
         let display = state.display_radiosity(system);
-        self.shared.publish(Source::Radiosity { cells, bands: system.bands(), display, camera, filter });
+        self.shared.publish(Source::Radiosity {
+            cells,
+            bands: system.bands(),
+            display,
+            camera: Box::new(camera),
+            filter,
+        });
     }
 
     /// Records a camera wave, publishes a copy of the film when a frame is
@@ -177,7 +189,8 @@ impl Preview {
         let elapsed = p.elapsed.as_secs_f64();
         let eta = (p.fraction > 0.0).then(|| elapsed * (1.0 - p.fraction) / p.fraction);
         self.shared.update(|s| {
-            (s.elapsed_s, s.spp, s.min_spp, s.max_spp) = (elapsed, p.samples as f64 / pixels, p.min_spp, p.max_spp);
+            (s.elapsed_s, s.spp, s.min_spp, s.max_spp) =
+                (elapsed, p.samples as f64 / pixels, p.min_spp, p.max_spp);
             (s.fraction, s.eta_s) = (p.fraction, eta);
         });
         if self.due() || p.fraction >= 1.0 {
@@ -212,18 +225,20 @@ impl Preview {
         c.stop || c.interrupt
     }
 
-    /// Shows the last published frame and "done", giving open pages a
-    /// moment to receive them before the program exits.
+    /// Shows the last published frame and "done" to open pages, giving
+    /// them a moment to receive both before the program exits.
     pub fn finish(&self) {
+        if self.shared.clients.load(std::sync::atomic::Ordering::SeqCst) == 0 {
+            self.shared.update(|s| s.pass = Pass::Done);
+            return;
+        }
         let deadline = Instant::now() + 4 * FRAME_INTERVAL;
         while lock(&self.shared.slot).is_some() && Instant::now() < deadline {
             std::thread::sleep(FRAME_INTERVAL / 10);
         }
         std::thread::sleep(FRAME_INTERVAL);
         self.shared.update(|s| s.pass = Pass::Done);
-        if self.shared.clients.load(std::sync::atomic::Ordering::SeqCst) > 0 {
-            std::thread::sleep(2 * FRAME_INTERVAL);
-        }
+        std::thread::sleep(2 * FRAME_INTERVAL);
     }
 }
 
@@ -231,7 +246,8 @@ impl Preview {
 /// one per [`FRAME_INTERVAL`], in its own one-thread pool so the solver's
 /// threads are left alone.
 fn spawn_worker(shared: Arc<Shared>, accuracy: f64) -> Result<()> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).thread_name(|_| "preview-render".into()).build()?;
+    let pool =
+        rayon::ThreadPoolBuilder::new().num_threads(1).thread_name(|_| "preview-render".into()).build()?;
     std::thread::Builder::new().name("preview-frames".into()).spawn(move || {
         let mut id = 0;
         loop {

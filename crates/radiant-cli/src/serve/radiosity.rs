@@ -9,7 +9,9 @@ use super::{Gate, Preview};
 use radiant::io::CellMesh;
 use radiant::progress::Flow;
 use radiant::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene};
-use radiant::render::{DiffuseOptics, Filter, RadiosityError, RadiositySettings, RadiositySolution, RadiosityView};
+use radiant::render::{
+    DiffuseOptics, Filter, RadiosityError, RadiositySettings, RadiositySolution, RadiosityView,
+};
 use radiant::scene::Scene;
 
 /// Meshes `scene`, shoots until `settings.stop`, Ctrl-C, or the user's

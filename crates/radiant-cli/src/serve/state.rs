@@ -182,7 +182,8 @@ impl Shared {
 
     /// An event-stream slot, or `None` when `max` streams are open.
     pub fn join(self: &Arc<Self>, max: usize) -> Option<ClientGuard> {
-        let taken = self.clients.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| (n < max).then_some(n + 1));
+        let taken =
+            self.clients.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| (n < max).then_some(n + 1));
         taken.ok().map(|_| ClientGuard(self.clone()))
     }
 }

@@ -11,6 +11,8 @@ let loading = false;
 let pixelBusy = false;
 let pixelNext = null;
 window.framesShown = 0;
+// When each new frame appeared (ms), for the browser test's freshness check.
+window.frameTimes = [];
 
 function wanted() {
   return { frame: status ? status.frame : 0, layer: $("layer").value, exposure: $("exposure").value };
@@ -24,7 +26,10 @@ function loadFrame() {
   const next = new Image();
   next.onload = () => {
     img.src = next.src;
-    if (w.frame !== shown.frame) window.framesShown += 1;
+    if (w.frame !== shown.frame) {
+      window.framesShown += 1;
+      window.frameTimes.push(performance.now());
+    }
     shown = w;
     img.dataset.frame = String(w.frame);
     loading = false;
