@@ -6,7 +6,7 @@
 //! streams beyond [`MAX_STREAMS`] are 503.
 
 use super::FRAME_INTERVAL;
-use super::state::{Shared, lock};
+use super::state::{Pass, Shared, lock};
 use axum::Router;
 use axum::body::Bytes;
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
@@ -85,25 +85,28 @@ fn json(text: String) -> Response {
 }
 
 /// The status as an event stream: one event at once, then one per
-/// change, at most one per `FRAME_INTERVAL`.
+/// change, at most one per `FRAME_INTERVAL`, ending after "done".
 async fn events(State(shared): SharedState) -> Response {
     let Some(guard) = shared.join(MAX_STREAMS) else {
         return (StatusCode::SERVICE_UNAVAILABLE, "too many preview connections\n").into_response();
     };
     let rx = shared.version.subscribe();
-    let stream = futures_util::stream::unfold(
-        (rx, shared, guard, true),
-        |(mut rx, shared, guard, first)| async move {
-            if !first {
-                tokio::time::sleep(FRAME_INTERVAL).await;
-                rx.changed().await.ok()?;
-            }
-            rx.borrow_and_update();
-            let text = serde_json::to_string(&*lock(&shared.status)).ok()?;
-            let event = Event::default().event("status").data(text);
-            Some((Ok::<_, Infallible>(event), (rx, shared, guard, false)))
-        },
-    );
+    // State: the change receiver, the slot guard, and whether the next
+    // event is the first (sent at once) or comes after "done" (none).
+    let start = (rx, shared, guard, Some(true));
+    let stream = futures_util::stream::unfold(start, |(mut rx, shared, guard, first)| async move {
+        if !first? {
+            tokio::time::sleep(FRAME_INTERVAL).await;
+            rx.changed().await.ok()?;
+        }
+        rx.borrow_and_update();
+        let (text, done) = {
+            let status = lock(&shared.status);
+            (serde_json::to_string(&*status).ok()?, status.pass == Pass::Done)
+        };
+        let event = Event::default().event("status").data(text);
+        Some((Ok::<_, Infallible>(event), (rx, shared, guard, (!done).then_some(false))))
+    });
     Sse::new(stream).keep_alive(KeepAlive::default()).into_response()
 }
 

@@ -225,20 +225,22 @@ impl Preview {
         c.stop || c.interrupt
     }
 
-    /// Shows the last published frame and "done" to open pages, giving
-    /// them a moment to receive both before the program exits.
+    /// Shows the last published frame and "done" to open pages, waiting
+    /// (at most two seconds) until the frame is made and every page's event
+    /// stream has sent "done" and ended.
     pub fn finish(&self) {
-        if self.shared.clients.load(std::sync::atomic::Ordering::SeqCst) == 0 {
-            self.shared.update(|s| s.pass = Pass::Done);
-            return;
+        let open = || self.shared.clients.load(std::sync::atomic::Ordering::SeqCst) > 0;
+        let deadline = Instant::now() + 8 * FRAME_INTERVAL;
+        let wait = |until: &dyn Fn() -> bool| {
+            while !until() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        };
+        if open() {
+            wait(&|| self.shared.idle(false));
         }
-        let deadline = Instant::now() + 4 * FRAME_INTERVAL;
-        while lock(&self.shared.slot).is_some() && Instant::now() < deadline {
-            std::thread::sleep(FRAME_INTERVAL / 10);
-        }
-        std::thread::sleep(FRAME_INTERVAL);
         self.shared.update(|s| s.pass = Pass::Done);
-        std::thread::sleep(2 * FRAME_INTERVAL);
+        wait(&|| !open());
     }
 }
 
@@ -264,6 +266,7 @@ fn spawn_worker(shared: Arc<Shared>, accuracy: f64) -> Result<()> {
                     }
                 });
             }
+            shared.idle(true);
             std::thread::sleep(FRAME_INTERVAL.saturating_sub(started.elapsed()));
         }
     })?;

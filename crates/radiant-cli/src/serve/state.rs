@@ -94,13 +94,21 @@ impl Status {
     }
 }
 
+/// The latest-value slot, and whether the worker is making a frame of a
+/// source it took.
+#[derive(Default)]
+struct Slot {
+    source: Option<Source>,
+    busy: bool,
+}
+
 /// State shared by the solver thread, the frame worker and the server.
 pub struct Shared {
     pub controls: Mutex<Controls>,
     /// Signalled when a pause ends or a stop is asked.
     pub resumed: Condvar,
-    /// The latest source the solver published, not yet turned into a frame.
-    pub slot: Mutex<Option<Source>>,
+    /// The latest source the solver published, not yet taken by the worker.
+    slot: Mutex<Slot>,
     pub slot_filled: Condvar,
     pub status: Mutex<Status>,
     pub frame: RwLock<Option<Arc<Frame>>>,
@@ -117,7 +125,7 @@ impl Shared {
         Shared {
             controls: Mutex::new(Controls::default()),
             resumed: Condvar::new(),
-            slot: Mutex::new(None),
+            slot: Mutex::new(Slot::default()),
             slot_filled: Condvar::new(),
             status: Mutex::new(Status::default()),
             frame: RwLock::new(None),
@@ -146,18 +154,30 @@ impl Shared {
 
     /// Replaces the slot's content with a newer source.
     pub fn publish(&self, source: Source) {
-        *lock(&self.slot) = Some(source);
+        lock(&self.slot).source = Some(source);
         self.slot_filled.notify_one();
     }
 
-    /// Waits up to `timeout` for a published source and takes it.
+    /// Waits up to `timeout` for a published source and takes it; the
+    /// worker is then busy until [`Shared::store_frame`] or
+    /// [`Shared::idle`]'s `done`.
     pub fn take(&self, timeout: Duration) -> Option<Source> {
         let guard = lock(&self.slot);
         let (mut guard, _) = self
             .slot_filled
-            .wait_timeout_while(guard, timeout, |s| s.is_none())
+            .wait_timeout_while(guard, timeout, |s| s.source.is_none())
             .unwrap_or_else(PoisonError::into_inner);
-        guard.take()
+        let source = guard.source.take();
+        guard.busy = source.is_some();
+        source
+    }
+
+    /// With `done`, marks the worker's frame as made; returns true when
+    /// every published source has been made into a frame (or replaced).
+    pub fn idle(&self, done: bool) -> bool {
+        let mut slot = lock(&self.slot);
+        slot.busy &= !done;
+        slot.source.is_none() && !slot.busy
     }
 
     pub fn latest_frame(&self) -> Option<Arc<Frame>> {
@@ -227,7 +247,10 @@ mod tests {
         let film = |w| Source::Film(radiant::render::Film::new(w, 1, &["final"]));
         shared.publish(film(1));
         shared.publish(film(2));
+        assert!(!shared.idle(false), "a source waits");
         assert!(matches!(shared.take(Duration::ZERO), Some(Source::Film(f)) if f.width() == 2));
+        assert!(!shared.idle(false), "the worker is making its frame");
+        assert!(shared.idle(true));
         assert!(shared.take(Duration::from_millis(1)).is_none());
     }
 }
