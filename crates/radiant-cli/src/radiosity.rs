@@ -27,7 +27,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant radiosity --builtin cornell-box --receiver-side --log conv.csv --json
   radiant radiosity --builtin cornell-box --subdivide 4 --adaptive 0.3 --output box.vtu
   radiant radiosity --builtin cornell-box --checkpoint run.ckpt --checkpoint-every 30 --output a.png
-  radiant radiosity --builtin cornell-box --resume run.ckpt --output a.png";
+  radiant radiosity --builtin cornell-box --resume run.ckpt --output a.png
+  radiant radiosity --builtin cornell-box --subdivide 8 --stop 0 --output a.png --serve 127.0.0.1:0";
 
 /// Checkpoint written on an interrupt when no --checkpoint was given.
 const DEFAULT_CHECKPOINT: &str = "radiosity.ckpt";

@@ -36,7 +36,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --builtin cornell-box --write-scene box.toml          # export, no render
   radiant render --width 64 --height 64 --spp 16 --json --quiet
   radiant render model.obj --eye 0,1,5 --target 0,0.5,0 --fov 45 --spp 64
-  radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad";
+  radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
+  radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

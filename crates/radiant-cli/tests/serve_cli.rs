@@ -41,10 +41,20 @@ fn start(dir: &Path, args: &[&str]) -> (Child, String) {
 
 /// One request with `Connection: close`; (status, head, body).
 fn request(addr: &str, method: &str, path: &str, body: &[u8]) -> (u16, String, Vec<u8>) {
+    request_with(addr, method, path, "", body)
+}
+
+/// A control request as the page sends it (with its header); the status.
+fn control(addr: &str, action: &str, body: &[u8]) -> u16 {
+    request_with(addr, "POST", &format!("/control/{action}"), "x-radiant-control: 1\r\n", body).0
+}
+
+/// [`request`] with extra header lines (each ending in CRLF).
+fn request_with(addr: &str, method: &str, path: &str, headers: &str, body: &[u8]) -> (u16, String, Vec<u8>) {
     let mut stream = TcpStream::connect(addr).unwrap();
     stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
     let head = format!(
-        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\n{headers}Content-Length: {}\r\nConnection: close\r\n\r\n",
         body.len()
     );
     stream.write_all(head.as_bytes()).unwrap();
@@ -159,8 +169,13 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     assert_eq!(request(&addr, "GET", "/frame/1.png?exposure=1e9", b"").0, 400);
     assert_eq!(request(&addr, "GET", "/pixel?x=64&y=0", b"").0, 400);
     assert_eq!(request(&addr, "GET", "/pixel?x=a", b"").0, 400);
-    assert_eq!(request(&addr, "POST", "/control/launch", b"").0, 404);
-    assert_eq!(request(&addr, "POST", "/control/stop", &[b'x'; 4096]).0, 413);
+    assert_eq!(control(&addr, "launch", b""), 404);
+    assert_eq!(control(&addr, "stop", &[b'x'; 4096]), 413);
+    assert_eq!(
+        request(&addr, "POST", "/control/stop", b"").0,
+        403,
+        "no control header: another origin's page"
+    );
     let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
     assert!(streams[..15].iter().all(Result::is_ok), "16 streams are allowed");
     assert_eq!(streams[15].as_ref().err(), Some(&503), "the 17th is refused");
@@ -169,8 +184,7 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     assert!(child.try_wait().unwrap().is_none(), "the render goes on");
 
     // Stop and save: exit 0 with the image written.
-    let (status, _, _) = request(&addr, "POST", "/control/stop", b"");
-    assert_eq!(status, 204);
+    assert_eq!(control(&addr, "stop", b""), 204);
     assert_eq!(wait(&mut child), Some(0));
     let image = radiant::io::read_exr(&dir.join("out.exr")).unwrap();
     assert_eq!((image.width, image.height), (64, 64));
@@ -205,7 +219,7 @@ fn radiosity_preview_shows_the_pass_and_interrupt_writes_the_outputs() {
     assert_eq!(status["pass"].as_str(), Some("radiosity"));
     assert!(status["shots"].as_u64().unwrap() >= 1 && status["unshot_fraction"].as_f64().unwrap() < 1.0);
     assert!(first >= 1);
-    assert_eq!(request(&addr, "POST", "/control/interrupt", b"").0, 204);
+    assert_eq!(control(&addr, "interrupt", b""), 204);
     assert_eq!(wait(&mut child), Some(0), "an interrupt from the page is a normal end");
     assert!(dir.join("box.png").is_file());
     assert!(!dir.join("radiosity.ckpt").exists(), "no checkpoint unless asked");
@@ -228,7 +242,7 @@ fn pause_holds_the_render_and_ctrl_c_still_stops_it() {
         ["render", "--serve", "127.0.0.1:0", "--width", "32", "--height", "32", "--time", "60", "-o", "p"];
     let (mut child, addr) = start(&dir, &args);
     Events::open(&addr).unwrap().frame_after(0);
-    assert_eq!(request(&addr, "POST", "/control/pause", b"").0, 204);
+    assert_eq!(control(&addr, "pause", b""), 204);
     // Longer than a 64 spp wave of 32 x 32 pixels (~65k samples, well
     // under 0.3 s here), so the render is held when read.
     std::thread::sleep(Duration::from_millis(600));
@@ -236,13 +250,13 @@ fn pause_holds_the_render_and_ctrl_c_still_stops_it() {
     assert_eq!(held["paused"].as_bool(), Some(true));
     std::thread::sleep(Duration::from_millis(600));
     assert_eq!(status(&addr)["spp"], held["spp"], "no samples while paused");
-    assert_eq!(request(&addr, "POST", "/control/resume", b"").0, 204);
+    assert_eq!(control(&addr, "resume", b""), 204);
     let deadline = Instant::now() + Duration::from_secs(10);
     while status(&addr)["spp"] == held["spp"] {
         assert!(Instant::now() < deadline, "resume did not restart the render");
         std::thread::sleep(Duration::from_millis(50));
     }
-    assert_eq!(request(&addr, "POST", "/control/pause", b"").0, 204);
+    assert_eq!(control(&addr, "pause", b""), 204);
     std::thread::sleep(Duration::from_millis(600));
     let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(killed.success());

@@ -1,7 +1,7 @@
 //! The preview's HTTP server: the embedded page and its two assets, an
 //! event stream of the status (Server-Sent Events, at most one event per
 //! [`FRAME_INTERVAL`]; `/status` gives it once), the newest frame as PNG, pixel values and the
-//! controls. Nothing else is served: no file system access, unknown paths
+//! controls (for our page only). Nothing else is served: no file system access, unknown paths
 //! are 404, request bodies over [`MAX_BODY`] bytes are 413 and event
 //! streams beyond [`MAX_STREAMS`] are 503.
 
@@ -10,7 +10,7 @@ use super::state::{Pass, Shared, lock};
 use axum::Router;
 use axum::body::Bytes;
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
-use axum::http::{StatusCode, header};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
@@ -22,6 +22,9 @@ const MAX_BODY: usize = 1024;
 
 /// Most event streams open at once.
 const MAX_STREAMS: usize = 16;
+
+/// The header a control request must carry.
+const CONTROL_HEADER: &str = "x-radiant-control";
 
 /// Largest exposure accepted, in stops either way.
 const MAX_EXPOSURE: f64 = 40.0;
@@ -165,9 +168,19 @@ async fn pixel(State(shared): SharedState, Query(q): Query<PixelQuery>) -> Respo
     json(serde_json::json!({ "frame": frame.id, "x": q.x, "y": q.y, "layers": layers }).to_string())
 }
 
-/// `POST /control/{pause,resume,interrupt,stop}`. The body is read (and
-/// so limited) but not used.
-async fn control(State(shared): SharedState, Path(action): Path<String>, _body: Bytes) -> Response {
+/// `POST /control/{pause,resume,interrupt,stop}` with the header
+/// [`CONTROL_HEADER`]: a page of another origin cannot send it without a
+/// CORS preflight, which is never granted, so only our page controls the
+/// run. The body is read (and so limited) but not used.
+async fn control(
+    State(shared): SharedState,
+    Path(action): Path<String>,
+    headers: HeaderMap,
+    _body: Bytes,
+) -> Response {
+    if !headers.contains_key(CONTROL_HEADER) {
+        return (StatusCode::FORBIDDEN, "controls need the x-radiant-control header\n").into_response();
+    }
     match action.as_str() {
         "pause" => shared.control(|c| c.paused = true),
         "resume" => shared.control(|c| c.paused = false),

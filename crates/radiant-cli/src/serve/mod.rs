@@ -44,7 +44,8 @@ const DEFAULT_ADDR: &str = "127.0.0.1:8080";
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ServeArgs {
     /// Live preview in the browser at ADDR (default 127.0.0.1:8080; port 0
-    /// picks a free port; the URL is printed on stderr).
+    /// picks a free port; the URL is printed on stderr). Give it after the
+    /// scene file, or as --serve=ADDR.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
     pub serve: Option<String>,
     /// Allows a --serve address other machines can reach (no

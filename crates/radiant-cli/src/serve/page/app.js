@@ -115,7 +115,7 @@ function onStatus(s) {
 }
 
 function send(action) {
-  fetch(`/control/${action}`, { method: "POST" });
+  fetch(`/control/${action}`, { method: "POST", headers: { "x-radiant-control": "1" } });
 }
 
 function readPixel(x, y) {
