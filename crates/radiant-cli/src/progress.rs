@@ -1,8 +1,9 @@
-//! Terminal progress: an indicatif bar (hidden when stderr is not a terminal
-//! or with `--quiet`) that also carries the Ctrl-C stop flag.
+//! Terminal progress: indicatif bars (hidden when stderr is not a terminal
+//! or with `--quiet`) that also carry the Ctrl-C stop flag.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use radiant::progress::{Flow, Progress};
+use radiant::radiosity::ShotReport;
 use std::io::IsTerminal;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -39,6 +40,19 @@ impl Bar {
     /// A bar for `total` units of `what` (e.g. "rows"); hidden when quiet or
     /// when stderr is not a terminal.
     pub fn new(total: usize, what: &str, quiet: bool) -> Bar {
+        let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} (eta {{eta}})");
+        Bar::with_template(total, &template, quiet)
+    }
+
+    /// A bar for progressive refinement radiosity down to the unshot
+    /// fraction `stop`: the unshot power falls roughly geometrically with
+    /// the shots, so the bar shows log(unshot) / log(stop) (in ‰; a `stop`
+    /// of 0 is drawn as 1e-6), with the shots and the unshot fraction.
+    pub fn radiosity(quiet: bool) -> Bar {
+        Bar::with_template(1000, "{elapsed_precise} [{bar:40}] {msg}", quiet)
+    }
+
+    fn with_template(total: usize, template: &str, quiet: bool) -> Bar {
         let bar = ProgressBar::with_draw_target(
             Some(total as u64),
             if quiet || !std::io::stderr().is_terminal() {
@@ -47,12 +61,24 @@ impl Bar {
                 ProgressDrawTarget::stderr()
             },
         );
-        let template = format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} (eta {{eta}})");
-        if let Ok(style) = ProgressStyle::with_template(&template) {
+        if let Ok(style) = ProgressStyle::with_template(template) {
             bar.set_style(style.progress_chars("=> "));
         }
         bar.enable_steady_tick(Duration::from_millis(250));
         Bar { bar }
+    }
+
+    /// Shows a shot of a radiosity pass stopping at unshot fraction `stop`;
+    /// stops the pass on Ctrl-C.
+    pub fn shot(&self, report: &ShotReport, stop: f64) -> Flow {
+        let goal = stop.max(1e-6).ln();
+        let done = report.unshot_fraction.max(1e-300).ln() / goal;
+        self.bar.set_position((done.clamp(0.0, 1.0) * 1000.0) as u64);
+        self.bar.set_message(format!(
+            "{} shots, unshot {:.3e} (stop {stop:.1e})",
+            report.shots, report.unshot_fraction
+        ));
+        if stop_requested() { Flow::Stop } else { Flow::Continue }
     }
 
     /// Removes the bar from the terminal.

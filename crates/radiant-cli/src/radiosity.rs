@@ -249,8 +249,10 @@ fn solve(
     if let Some(p) = preview {
         p.begin_radiosity(*scene.camera(), radiant::render::Filter::default());
     }
+    let bar = crate::progress::Bar::radiosity(args.common.quiet);
     let reason = prr.run(&rule, |report, system, state| {
         log.push(*report);
+        let flow = bar.shot(report, args.stop);
         if let Some(path) = &args.checkpoint
             && last_checkpoint.elapsed().as_secs_f64() >= args.checkpoint_every
         {
@@ -261,8 +263,10 @@ fn solve(
             last_checkpoint = Instant::now();
         }
         let user_stop = preview.is_some_and(|p| p.shot(report, system, state) != Gate::Go);
-        if crate::progress::stop_requested() || user_stop { Flow::Stop } else { Flow::Continue }
-    })?;
+        if flow == Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
+    });
+    bar.finish();
+    let reason = reason?;
     if let Some(e) = checkpoint_error {
         return Err(e);
     }

@@ -393,19 +393,16 @@ fn solve(
     quiet: bool,
     preview: Option<&Preview>,
 ) -> Result<RadiositySolution> {
-    let mut on_shot = |_: &radiant::radiosity::ShotReport| {
-        if crate::progress::stop_requested() {
-            radiant::progress::Flow::Stop
-        } else {
-            radiant::progress::Flow::Continue
-        }
-    };
+    let bar = Bar::radiosity(quiet);
+    let mut on_shot =
+        |report: &radiant::radiosity::ShotReport| bar.shot(report, settings.stop.unshot_fraction);
     let start = Instant::now();
     let solution = match preview {
-        Some(p) => crate::serve::solve_radiosity(&plan.scene, settings, plan.options.filter, p),
+        Some(p) => crate::serve::solve_radiosity(&plan.scene, settings, plan.options.filter, p, &mut on_shot),
         None => solve_radiosity(&plan.scene, settings, &mut on_shot),
-    }
-    .input()?;
+    };
+    bar.finish();
+    let solution = solution.input()?;
     if !quiet {
         solution.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
         eprintln!(

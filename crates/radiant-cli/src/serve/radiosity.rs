@@ -8,19 +8,21 @@
 use super::{Gate, Preview};
 use radiant::io::CellMesh;
 use radiant::progress::Flow;
-use radiant::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene};
+use radiant::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene, ShotReport};
 use radiant::render::{
     DiffuseOptics, Filter, RadiosityError, RadiositySettings, RadiositySolution, RadiosityView,
 };
 use radiant::scene::Scene;
 
-/// Meshes `scene`, shoots until `settings.stop`, Ctrl-C, or the user's
-/// interrupt or stop, and returns the display radiosity as a view.
+/// Meshes `scene`, shoots until `settings.stop`, `observe` (called after
+/// every shot) or the user's interrupt or stop says stop, and returns the
+/// display radiosity as a view.
 pub fn solve_radiosity(
     scene: &Scene,
     settings: &RadiositySettings,
     filter: Filter,
     preview: &Preview,
+    observe: &mut dyn FnMut(&ShotReport) -> Flow,
 ) -> Result<RadiositySolution, RadiosityError> {
     let optics = DiffuseOptics::of(scene);
     let patches = scene.mesh().subdivided(settings.patches);
@@ -30,7 +32,7 @@ pub fn solve_radiosity(
     preview.begin_radiosity(*scene.camera(), filter);
     let reason = prr.run(&settings.stop, |report, state| {
         let gate = preview.shot(report, &system, state);
-        if crate::progress::stop_requested() || gate != Gate::Go { Flow::Stop } else { Flow::Continue }
+        if observe(report) == Flow::Stop || gate != Gate::Go { Flow::Stop } else { Flow::Continue }
     });
     preview.radiosity_frame(&system, prr.state(), true);
     let cells = CellMesh::welded(system.elements());
