@@ -239,14 +239,23 @@ fn status(addr: &str) -> serde_json::Value {
 fn pause_holds_the_render_and_ctrl_c_still_stops_it() {
     let dir = scratch("pause");
     let args =
-        ["render", "--serve", "127.0.0.1:0", "--width", "32", "--height", "32", "--time", "60", "-o", "p"];
+        ["render", "--serve", "127.0.0.1:0", "--width", "16", "--height", "16", "--time", "60", "-o", "p"];
     let (mut child, addr) = start(&dir, &args);
     Events::open(&addr).unwrap().frame_after(0);
     assert_eq!(control(&addr, "pause", b""), 204);
-    // Longer than a 64 spp wave of 32 x 32 pixels (~65k samples, well
-    // under 0.3 s here), so the render is held when read.
-    std::thread::sleep(Duration::from_millis(600));
-    let held = status(&addr);
+    // The wave in flight (at most 64 spp of 16 x 16 pixels, ~16k samples:
+    // tens of ms here) finishes, then the sample count holds.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut held = status(&addr);
+    loop {
+        std::thread::sleep(Duration::from_millis(400));
+        let now = status(&addr);
+        if now["spp"] == held["spp"] {
+            break;
+        }
+        assert!(Instant::now() < deadline, "pause did not hold the render");
+        held = now;
+    }
     assert_eq!(held["paused"].as_bool(), Some(true));
     std::thread::sleep(Duration::from_millis(600));
     assert_eq!(status(&addr)["spp"], held["spp"], "no samples while paused");
