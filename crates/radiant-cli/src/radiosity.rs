@@ -6,6 +6,7 @@ mod output;
 
 use crate::Common;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
+use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::geom::Subdivision;
@@ -26,7 +27,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant radiosity --builtin cornell-box --receiver-side --log conv.csv --json
   radiant radiosity --builtin cornell-box --subdivide 4 --adaptive 0.3 --output box.vtu
   radiant radiosity --builtin cornell-box --checkpoint run.ckpt --checkpoint-every 30 --output a.png
-  radiant radiosity --builtin cornell-box --resume run.ckpt --output a.png";
+  radiant radiosity --builtin cornell-box --resume run.ckpt --output a.png
+  radiant radiosity --builtin cornell-box --subdivide 8 --stop 0 --output a.png --serve 127.0.0.1:0";
 
 /// Checkpoint written on an interrupt when no --checkpoint was given.
 const DEFAULT_CHECKPOINT: &str = "radiosity.ckpt";
@@ -104,6 +106,8 @@ pub struct Args {
     pub width: Option<u32>,
     #[arg(long, requires = "width")]
     pub height: Option<u32>,
+    #[command(flatten)]
+    pub serve: ServeArgs,
     #[command(flatten)]
     pub common: Common,
 }
@@ -193,7 +197,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => AdaptiveRefinement::new(system.clone(), kind, adaptive),
     };
-    solve(&args, &scene, &system, prr)
+    let preview = Preview::start(&args.serve, None)?;
+    solve(&args, &scene, &system, prr, preview.as_ref())
 }
 
 /// Reads and checks a checkpoint; any problem is bad input naming the file.
@@ -224,7 +229,13 @@ fn write_checkpoint(
     Ok(file.commit()?)
 }
 
-fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRefinement) -> Result<()> {
+fn solve(
+    args: &Args,
+    scene: &Scene,
+    base: &RadiosityScene,
+    mut prr: AdaptiveRefinement,
+    preview: Option<&Preview>,
+) -> Result<()> {
     let rule = StopRule { unshot_fraction: args.stop, max_shots: args.max_shots, max_seconds: args.time };
     let mut log = vec![ShotReport {
         shots: prr.state().shots,
@@ -235,8 +246,13 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
     let mut checkpoint_error = None;
+    if let Some(p) = preview {
+        p.begin_radiosity(*scene.camera(), radiant::render::Filter::default());
+    }
+    let bar = crate::progress::Bar::radiosity(args.common.quiet);
     let reason = prr.run(&rule, |report, system, state| {
         log.push(*report);
+        let flow = bar.shot(report, args.stop);
         if let Some(path) = &args.checkpoint
             && last_checkpoint.elapsed().as_secs_f64() >= args.checkpoint_every
         {
@@ -246,14 +262,20 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
             }
             last_checkpoint = Instant::now();
         }
-        if crate::progress::stop_requested() { Flow::Stop } else { Flow::Continue }
-    })?;
+        let user_stop = preview.is_some_and(|p| p.shot(report, system, state) != Gate::Go);
+        if flow == Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
+    });
+    bar.finish();
+    let reason = reason?;
     if let Some(e) = checkpoint_error {
         return Err(e);
     }
     let seconds = start.elapsed().as_secs_f64();
     let (system, state) = (prr.scene(), prr.state());
-    let interrupted = reason == StopReason::Interrupted;
+    if let Some(p) = preview {
+        p.radiosity_frame(system, state, true);
+    }
+    let interrupted = reason == StopReason::Interrupted && !preview.is_some_and(Preview::ended_by_user);
     let checkpoint = match (&args.checkpoint, interrupted) {
         (Some(path), _) => Some(path.clone()),
         (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
@@ -276,6 +298,7 @@ fn solve(args: &Args, scene: &Scene, base: &RadiosityScene, mut prr: AdaptiveRef
     }
     let summary = Summary::new(system, state, reason, seconds, args, checkpoint.as_deref());
     summary.print(args.common.json, args.common.quiet)?;
+    preview.iter().for_each(|p| p.finish());
     if interrupted {
         let ckpt = checkpoint.as_deref().unwrap_or(Path::new(DEFAULT_CHECKPOINT)).display().to_string();
         return Err(Stopped(format!(

@@ -11,6 +11,7 @@
 use crate::Common;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
+use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use radiant::accel::Bvh;
@@ -35,7 +36,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --builtin cornell-box --write-scene box.toml          # export, no render
   radiant render --width 64 --height 64 --spp 16 --json --quiet
   radiant render model.obj --eye 0,1,5 --target 0,0.5,0 --fov 45 --spp 64
-  radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad";
+  radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
+  radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -139,6 +141,8 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub serve: ServeArgs,
     #[command(flatten)]
     pub common: Common,
 }
@@ -380,18 +384,25 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
     })
 }
 
-/// Solves the scene's radiosity (Ctrl-C stops the shooting and renders
-/// what there is), printing a one-line summary.
-fn solve(plan: &Plan, settings: &RadiositySettings, quiet: bool) -> Result<RadiositySolution> {
-    let mut on_shot = |_: &radiant::radiosity::ShotReport| {
-        if crate::progress::stop_requested() {
-            radiant::progress::Flow::Stop
-        } else {
-            radiant::progress::Flow::Continue
-        }
-    };
+/// Solves the scene's radiosity (Ctrl-C, or the preview's interrupt,
+/// stops the shooting and renders what there is), printing a one-line
+/// summary.
+fn solve(
+    plan: &Plan,
+    settings: &RadiositySettings,
+    quiet: bool,
+    preview: Option<&Preview>,
+) -> Result<RadiositySolution> {
+    let bar = Bar::radiosity(quiet);
+    let mut on_shot =
+        |report: &radiant::radiosity::ShotReport| bar.shot(report, settings.stop.unshot_fraction);
     let start = Instant::now();
-    let solution = solve_radiosity(&plan.scene, settings, &mut on_shot).input()?;
+    let solution = match preview {
+        Some(p) => crate::serve::solve_radiosity(&plan.scene, settings, plan.options.filter, p, &mut on_shot),
+        None => solve_radiosity(&plan.scene, settings, &mut on_shot),
+    };
+    bar.finish();
+    let solution = solution.input()?;
     if !quiet {
         solution.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
         eprintln!(
@@ -419,12 +430,17 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let plan = plan(&args)?;
-    let solution =
-        plan.radiosity.as_ref().map(|settings| solve(&plan, settings, args.common.quiet)).transpose()?;
+    let preview = Preview::start(&args.serve, args.accuracy)?;
+    let solution = (plan.radiosity.as_ref())
+        .map(|settings| solve(&plan, settings, args.common.quiet, preview.as_ref()))
+        .transpose()?;
+    preview.iter().for_each(Preview::begin_camera);
     let bar = Bar::new(1000, "‰ of the budget", args.common.quiet);
     let mut last_write = Instant::now();
     let mut write_error = None;
     let mut on_wave = |p: &Progress, film: &Film| {
+        // First, as a pause blocks here and Ctrl-C may come meanwhile.
+        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
         let flow = bar.advance((p.fraction * 1000.0) as usize, 1000);
         if plan.progress_every.is_some_and(|e| last_write.elapsed() >= e) {
             last_write = Instant::now();
@@ -433,7 +449,7 @@ pub fn run(args: Args) -> Result<()> {
                 return Flow::Stop;
             }
         }
-        if flow == radiant::progress::Flow::Stop { Flow::Stop } else { Flow::Continue }
+        if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
     };
     let result = match &solution {
         Some(s) => render_radiosity(&s.view, plan.scene.camera(), &plan.options, &mut on_wave),
@@ -451,7 +467,8 @@ pub fn run(args: Args) -> Result<()> {
     plan.outputs.write(&output.film, args.exposure)?;
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
-    if output.stopped {
+    preview.iter().for_each(Preview::finish);
+    if output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user) {
         return Err(Stopped(format!(
             "interrupted after {} samples; the image so far was written",
             output.samples
