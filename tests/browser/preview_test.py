@@ -16,6 +16,7 @@ Usage: tests/browser/preview_test.py [--radiant target/release/radiant]
 import argparse
 import base64
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -135,7 +136,7 @@ def main():
     deadline = started + DEADLINE_S
     workdir = tempfile.mkdtemp(prefix="radiant-preview-")
     profile = tempfile.mkdtemp(prefix="radiant-chromium-")
-    radiant, url = start_radiant(args.radiant, workdir)
+    radiant, url = start_radiant(os.path.abspath(args.radiant), workdir)
     chromium = None
     try:
         chromium, port = start_chromium(args.chromium, profile)

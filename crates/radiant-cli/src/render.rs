@@ -9,20 +9,20 @@
 //! (exit code 130, the image so far kept).
 
 use crate::Common;
+use crate::camera::CameraArgs;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
 use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use radiant::accel::Bvh;
-use radiant::geom::{Subdivision, Vec3};
+use radiant::geom::Subdivision;
 use radiant::material::Rgb;
 use radiant::progress::Progress as _;
 use radiant::radiosity::StopRule;
 use radiant::render::{
-    Adaptive, Budget, Camera, FINAL_LAYER, Film, Filter, Flow, Integrator, PathTracer, Progress,
-    RadiositySettings, RadiositySolution, RenderOptions, RenderOutput, RenderScene, render, render_radiosity,
-    solve_radiosity,
+    Adaptive, Budget, FINAL_LAYER, Film, Filter, Flow, Integrator, PathTracer, Progress, RadiositySettings,
+    RadiositySolution, RenderOptions, RenderOutput, RenderScene, render, render_radiosity, solve_radiosity,
 };
 use radiant::scene::{self, Scene};
 use std::path::{Path, PathBuf};
@@ -90,19 +90,8 @@ pub struct Args {
     /// Image height in pixels (default: the scene's).
     #[arg(long)]
     pub height: Option<u32>,
-    /// Camera position "x,y,z" (default: the scene's; for OBJ, a framing
-    /// of the bounds from +z).
-    #[arg(long, allow_negative_numbers = true)]
-    pub eye: Option<String>,
-    /// Point the camera looks at, "x,y,z".
-    #[arg(long, allow_negative_numbers = true)]
-    pub target: Option<String>,
-    /// Up direction of the camera, "x,y,z".
-    #[arg(long, allow_negative_numbers = true)]
-    pub up: Option<String>,
-    /// Full field of view in degrees, along the scene camera's axis.
-    #[arg(long)]
-    pub fov: Option<f64>,
+    #[command(flatten)]
+    pub camera: CameraArgs,
     /// Seed of the per-pixel random streams (same seed, same image).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -309,32 +298,8 @@ fn load_scene(args: &Args) -> Result<(Scene, Hints)> {
 
 /// The scene with --eye/--target/--up/--fov replacing its camera's.
 fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
-    if args.eye.is_none() && args.target.is_none() && args.up.is_none() && args.fov.is_none() {
-        return Ok(scene);
-    }
-    let c = scene.camera();
-    let point =
-        |flag: &str, v: &Option<String>, default: Vec3| v.as_deref().map_or(Ok(default), |t| vec3(flag, t));
-    let eye = point("--eye", &args.eye, c.eye())?;
-    let target = point("--target", &args.target, c.target())?;
-    let up = point("--up", &args.up, c.up())?;
-    let fov = args.fov.unwrap_or(c.fov_deg());
-    let camera = Camera::new(eye, target, up, fov, c.fov_axis(), c.width(), c.height())
-        .map_err(|e| bad_input_msg(format!("camera flags: {e}")))?;
+    let camera = args.camera.apply(scene.camera())?;
     Ok(scene.with_camera(camera))
-}
-
-/// "x,y,z" as a vector.
-fn vec3(flag: &str, text: &str) -> Result<Vec3> {
-    let parts: Vec<f64> = text
-        .split(',')
-        .map(|p| p.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| bad_input_msg(format!("{flag} {text:?}: give three numbers \"x,y,z\"")))?;
-    match parts[..] {
-        [x, y, z] => Ok(Vec3::new(x, y, z)),
-        _ => Err(bad_input_msg(format!("{flag} {text:?}: give three numbers \"x,y,z\""))),
-    }
 }
 
 fn plan(args: &Args) -> Result<Plan> {
@@ -394,13 +359,25 @@ fn solve(
     preview: Option<&Preview>,
 ) -> Result<RadiositySolution> {
     let bar = Bar::radiosity(quiet);
-    let mut on_shot =
-        |report: &radiant::radiosity::ShotReport| bar.shot(report, settings.stop.unshot_fraction);
     let start = Instant::now();
-    let solution = match preview {
-        Some(p) => crate::serve::solve_radiosity(&plan.scene, settings, plan.options.filter, p, &mut on_shot),
-        None => solve_radiosity(&plan.scene, settings, &mut on_shot),
-    };
+    if let Some(p) = preview {
+        p.begin_radiosity(*plan.scene.camera(), plan.options.filter);
+    }
+    let solution = solve_radiosity(&plan.scene, settings, &mut |report, system, state| {
+        let mut flow = bar.shot(report, settings.stop.unshot_fraction);
+        if let Some(p) = preview {
+            if p.shot(report, system, state) != Gate::Go {
+                flow = radiant::progress::Flow::Stop;
+            }
+            // The solution the camera pass will show, whatever the throttle.
+            if flow == radiant::progress::Flow::Stop
+                || report.unshot_fraction <= settings.stop.unshot_fraction
+            {
+                p.radiosity_frame(system, state, true);
+            }
+        }
+        flow
+    });
     bar.finish();
     let solution = solution.input()?;
     if !quiet {

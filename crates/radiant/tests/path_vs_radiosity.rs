@@ -150,7 +150,8 @@ fn radiosity(scene: &Scene, patches: u32, elements: u32) -> Vec<(Rgb, Rgb)> {
         stop: StopRule { unshot_fraction: 1e-4, ..StopRule::default() },
         ..RadiositySettings::default()
     };
-    let solution = solve_radiosity(scene, &settings, &mut |_| progress::Flow::Continue).expect("solvable");
+    let solution =
+        solve_radiosity(scene, &settings, &mut |_, _, _| progress::Flow::Continue).expect("solvable");
     let out = render_radiosity(&solution.view, scene.camera(), &options(4), &mut |_, _| Flow::Continue)
         .expect("valid options");
     region_means(&out.film, scene.camera())

@@ -13,7 +13,6 @@
 
 mod frame;
 mod http;
-mod radiosity;
 mod state;
 
 use crate::failure::bad_input_msg;
@@ -22,7 +21,6 @@ use frame::{Frame, Source};
 use radiant::io::CellMesh;
 use radiant::radiosity::{ProgressiveState, RadiosityScene, ShotReport};
 use radiant::render::{Camera, Film, Filter, Progress};
-pub use radiosity::solve_radiosity;
 use state::{Pass, Shared, lock};
 use std::cell::{Cell, RefCell};
 use std::net::{SocketAddr, ToSocketAddrs};

@@ -23,7 +23,8 @@ use crate::io::CellMesh;
 use crate::material::{Material, Rgb};
 use crate::progress;
 use crate::radiosity::{
-    HemicubeShooter, ProgressiveRefinement, RadiosityScene, SceneError, ShotReport, StopReason, StopRule,
+    HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, SceneError, ShotReport,
+    StopReason, StopRule,
 };
 use crate::render::{Camera, Film, Sampler};
 use crate::scene::{Emitter, Scene};
@@ -114,19 +115,20 @@ pub struct RadiositySolution {
 }
 
 /// Meshes `scene`, shoots until `settings.stop` or until `observe` (called
-/// after every shot) says stop, and returns the display radiosity
+/// after every shot with the system and its state, e.g. to display the
+/// solution so far) says stop, and returns the display radiosity
 /// (B_e + ρ_e × ambient) as a [`RadiosityView`].
 pub fn solve_radiosity(
     scene: &Scene,
     settings: &RadiositySettings,
-    observe: &mut dyn FnMut(&ShotReport) -> progress::Flow,
+    observe: &mut dyn FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> progress::Flow,
 ) -> Result<RadiositySolution, RadiosityError> {
     let optics = DiffuseOptics::of(scene);
     let patches = scene.mesh().subdivided(settings.patches);
     let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)?;
     let shooter = HemicubeShooter::new(&system, settings.hemicube)?;
     let mut prr = ProgressiveRefinement::new(&system, &shooter);
-    let reason = prr.run(&settings.stop, |report, _| observe(report));
+    let reason = prr.run(&settings.stop, |report, state| observe(report, &system, state));
     let cells = CellMesh::welded(system.elements());
     Ok(RadiositySolution {
         view: RadiosityView::new(&cells, system.bands(), &prr.display_radiosity()),
