@@ -2,13 +2,14 @@
 //! built-in geometries of the form-factor paper and the rule that turns
 //! faces and their groups into named surfaces; render scenes (surfaces,
 //! materials, emitters and a camera), the built-in Cornell boxes, the
-//! TOML scene format and Mitsuba 3 XML import.
+//! TOML scene format, Mitsuba 3 XML and glTF 2.0 import.
 //!
 //! Loaders only build and check; they never solve (ARCHITECTURE.md, data
 //! flow). Every error from a file names the file and the line.
 
 mod builtin;
 mod cornell;
+mod gltf_scene;
 mod mitsuba;
 mod model;
 mod obj;
@@ -21,6 +22,7 @@ pub use builtin::{
     perpendicular_plates,
 };
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
+pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
 pub use mitsuba::{MitsubaError, MitsubaScene, load_mitsuba, parse_mitsuba};
 pub use model::{Emitter, NamedMaterial, Scene, SceneError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
