@@ -35,6 +35,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --builtin cornell-box --write-scene box.toml          # export, no render
   radiant render --width 64 --height 64 --spp 16 --json --quiet
   radiant render model.obj --eye 0,1,5 --target 0,0.5,0 --fov 45 --spp 64
+  radiant render room.glb --spp 64 --exposure 9.4     # glTF nits / candela -> W: see docs/scene-format.md
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
@@ -57,8 +58,10 @@ pub enum FilterArg {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Scene file: radiant TOML (.toml), Mitsuba 3 XML (.xml) or Wavefront
-    /// OBJ with its MTL materials (.obj). Default: the built-in cornell-box.
+    /// Scene file: radiant TOML (.toml), Mitsuba 3 XML (.xml), Wavefront
+    /// OBJ with its MTL materials (.obj) or glTF 2.0 (.gltf, .glb; its
+    /// first camera, else a framing of the bounds). Default: the built-in
+    /// cornell-box.
     pub scene: Option<PathBuf>,
     /// A built-in scene: cornell-box, cornell-box-mitsuba.
     #[arg(long, conflicts_with = "scene")]
@@ -275,8 +278,17 @@ fn load_mitsuba(path: &Path, quiet: bool) -> Result<(Scene, Hints)> {
     Ok((m.scene, Hints { spp: m.spp, max_depth: m.max_depth, filter: Some(m.filter) }))
 }
 
-/// Loads the scene the arguments name (TOML, Mitsuba XML or built-in) and
-/// applies --width/--height.
+/// Loads a glTF file, printing where its mapping is approximate.
+fn load_gltf(path: &Path, quiet: bool) -> Result<(Scene, Hints)> {
+    let g = scene::load_gltf(path).input()?;
+    if !quiet {
+        g.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
+    }
+    Ok((g.scene, Hints::default()))
+}
+
+/// Loads the scene the arguments name (TOML, Mitsuba XML, OBJ, glTF or
+/// built-in) and applies --width/--height.
 fn load_scene(args: &Args) -> Result<(Scene, Hints)> {
     let none = |scene| (scene, Hints::default());
     let (scene, hints) = match (&args.scene, &args.builtin) {
@@ -284,9 +296,10 @@ fn load_scene(args: &Args) -> Result<(Scene, Hints)> {
             Some("toml") => none(scene::load_scene(path).input()?),
             Some("xml") => load_mitsuba(path, args.common.quiet)?,
             Some("obj") => none(scene::load_obj_scene(path, None).input()?),
+            Some("gltf" | "glb") => load_gltf(path, args.common.quiet)?,
             _ => {
                 return Err(bad_input_msg(format!(
-                    "{}: unknown scene type (give a radiant .toml, a Mitsuba 3 .xml or an OBJ .obj file)",
+                    "{}: unknown scene type (give a radiant .toml, a Mitsuba 3 .xml, an OBJ .obj or a glTF .gltf/.glb file)",
                     path.display()
                 )));
             }

@@ -150,10 +150,10 @@ fn read_textures(
     for material in document.materials() {
         let infos = [material.pbr_metallic_roughness().base_color_texture(), material.emissive_texture()];
         for image in infos.into_iter().flatten().map(|info| info.texture().source()) {
-            if !textures.contains_key(&image.index()) {
+            if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(image.index()) {
                 let element = format!("image {}", image.index());
                 let bytes = image_bytes(&image, base, buffers).map_err(|e| (element.clone(), e))?;
-                textures.insert(image.index(), Texture::decode(&bytes).map_err(|e| (element, e))?);
+                slot.insert(Texture::decode(&bytes).map_err(|e| (element, e))?);
             }
         }
     }

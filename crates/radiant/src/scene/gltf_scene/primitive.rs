@@ -79,7 +79,7 @@ pub(super) fn read_triangles(
             .map(|i| i as usize)
             .collect(),
     };
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         return Err(format!("{} indices is not a whole number of triangles", indices.len()));
     }
     if let Some(bad) = indices.iter().find(|&&i| i >= n) {
