@@ -80,18 +80,17 @@ pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
     let gltf::Gltf { document, blob } =
         gltf::Gltf::from_slice(&bytes).map_err(|e| file(format!("not a valid glTF 2.0 file: {e}")))?;
     let base = path.parent().unwrap_or(Path::new("."));
-    let at =
-        |element: String| move |message: String| GltfError::At { path: path.to_owned(), element, message };
-    let buffers = read_buffers(&document, base, blob).map_err(|(element, m)| at(element)(m))?;
-    let textures = read_textures(&document, base, &buffers).map_err(|(element, m)| at(element)(m))?;
+    let at = |(element, message): ElementError| GltfError::At { path: path.to_owned(), element, message };
+    let buffers = read_buffers(&document, base, blob).map_err(at)?;
+    let textures = read_textures(&document, base, &buffers).map_err(at)?;
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
-        .ok_or(file("the file has no scene".into()))?;
+        .ok_or_else(|| file("the file has no scene".into()))?;
     let mut builder = Builder::default();
     builder
         .walk(&scene, document.nodes().len(), &Data { buffers: &buffers, textures: &textures })
-        .map_err(|(element, m)| at(element)(m))?;
+        .map_err(at)?;
     builder.finish(path)
 }
 
