@@ -53,6 +53,10 @@ pub struct Args {
     /// Mitsuba variant (falls back to scalar_rgb when it cannot load).
     #[arg(long, default_value = "llvm_ad_rgb")]
     pub variant: String,
+    /// Path depth from which radiant's Russian roulette may end a path
+    /// (default: the path tracer's, Mitsuba's 5).
+    #[arg(long)]
+    pub rr_depth: Option<u32>,
     /// Skips Mitsuba (radiant's errors only).
     #[arg(long)]
     pub no_mitsuba: bool,
@@ -182,8 +186,11 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
         std::env::temp_dir().join(format!("radiant-bench-mitsuba-{}", std::process::id()))
     });
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
-    let integrator =
-        Integrator::Path(PathTracer { max_depth: imported.max_depth.unwrap_or(65), ..PathTracer::default() });
+    let defaults = PathTracer::default();
+    let integrator = Integrator::Path(PathTracer {
+        max_depth: imported.max_depth.unwrap_or(65),
+        rr_depth: args.rr_depth.unwrap_or(defaults.rr_depth),
+    });
     let base = RenderOptions { integrator, budget: Budget::Samples(1), seed: 0, filter: imported.filter };
     let (mitsuba, helper_log) = if args.no_mitsuba {
         (Vec::new(), String::new())

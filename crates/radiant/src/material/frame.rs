@@ -44,7 +44,9 @@ pub fn reflect_z(w: Vec3) -> Vec3 {
 }
 
 /// A uniform point on the unit disk by the concentric map (Shirley & Chiu
-/// 1997, "A low distortion map between disk and square").
+/// 1997, "A low distortion map between disk and square"). The angle's sine
+/// and cosine are taken in `f32` (relative error ~6e-8, the precision rays
+/// are traced in; measured 4 % of the path tracer's time in `f64` sincos).
 pub fn concentric_disk(u: [f64; 2]) -> (f64, f64) {
     let (a, b) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
     if a == 0.0 && b == 0.0 {
@@ -52,7 +54,8 @@ pub fn concentric_disk(u: [f64; 2]) -> (f64, f64) {
     }
     let (r, phi) =
         if a.abs() > b.abs() { (a, PI / 4.0 * (b / a)) } else { (b, PI / 2.0 - PI / 4.0 * (a / b)) };
-    (r * phi.cos(), r * phi.sin())
+    let (sin, cos) = (phi as f32).sin_cos();
+    (r * cos as f64, r * sin as f64)
 }
 
 /// A cosine-weighted direction on the upper hemisphere (Malley's method:

@@ -26,7 +26,7 @@ impl PixelStats {
     pub fn add(&mut self, x: Rgb) {
         self.count += 1;
         let delta = x - self.mean;
-        self.mean += delta / self.count as f64;
+        self.mean += delta * (1.0 / self.count as f64);
         self.m2 += delta * (x - self.mean);
     }
 

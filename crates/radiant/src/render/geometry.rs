@@ -6,7 +6,7 @@ use super::Camera;
 use super::light::LightSet;
 use crate::accel::Vec3f;
 use crate::geom::{SurfaceId, Vec3};
-use crate::material::{Material, Rgb};
+use crate::material::{Frame, Material, Rgb};
 use crate::scene::{Emitter, Scene};
 
 /// A triangle's shading data.
@@ -17,6 +17,9 @@ pub struct TriangleInfo {
     pub surface: SurfaceId,
     /// Unit geometric normal on the front side (counter-clockwise).
     pub normal: Vec3,
+    /// The shading frame around `normal` (`frame.n == normal`), built once
+    /// per triangle instead of at every path vertex.
+    pub frame: Frame,
     /// Index into [`RenderScene::materials`].
     pub material: u32,
     /// Emitted radiance from the front side (black for non-emitters).
@@ -56,6 +59,7 @@ impl RenderScene {
                     patch: k as u32,
                     surface: p.surface,
                     normal: p.normal,
+                    frame: Frame::from_z(p.normal),
                     material: scene.surface_materials()[p.surface as usize] as u32,
                     emission: emission[p.surface as usize],
                     area: 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).length(),

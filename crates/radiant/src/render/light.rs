@@ -126,14 +126,20 @@ impl LightSet {
         self.lights.is_empty()
     }
 
-    /// Samples a light for the shading point `p` from three uniform numbers.
-    pub fn sample(&self, p: Vec3, u: [f64; 3]) -> Option<LightSample> {
+    /// Samples a light for the shading point `p` from one 2D point `u`.
+    /// The light is chosen by `u[0]`, which is then rescaled to [0, 1)
+    /// within the chosen light's interval of the CDF (pbrt-v4's sample
+    /// remapping), so the point on the light keeps the stratification of
+    /// `u` across the lights (both triangles of a quad light, for one).
+    pub fn sample(&self, p: Vec3, u: [f64; 2]) -> Option<LightSample> {
         let k = self.cdf.partition_point(|c| *c <= u[0]).min(self.lights.len().checked_sub(1)?);
-        let select = self.cdf[k] - if k == 0 { 0.0 } else { self.cdf[k - 1] };
+        let below = if k == 0 { 0.0 } else { self.cdf[k - 1] };
+        let select = self.cdf[k] - below;
+        let u0 = ((u[0] - below) / select).clamp(0.0, 1.0);
         match self.lights[k] {
             Light::Triangle { corner, e1, e2, normal, area, radiance } => {
-                let su = u[1].sqrt();
-                let point = corner + (1.0 - u[2]) * su * e1 + u[2] * su * e2;
+                let su = u0.sqrt();
+                let point = corner + (1.0 - u[1]) * su * e1 + u[1] * su * e2;
                 let d = point - p;
                 let distance = d.length();
                 let wi = d / distance;

@@ -22,6 +22,9 @@ pub(crate) struct SplatBlock {
     /// between entries; 2e-6 relative error for the Gaussian).
     table: [f64; TABLE + 1],
     radius: f64,
+    /// Most pixel centres within the radius on one axis: `ceil(2 r)` (a
+    /// half-open interval of length `2 r` holds no more integers).
+    taps: usize,
 }
 
 /// Intervals of the weight table over `[0, radius]`.
@@ -37,7 +40,8 @@ impl SplatBlock {
         for (k, w) in table.iter_mut().enumerate() {
             *w = filter.weight(k as f64 * radius / TABLE as f64);
         }
-        SplatBlock { width, y0, cells: vec![Splat::default(); width * (y1 - y0)], table, radius }
+        let taps = ((2.0 * radius).ceil() as usize).min(MAX_TAPS);
+        SplatBlock { width, y0, cells: vec![Splat::default(); width * (y1 - y0)], table, radius, taps }
     }
 
     /// The filter weight at distance `d` (px) from a pixel centre.
@@ -52,26 +56,29 @@ impl SplatBlock {
     }
 
     /// Adds sample radiance `l` taken at film point `(x, y)` (px) to every
-    /// pixel whose centre lies within the filter's radius.
+    /// pixel whose centre lies within the filter's radius: the centres
+    /// `c` with `|x - c| < r` on each axis, at most `taps` of them (4 for
+    /// the default Gaussian, r = 2 px).
     pub fn add(&mut self, x: f64, y: f64, l: Rgb) {
-        let r = self.radius;
         let rows = self.cells.len() / self.width.max(1);
-        let first = |c: f64| (c - 0.5 - r).ceil().max(0.0) as usize;
+        let first = |c: f64| (c - 0.5 - self.radius).ceil().max(0.0) as usize;
         let (i0, j0) = (first(x), first(y).max(self.y0));
+        let (i1, j1) = ((i0 + self.taps).min(self.width), (j0 + self.taps).min(self.y0 + rows));
         // Separable weights, each evaluated once per sample.
         let mut wx = [0.0; MAX_TAPS];
-        for (k, w) in wx.iter_mut().enumerate().take((self.width).saturating_sub(i0)) {
-            *w = self.weight(x - ((i0 + k) as f64 + 0.5));
+        for (i, w) in (i0..i1).zip(&mut wx) {
+            *w = self.weight(x - (i as f64 + 0.5));
         }
-        for j in j0..(self.y0 + rows).min(j0 + MAX_TAPS) {
+        for j in j0..j1 {
             let wy = self.weight(y - (j as f64 + 0.5));
             if wy == 0.0 {
                 continue;
             }
-            let row = &mut self.cells[(j - self.y0) * self.width..][..self.width];
-            for (cell, w) in row[i0..].iter_mut().zip(&wx).filter(|(_, w)| **w > 0.0) {
-                cell.sum += l * (wy * w);
-                cell.weight += wy * w;
+            let row = &mut self.cells[(j - self.y0) * self.width..][i0..i1];
+            for (cell, w) in row.iter_mut().zip(&wx) {
+                let w = wy * w;
+                cell.sum += l * w;
+                cell.weight += w;
             }
         }
     }

@@ -15,7 +15,7 @@
 
 use crate::accel::{Ray, RayCaster};
 use crate::geom::Vec3;
-use crate::material::{Frame, Material, Rgb};
+use crate::material::{Material, Rgb};
 use crate::render::geometry::{RenderScene, TriangleInfo};
 use crate::render::sampler::Sampler;
 
@@ -45,7 +45,6 @@ struct Vertex<'a> {
     p: Vec3,
     info: &'a TriangleInfo,
     material: &'a Material,
-    frame: Frame,
     /// Outgoing direction (toward the previous vertex), local frame.
     wo: Vec3,
 }
@@ -94,7 +93,7 @@ impl PathTracer {
                 }
                 beta = beta / q;
             }
-            let wi = v.frame.to_world(bs.wi);
+            let wi = v.info.frame.to_world(bs.wi);
             ray = self.spawn(scene, &v, wi);
         }
         l
@@ -103,9 +102,8 @@ impl PathTracer {
     fn vertex<'a>(&self, scene: &'a RenderScene, ray: &Ray, t: f32, triangle: u32) -> Vertex<'a> {
         let info = scene.triangle(triangle);
         let p = ray.origin.as_dvec3() + t as f64 * ray.direction.as_dvec3();
-        let frame = Frame::from_z(info.normal);
-        let wo = frame.to_local(-ray.direction.as_dvec3().normalize());
-        Vertex { p, info, material: &scene.materials()[info.material as usize], frame, wo }
+        let wo = info.frame.to_local(-ray.direction.as_dvec3().normalize());
+        Vertex { p, info, material: &scene.materials()[info.material as usize], wo }
     }
 
     /// A ray leaving `v` along world direction `wi`, its origin pushed off
@@ -125,8 +123,8 @@ impl PathTracer {
         v: &Vertex,
         s: &mut Sampler,
     ) -> Rgb {
-        let Some(ls) = scene.lights().sample(v.p, s.next_3d()) else { return Rgb::BLACK };
-        let wi = v.frame.to_local(ls.wi);
+        let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
+        let wi = v.info.frame.to_local(ls.wi);
         let f = v.material.eval(v.wo, wi);
         if f.is_black() || wi.z <= 0.0 {
             return Rgb::BLACK;
