@@ -13,7 +13,8 @@
 //! aligned power-of-two prefix of a pixel's samples a (0, m, 2)-net, so
 //! any sample count stays stratified. One-dimensional requests (light and
 //! lobe choice, Russian roulette) and 2D requests past [`QMC_PAIRS`] use a
-//! PCG stream.
+//! PCG stream; the light choice is folded into the light's 2D point (see
+//! `LightSet::sample`).
 
 use rand::RngExt;
 use rand_pcg::Pcg64Mcg;
@@ -44,17 +45,12 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x
 }
 
-/// Owen scrambling of a 32-bit binary fraction (flips of each digit
-/// depend on the digits before it).
-fn owen_scramble(x: u32, seed: u32) -> u32 {
-    laine_karras(x.reverse_bits(), seed).reverse_bits()
-}
-
-/// Sobol dimension 1 of each byte value at each byte position of the
-/// index (the generator matrix is linear over GF(2), so the XOR of the
-/// four entries is the point): direction numbers `v_0 = 2^31`,
-/// `v_k = v_{k-1} xor (v_{k-1} >> 1)` (1, 3, 5, 15, 17, ...).
-const SOBOL1: [[u32; 256]; 4] = sobol1_tables();
+/// Sobol dimension 1, bit-reversed, of each byte value at each byte
+/// position of the index (the generator matrix is linear over GF(2), so
+/// the XOR of the four entries is the point): direction numbers
+/// `v_0 = 2^31`, `v_k = v_{k-1} xor (v_{k-1} >> 1)` (1, 3, 5, 15, 17, ...).
+/// Stored reversed because the output scramble works on reversed digits.
+const SOBOL1_REVERSED: [[u32; 256]; 4] = sobol1_tables();
 
 const fn sobol1_tables() -> [[u32; 256]; 4] {
     let mut v = [0u32; 32];
@@ -76,7 +72,7 @@ const fn sobol1_tables() -> [[u32; 256]; 4] {
                 }
                 bit += 1;
             }
-            tables[byte][value] = x;
+            tables[byte][value] = x.reverse_bits();
             value += 1;
         }
         byte += 1;
@@ -84,14 +80,13 @@ const fn sobol1_tables() -> [[u32; 256]; 4] {
     tables
 }
 
-/// Sobol dimensions 0 (van der Corput) and 1 of index `i`.
-fn sobol_pair(i: u32) -> (u32, u32) {
+/// Sobol dimension 1 of index `i`, bit-reversed.
+fn sobol1_reversed(i: u32) -> u32 {
     let b = i.to_le_bytes();
-    let x1 = SOBOL1[0][b[0] as usize]
-        ^ SOBOL1[1][b[1] as usize]
-        ^ SOBOL1[2][b[2] as usize]
-        ^ SOBOL1[3][b[3] as usize];
-    (i.reverse_bits(), x1)
+    SOBOL1_REVERSED[0][b[0] as usize]
+        ^ SOBOL1_REVERSED[1][b[1] as usize]
+        ^ SOBOL1_REVERSED[2][b[2] as usize]
+        ^ SOBOL1_REVERSED[3][b[3] as usize]
 }
 
 fn unit(x: u32) -> f64 {
@@ -103,7 +98,8 @@ pub struct Sampler {
     rng: Pcg64Mcg,
     /// Per-pixel key of the scrambles.
     pixel_key: u64,
-    index: u32,
+    /// The sample index, bit-reversed (its van der Corput point).
+    reversed_index: u32,
     pair: u32,
 }
 
@@ -114,7 +110,8 @@ impl Sampler {
         let lo = mix(hi ^ mix(sample.wrapping_add(0x5851_F42D_4C95_7F2D)));
         // The MCG state must be odd.
         let rng = Pcg64Mcg::new(((hi as u128) << 64 | lo as u128) | 1);
-        Sampler { rng, pixel_key: hi, index: sample.min(u32::MAX as u64) as u32, pair: 0 }
+        let index = sample.min(u32::MAX as u64) as u32;
+        Sampler { rng, pixel_key: hi, reversed_index: index.reverse_bits(), pair: 0 }
     }
 
     pub fn next_1d(&mut self) -> f64 {
@@ -122,15 +119,24 @@ impl Sampler {
     }
 
     /// A 2D point: scrambled Sobol for the first [`QMC_PAIRS`] requests.
+    ///
+    /// Owen scrambling of a binary fraction `x` is `rev(LK(rev(x)))` with
+    /// the Laine-Karras hash `LK`, and the index shuffle is the same
+    /// scramble of the index `i`: `j = rev(LK(rev(i)))`. Dimension 0 of `j`
+    /// is `rev(j)`, so its scrambled value is `rev(LK(j))`; dimension 1's
+    /// is `rev(LK(rev(sobol_1(j))))`, with `rev(sobol_1)` tabulated. The
+    /// reversals that cancel are not computed and `rev(i)` is kept.
     pub fn next_2d(&mut self) -> [f64; 2] {
         if self.pair >= QMC_PAIRS {
             return [self.next_1d(), self.next_1d()];
         }
         let h = mix(self.pixel_key ^ (self.pair as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         self.pair += 1;
-        let (a, b) = sobol_pair(owen_scramble(self.index, h as u32));
+        let shuffled = laine_karras(self.reversed_index, h as u32).reverse_bits();
         let seed_y = ((h >> 32) as u32).rotate_left(13) ^ 0x68e3_1da4;
-        [unit(owen_scramble(a, (h >> 32) as u32)), unit(owen_scramble(b, seed_y))]
+        let x = laine_karras(shuffled, (h >> 32) as u32).reverse_bits();
+        let y = laine_karras(sobol1_reversed(shuffled), seed_y).reverse_bits();
+        [unit(x), unit(y)]
     }
 
     /// One PCG number, then a 2D point (a choice, then a position).
@@ -180,9 +186,9 @@ mod tests {
     fn sobol_second_dimension_matches_its_direction_numbers() {
         let m = [1u32, 3, 5, 15, 17, 51];
         for (k, mk) in m.iter().enumerate() {
-            assert_eq!(sobol_pair(1 << k).1, mk << (31 - k), "v_{k}");
+            assert_eq!(sobol1_reversed(1 << k).reverse_bits(), mk << (31 - k), "v_{k}");
         }
-        assert_eq!(sobol_pair(3).1, (1u32 << 31) ^ (3 << 30));
+        assert_eq!(sobol1_reversed(3).reverse_bits(), (1u32 << 31) ^ (3 << 30));
     }
 
     #[test]
