@@ -29,11 +29,11 @@ use crate::geom::{Mesh, Vec3};
 use std::sync::OnceLock;
 
 /// Near-plane distance as a fraction of the mesh diagonal (see [`super::clip`]).
-const NEAR_FRACTION: f64 = 1e-7;
+pub const NEAR_FRACTION: f64 = 1e-7;
 /// Geometric tolerance as a fraction of the mesh diagonal: back faces and
 /// grid cells within it of the eye's plane count as in front, which only
 /// keeps extra (empty) work, never drops coverage.
-const TOLERANCE_FRACTION: f64 = 1e-12;
+pub const TOLERANCE_FRACTION: f64 = 1e-12;
 
 /// Hemi-cube form factors over one mesh.
 #[derive(Clone, Debug)]

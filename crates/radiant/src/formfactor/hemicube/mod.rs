@@ -48,8 +48,8 @@ mod sum;
 mod tests;
 
 pub use delta::{DeltaFormFactors, MAX_RESOLUTION, validate_resolution};
-pub use engine::{HemicubeEngine, HemicubeWorkspace};
-pub use frame::{Face, HemicubeFrame};
+pub use engine::{HemicubeEngine, HemicubeWorkspace, NEAR_FRACTION, TOLERANCE_FRACTION};
+pub use frame::{Face, HemicubeFrame, frustum_mask};
 pub use grid::{MAX_CELLS_PER_AXIS, auto_cells};
 pub use raster::{ItemBuffer, NONE};
 

@@ -1,0 +1,110 @@
+//! The batched mode: the five faces of up to B shooters drawn per
+//! submission into the layers of one texture array from the resident
+//! geometry, reduced on the GPU to per-patch fixed-point sums
+//! ([`crate::reduce`]), and only those sums read back, once per batch.
+//!
+//! The form-factor trait asks for one row at a time; a workspace asked for
+//! row i that it does not hold computes rows i..i+B at once and serves the
+//! following requests from them (the matrix builders ask for ascending
+//! rows per thread, so little is computed twice).
+
+use crate::engine::{GpuHemicubeEngine, Phase};
+use crate::raster::FaceTargets;
+use crate::reduce::{FIXED_POINT_SCALE, ReduceBinding, Reduction};
+use radiant::formfactor::FormFactorRow;
+use radiant::formfactor::hemicube::{Face, HemicubeFrame};
+use std::time::Instant;
+
+/// Device buffers and the last batch's sums.
+pub struct BatchWorkspace {
+    sums: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    binding: ReduceBinding,
+    /// Rows first..first + len are in `values` (len = 0: none yet).
+    first: usize,
+    len: usize,
+    /// Fixed-point sums, one row of N per shooter of the batch.
+    values: Vec<u32>,
+}
+
+impl BatchWorkspace {
+    pub fn new(
+        engine: &GpuHemicubeEngine<'_>,
+        reduction: &Reduction,
+        targets: &FaceTargets,
+    ) -> BatchWorkspace {
+        let size = reduction.sums_size(engine.batch);
+        let buffer = |label, usage| {
+            engine.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        let sums = buffer("sums", U::STORAGE | U::COPY_SRC | U::COPY_DST);
+        let readback = buffer("sums readback", U::MAP_READ | U::COPY_DST);
+        let binding = reduction.bind(&engine.ctx, targets, &sums);
+        BatchWorkspace { sums, readback, binding, first: 0, len: 0, values: Vec::new() }
+    }
+}
+
+/// Row `shooter` into `row` (already cleared), from the workspace's batch
+/// or from a new one starting at `shooter`.
+pub fn row(
+    engine: &GpuHemicubeEngine<'_>,
+    shooter: usize,
+    targets: &FaceTargets,
+    ws: &mut BatchWorkspace,
+    row: &mut FormFactorRow,
+) {
+    if !(ws.first..ws.first + ws.len).contains(&shooter) {
+        draw_batch(engine, shooter, targets, ws);
+    }
+    let start = Instant::now();
+    let n = engine.mesh.patches().len();
+    let sums = &ws.values[(shooter - ws.first) * n..][..n];
+    for (j, &s) in sums.iter().enumerate() {
+        if s > 0 {
+            row.add(j, s as f64 / FIXED_POINT_SCALE);
+        }
+    }
+    engine.clocks.lap(Phase::Sum, start);
+}
+
+/// Draws and reduces rows first..first + B (clamped to the mesh) and reads
+/// their sums back into the workspace.
+fn draw_batch(engine: &GpuHemicubeEngine<'_>, first: usize, targets: &FaceTargets, ws: &mut BatchWorkspace) {
+    let start = Instant::now();
+    let patches = engine.mesh.patches();
+    let len = (engine.batch as usize).min(patches.len() - first);
+    let views: Vec<_> = (first..first + len)
+        .flat_map(|i| {
+            let frame = HemicubeFrame::from_patch(&patches[i]);
+            Face::ALL.map(|f| engine.geometry.view(&frame, f, i as u32, engine.near, engine.tolerance))
+        })
+        .collect();
+    let ctx = &engine.ctx;
+    ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.clear_buffer(&ws.sums, 0, None);
+    for layer in 0..5 * len as u32 {
+        engine.raster.encode_face(&mut encoder, targets, layer, layer % 5 != 0, None);
+    }
+    let reduction = engine.reduction.as_ref().expect("a batched workspace comes with the engine's reduction");
+    reduction.encode(ctx, &mut encoder, &ws.binding, 5 * len as u32);
+    let bytes = reduction.sums_size(len as u32);
+    encoder.copy_buffer_to_buffer(&ws.sums, 0, &ws.readback, 0, Some(bytes));
+    let submission = ctx.queue.submit([encoder.finish()]);
+    let submitted = engine.clocks.lap(Phase::Prepare, start);
+    let waited = engine.map(&ws.readback, submission, submitted);
+    {
+        let mapped = crate::engine::mapped(&ws.readback, bytes);
+        ws.values.clear();
+        ws.values.extend_from_slice(bytemuck::cast_slice(&mapped));
+    }
+    ws.readback.unmap();
+    (ws.first, ws.len) = (first, len);
+    engine.clocks.lap(Phase::Readback, waited);
+}
