@@ -10,6 +10,7 @@ use radiant::formfactor::raycast::RayCastEngine;
 use radiant::formfactor::{self, FormFactorEngine, Interrupted, SurfaceMatrix};
 use radiant::geom::Mesh;
 use radiant::progress::Progress;
+use radiant_gpu::{GpuContext, GpuError, GpuHemicubeEngine, GpuMode, GpuOptions};
 
 /// Absolute quadrature tolerance per entry for --method analytic.
 const ANALYTIC_TOLERANCE: f64 = 1e-8;
@@ -29,6 +30,23 @@ pub enum Method {
     /// Analytic factors with exact occlusion by convex bodies (silhouette
     /// cones); --emitter-subdivide sets the K x K cells of the hidden part's rule.
     Exact,
+    /// The hemi-cube on the GPU (wgpu), batched: geometry resident, many
+    /// shooters per submission, item buffers reduced on the GPU.
+    Gpu,
+    /// The paper's HW method on the GPU: item buffers read back and summed
+    /// on the host.
+    #[value(name = "gpu-hw")]
+    #[serde(rename = "gpu-hw")]
+    GpuHw,
+    /// HW with spatial coherence: the host sends each face only the
+    /// polygons that can be seen in it.
+    #[value(name = "gpu-hw-sc")]
+    #[serde(rename = "gpu-hw-sc")]
+    GpuHwSc,
+    /// HW with spatial and pixel coherence (host sums by runs).
+    #[value(name = "gpu-hw-sc-pc")]
+    #[serde(rename = "gpu-hw-sc-pc")]
+    GpuHwScPc,
 }
 
 /// Everything that selects and tunes an engine.
@@ -49,12 +67,21 @@ pub enum AnyEngine<'m> {
     Raycast(RayCastEngine<'m>),
     Analytic(AnalyticEngine<'m>),
     Exact(ExactEngine<'m>),
+    Gpu(GpuHemicubeEngine<'m>),
 }
 
 impl<'m> AnyEngine<'m> {
     /// Builds the engine `options` name for `mesh`.
     pub fn new(mesh: &'m Mesh, options: &MethodOptions) -> Result<AnyEngine<'m>> {
+        let gpu = |mode| -> Result<AnyEngine<'m>> {
+            let gpu = GpuOptions { resolution: options.hemicube.resolution, mode, batch: None };
+            Ok(AnyEngine::Gpu(gpu_engine(mesh, gpu)?))
+        };
         Ok(match options.method {
+            Method::Gpu => gpu(GpuMode::Batched)?,
+            Method::GpuHw => gpu(GpuMode::Hw)?,
+            Method::GpuHwSc => gpu(GpuMode::HwSpatial)?,
+            Method::GpuHwScPc => gpu(GpuMode::HwSpatialPixel)?,
             Method::Hemicube => {
                 AnyEngine::Hemicube(HemicubeEngine::new(mesh, options.hemicube).map_err(bad_input)?)
             }
@@ -85,6 +112,7 @@ impl<'m> AnyEngine<'m> {
             AnyEngine::Raycast(e) => visitor.visit(e),
             AnyEngine::Analytic(e) => visitor.visit(e),
             AnyEngine::Exact(e) => visitor.visit(e),
+            AnyEngine::Gpu(e) => visitor.visit(e),
         }
     }
 
@@ -99,6 +127,17 @@ impl<'m> AnyEngine<'m> {
         }
         self.visit(Matrix(progress))
     }
+}
+
+/// A GPU engine on the first adapter; no adapter, or options the device
+/// cannot meet, are bad input (exit code 2), a device that fails is not.
+pub fn gpu_engine(mesh: &Mesh, options: GpuOptions) -> Result<GpuHemicubeEngine<'_>> {
+    let classify = |e: GpuError| match e {
+        GpuError::Device { .. } => anyhow::Error::new(e),
+        _ => bad_input(e),
+    };
+    let ctx = GpuContext::new().map_err(classify)?;
+    GpuHemicubeEngine::new(mesh, ctx, options).map_err(classify)
 }
 
 /// Something generic over engines, run on whichever [`AnyEngine`] holds

@@ -1,5 +1,5 @@
 //! The batched mode: the five faces of up to B shooters drawn per
-//! submission into the layers of one texture array from the resident
+//! submission into the tiles of one atlas texture from the resident
 //! geometry, reduced on the GPU to per-patch fixed-point sums
 //! ([`crate::reduce`]), and only those sums read back, once per batch.
 //!
@@ -9,7 +9,7 @@
 //! rows per thread, so little is computed twice).
 
 use crate::engine::{GpuHemicubeEngine, Phase};
-use crate::raster::FaceTargets;
+use crate::raster::{FaceDraw, FaceTargets};
 use crate::reduce::{FIXED_POINT_SCALE, ReduceBinding, Reduction};
 use radiant::formfactor::FormFactorRow;
 use radiant::formfactor::hemicube::{Face, HemicubeFrame};
@@ -89,11 +89,11 @@ fn draw_batch(engine: &GpuHemicubeEngine<'_>, first: usize, targets: &FaceTarget
     ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.clear_buffer(&ws.sums, 0, None);
-    for layer in 0..5 * len as u32 {
-        engine.raster.encode_face(&mut encoder, targets, layer, layer % 5 != 0, None);
-    }
+    let faces: Vec<FaceDraw> =
+        (0..5 * len as u32).map(|tile| FaceDraw { tile, side: tile % 5 != 0, indices: None }).collect();
+    engine.raster.encode_faces(&mut encoder, targets, &faces, None);
     let reduction = engine.reduction.as_ref().expect("a batched workspace comes with the engine's reduction");
-    reduction.encode(ctx, &mut encoder, &ws.binding, 5 * len as u32);
+    reduction.encode(ctx, &mut encoder, &ws.binding, targets, 5 * len as u32);
     let bytes = reduction.sums_size(len as u32);
     encoder.copy_buffer_to_buffer(&ws.sums, 0, &ws.readback, 0, Some(bytes));
     let submission = ctx.queue.submit([encoder.finish()]);

@@ -14,12 +14,14 @@ pub enum GpuError {
     Device { adapter: String, reason: String },
     #[error(transparent)]
     Hemicube(#[from] HemicubeError),
-    #[error("hemi-cube resolution {resolution} exceeds the device's largest texture ({limit} pixels)")]
+    #[error(
+        "hemi-cube resolution {resolution}: five faces do not fit the device's largest texture ({limit} pixels a side)"
+    )]
     ResolutionTooLarge { resolution: u32, limit: u32 },
     #[error("batch size must be at least 1 shooter")]
     EmptyBatch,
-    #[error("{layers} texture layers per batch exceed the device's limit {limit}; use a smaller batch")]
-    BatchTooLarge { layers: u32, limit: u32 },
+    #[error("{tiles} faces per batch exceed the device's limit of {limit}; use a smaller batch")]
+    BatchTooLarge { tiles: u32, limit: u32 },
 }
 
 /// A device and queue with the description of the adapter behind them.

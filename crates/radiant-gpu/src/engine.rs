@@ -22,6 +22,17 @@ const TOLERANCE_FRACTION: f64 = 1e-6;
 /// Texture memory (items + depth) a batched workspace may take by default.
 const BATCH_MEMORY: u64 = 128 << 20;
 
+/// Most shooters per batch by default: radiant's matrix builder hands each
+/// thread runs of up to 16 consecutive rows, so a larger batch would draw
+/// rows another thread computes too.
+const BATCH_ROWS: u32 = 16;
+
+/// Shooters per batch by default on a software rasteriser: on lavapipe the
+/// cost of a draw grows with the atlas it draws into (geometry 1, R = 50:
+/// 0.52 s with 1 shooter per batch, 2.2 s with 4, 3 s with 16), so there a
+/// batch is one shooter (still reduced on the GPU, rows read back alone).
+const BATCH_ROWS_SOFTWARE: u32 = 1;
+
 /// Which variant of the GPU hemi-cube (seed Table 1's HW columns, and ours).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GpuMode {
@@ -46,8 +57,9 @@ pub struct GpuOptions {
     /// Pixels along the top face's edge, R (even).
     pub resolution: u32,
     pub mode: GpuMode,
-    /// Shooters per submission in [`GpuMode::Batched`]; `None` picks as
-    /// many as fit 128 MiB of textures (at most the device's layer limit).
+    /// Shooters per submission in [`GpuMode::Batched`]; `None` picks 16
+    /// (1 on a software rasteriser), or fewer where 16 would take more
+    /// than 128 MiB of textures or exceed the device's limits.
     pub batch: Option<u32>,
 }
 
@@ -164,7 +176,7 @@ impl<'m> GpuHemicubeEngine<'m> {
         }
         validate_resolution(options.resolution)?;
         let limit = ctx.limits.max_texture_dimension_2d;
-        if options.resolution > limit {
+        if crate::raster::atlas_shape(5, options.resolution, limit).is_none() {
             return Err(GpuError::ResolutionTooLarge { resolution: options.resolution, limit });
         }
         let batch = batch_size(&ctx, &options)?;
@@ -260,21 +272,25 @@ pub(crate) fn mapped(buffer: &wgpu::Buffer, bytes: u64) -> wgpu::BufferView {
 }
 
 /// Shooters per batch: 1 outside batched mode; else as asked or as many
-/// as fit [`BATCH_MEMORY`], within the device's array-layer and
-/// dispatch limits.
+/// as fit [`BATCH_MEMORY`] and [`BATCH_ROWS`] ([`BATCH_ROWS_SOFTWARE`] on
+/// a CPU adapter), within the device's texture-size and dispatch limits.
 fn batch_size(ctx: &GpuContext, options: &GpuOptions) -> Result<u32, GpuError> {
     if options.mode != GpuMode::Batched {
         return Ok(1);
     }
     let r = options.resolution as u64;
-    let layer_limit = ctx.limits.max_texture_array_layers;
-    let dispatch_limit = (ctx.limits.max_compute_workgroups_per_dimension as u64 * 64 / (5 * r)) as u32;
-    let fit = (layer_limit / 5).min(dispatch_limit);
+    let side = (ctx.limits.max_texture_dimension_2d as u64 / r).pow(2);
+    let dispatch_limit = ctx.limits.max_compute_workgroups_per_dimension as u64 * 64 / r;
+    let fit = (side.min(dispatch_limit) / 5) as u32;
     match options.batch {
         Some(0) => Err(GpuError::EmptyBatch),
-        Some(b) if b > fit => Err(GpuError::BatchTooLarge { layers: 5 * b, limit: 5 * fit }),
+        Some(b) if b > fit => Err(GpuError::BatchTooLarge { tiles: 5 * b, limit: 5 * fit }),
         Some(b) => Ok(b),
-        None => Ok(((BATCH_MEMORY / (5 * r * r * 8)) as u32).clamp(1, fit.max(1))),
+        None => {
+            let rows =
+                if ctx.info.device_type == wgpu::DeviceType::Cpu { BATCH_ROWS_SOFTWARE } else { BATCH_ROWS };
+            Ok(((BATCH_MEMORY / (5 * r * r * 8)) as u32).clamp(1, fit.clamp(1, rows)))
+        }
     }
 }
 

@@ -6,7 +6,7 @@
 //! sends only their triangles (an index buffer per row).
 
 use crate::engine::{GpuHemicubeEngine, GpuMode, Phase};
-use crate::raster::FaceTargets;
+use crate::raster::{FaceDraw, FaceTargets};
 use crate::sum;
 use radiant::formfactor::FormFactorRow;
 use radiant::formfactor::hemicube::{Face, HemicubeFrame, frustum_mask};
@@ -74,15 +74,19 @@ pub fn row(
     let ranges = (engine.options.mode != GpuMode::Hw).then(|| cull(engine, &frame, shooter, ws));
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let r = engine.options.resolution;
+    let faces = Face::ALL.map(|face| FaceDraw {
+        tile: face.index() as u32,
+        side: face.is_side(),
+        indices: ranges.as_ref().map(|ranges| ranges[face.index()].clone()),
+    });
+    engine.raster.encode_faces(&mut encoder, targets, &faces, ranges.as_ref().map(|_| &ws.indices));
     for face in Face::ALL {
-        let layer = face.index() as u32;
-        let indices = ranges.as_ref().map(|ranges| (&ws.indices, ranges[face.index()].clone()));
-        engine.raster.encode_face(&mut encoder, targets, layer, face.is_side(), indices);
+        let [x, y] = targets.origin(face.index() as u32);
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &targets.items,
                 mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: layer },
+                origin: wgpu::Origin3d { x, y, z: 0 },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {

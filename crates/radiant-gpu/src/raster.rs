@@ -1,6 +1,10 @@
 //! Drawing patch ids into hemi-cube faces on the GPU: one render pipeline
-//! (shaders/raster.wgsl) writing the patch id into an R32Uint layer of a
-//! texture array with a Depth32Float test, one layer per face.
+//! (shaders/raster.wgsl) writing the patch id into an R32Uint atlas with a
+//! Depth32Float test, one R x R tile per face ("layer"), all the faces of
+//! a submission in one render pass with a viewport and scissor per tile.
+//! (An array texture with a render pass per layer was tried first: on
+//! lavapipe each pass then cost time proportional to the number of layers,
+//! 4 ms per pass at 80 layers against 0.6 ms at 5.)
 //!
 //! Conventions, matched to the CPU raster (radiant's `hemicube::raster`):
 //! pixel (c, r) of a face is sampled at its centre; a side face is the
@@ -36,14 +40,33 @@ pub struct IdRaster {
     resolution: u32,
 }
 
-/// Item and depth layers of one workspace, with the views they are drawn
-/// from (one [`View`] per layer).
+/// The item and depth atlases of one workspace, with the views the tiles
+/// are drawn from (one [`View`] per tile).
 pub struct FaceTargets {
     pub items: wgpu::Texture,
-    item_layers: Vec<wgpu::TextureView>,
-    depth_layers: Vec<wgpu::TextureView>,
+    item_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
     pub views: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    /// Tiles per atlas row.
+    pub columns: u32,
+    resolution: u32,
+}
+
+/// One face to draw: its tile (= view index) and, with spatial coherence,
+/// the range of the index buffer listing its triangles.
+pub struct FaceDraw {
+    pub tile: u32,
+    pub side: bool,
+    pub indices: Option<Range<u32>>,
+}
+
+/// Tiles per atlas row and atlas rows for `tiles` tiles of R x R within a
+/// `limit`-pixel texture side; `None` if they do not fit.
+pub fn atlas_shape(tiles: u32, resolution: u32, limit: u32) -> Option<(u32, u32)> {
+    let columns = (limit / resolution).min(tiles).max(1);
+    let rows = tiles.div_ceil(columns);
+    (resolution <= limit && rows * resolution <= limit).then_some((columns, rows))
 }
 
 impl IdRaster {
@@ -96,11 +119,13 @@ impl IdRaster {
         IdRaster { pipeline, vertices, planes, vertex_count: geometry.vertices.len() as u32, resolution }
     }
 
-    /// Targets with `layers` faces.
-    pub fn targets(&self, ctx: &GpuContext, layers: u32) -> FaceTargets {
+    /// Targets for `tiles` faces, which [`atlas_shape`] must accept.
+    pub fn targets(&self, ctx: &GpuContext, tiles: u32) -> FaceTargets {
         let device = &ctx.device;
-        let size =
-            wgpu::Extent3d { width: self.resolution, height: self.resolution, depth_or_array_layers: layers };
+        let r = self.resolution;
+        let (columns, rows) =
+            atlas_shape(tiles, r, ctx.limits.max_texture_dimension_2d).unwrap_or((1, tiles));
+        let size = wgpu::Extent3d { width: columns * r, height: rows * r, depth_or_array_layers: 1 };
         let texture = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -113,28 +138,12 @@ impl IdRaster {
                 view_formats: &[],
             })
         };
-        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let items = texture(
-            "items",
-            ITEM_FORMAT,
-            usage | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
-        let depth = texture("depth", DEPTH_FORMAT, usage);
-        let layer_views = |t: &wgpu::Texture| -> Vec<wgpu::TextureView> {
-            (0..layers)
-                .map(|k| {
-                    t.create_view(&wgpu::TextureViewDescriptor {
-                        dimension: Some(wgpu::TextureViewDimension::D2),
-                        base_array_layer: k,
-                        array_layer_count: Some(1),
-                        ..Default::default()
-                    })
-                })
-                .collect()
-        };
+        use wgpu::TextureUsages as U;
+        let items = texture("items", ITEM_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING);
+        let depth = texture("depth", DEPTH_FORMAT, U::RENDER_ATTACHMENT);
         let views = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("views"),
-            size: (layers as usize * std::mem::size_of::<View>()) as u64,
+            size: (tiles as usize * std::mem::size_of::<View>()) as u64,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -147,36 +156,38 @@ impl IdRaster {
             ],
         });
         FaceTargets {
-            item_layers: layer_views(&items),
-            depth_layers: layer_views(&depth),
+            item_view: items.create_view(&Default::default()),
+            depth_view: depth.create_view(&Default::default()),
             items,
             views,
             bind_group,
+            columns,
+            resolution: r,
         }
     }
 
-    /// Records the drawing of layer `layer` with view `layer` of
-    /// `targets.views`: cleared to [`NONE`] and depth 0, then every
-    /// triangle, or only those whose vertex indices `indices` lists.
-    pub fn encode_face(
+    /// Records one render pass that clears the atlases (items to [`NONE`],
+    /// depth to 0) and draws each face of `faces` into its tile with view
+    /// `tile` of `targets.views`: every triangle, or those whose vertex
+    /// indices the face's range of `index_buffer` lists.
+    pub fn encode_faces(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &FaceTargets,
-        layer: u32,
-        side: bool,
-        indices: Option<(&wgpu::Buffer, Range<u32>)>,
+        faces: &[FaceDraw],
+        index_buffer: Option<&wgpu::Buffer>,
     ) {
         let clear = wgpu::Color { r: NONE as f64, g: 0.0, b: 0.0, a: 0.0 };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("face"),
+            label: Some("faces"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &targets.item_layers[layer as usize],
+                view: &targets.item_view,
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations { load: wgpu::LoadOp::Clear(clear), store: wgpu::StoreOp::Store },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_layers[layer as usize],
+                view: &targets.depth_view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(0.0),
                     store: wgpu::StoreOp::Discard,
@@ -187,30 +198,35 @@ impl IdRaster {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        let r = self.resolution;
-        let rows = if side { r / 2 } else { r };
-        pass.set_viewport(0.0, 0.0, r as f32, rows as f32, 0.0, 1.0);
-        pass.set_scissor_rect(0, 0, r, rows);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &targets.bind_group, &[]);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
-        match indices {
-            None => pass.draw(0..self.vertex_count, layer..layer + 1),
-            Some((buffer, range)) => {
-                pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(range, 0, layer..layer + 1);
+        if let Some(buffer) = index_buffer {
+            pass.set_index_buffer(buffer.slice(..), wgpu::IndexFormat::Uint32);
+        }
+        let r = self.resolution;
+        for face in faces {
+            let [x, y] = targets.origin(face.tile);
+            let rows = if face.side { r / 2 } else { r };
+            pass.set_viewport(x as f32, y as f32, r as f32, rows as f32, 0.0, 1.0);
+            pass.set_scissor_rect(x, y, r, rows);
+            let tile = face.tile..face.tile + 1;
+            match (&face.indices, index_buffer) {
+                (Some(range), Some(_)) => pass.draw_indexed(range.clone(), 0, tile),
+                _ => pass.draw(0..self.vertex_count, tile),
             }
         }
     }
 }
 
 impl FaceTargets {
-    /// The view of every layer from the whole texture array (for the
-    /// reduction's `texture_2d_array<u32>`).
-    pub fn item_array(&self) -> wgpu::TextureView {
-        self.items.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        })
+    /// The atlas pixel of the top-left corner of tile `tile`.
+    pub fn origin(&self, tile: u32) -> [u32; 2] {
+        [(tile % self.columns) * self.resolution, (tile / self.columns) * self.resolution]
+    }
+
+    /// The whole item atlas (for the reduction's `texture_2d<u32>`).
+    pub fn item_atlas(&self) -> &wgpu::TextureView {
+        &self.item_view
     }
 }

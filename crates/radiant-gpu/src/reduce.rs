@@ -33,6 +33,8 @@ struct Params {
     patches: u32,
     layers: u32,
     side_offset: u32,
+    columns: u32,
+    padding: [u32; 3],
 }
 
 /// The reduction pipeline and its prefix tables.
@@ -85,12 +87,14 @@ impl Reduction {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let items = targets.item_array();
         let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("reduce"),
             layout: &self.pipeline.get_bind_group_layout(0),
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&items) },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(targets.item_atlas()),
+                },
                 wgpu::BindGroupEntry { binding: 1, resource: self.prefix.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 2, resource: sums.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 3, resource: params.as_entire_binding() },
@@ -99,13 +103,14 @@ impl Reduction {
         ReduceBinding { bind_group, params }
     }
 
-    /// Records the reduction of the first `layers` layers into the sums
+    /// Records the reduction of the first `layers` tiles into the sums
     /// (which must be cleared before).
     pub fn encode(
         &self,
         ctx: &GpuContext,
         encoder: &mut wgpu::CommandEncoder,
         binding: &ReduceBinding,
+        targets: &FaceTargets,
         layers: u32,
     ) {
         let params = Params {
@@ -113,6 +118,8 @@ impl Reduction {
             patches: self.patches,
             layers,
             side_offset: self.side_offset,
+            columns: targets.columns,
+            padding: [0; 3],
         };
         ctx.queue.write_buffer(&binding.params, 0, bytemuck::bytes_of(&params));
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
