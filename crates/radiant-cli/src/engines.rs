@@ -67,7 +67,7 @@ pub enum AnyEngine<'m> {
     Raycast(RayCastEngine<'m>),
     Analytic(AnalyticEngine<'m>),
     Exact(ExactEngine<'m>),
-    Gpu(GpuHemicubeEngine<'m>),
+    Gpu(Box<GpuHemicubeEngine<'m>>),
 }
 
 impl<'m> AnyEngine<'m> {
@@ -75,7 +75,7 @@ impl<'m> AnyEngine<'m> {
     pub fn new(mesh: &'m Mesh, options: &MethodOptions) -> Result<AnyEngine<'m>> {
         let gpu = |mode| -> Result<AnyEngine<'m>> {
             let gpu = GpuOptions { resolution: options.hemicube.resolution, mode, batch: None };
-            Ok(AnyEngine::Gpu(gpu_engine(mesh, gpu)?))
+            Ok(AnyEngine::Gpu(Box::new(gpu_engine(mesh, gpu)?)))
         };
         Ok(match options.method {
             Method::Gpu => gpu(GpuMode::Batched)?,
@@ -112,7 +112,7 @@ impl<'m> AnyEngine<'m> {
             AnyEngine::Raycast(e) => visitor.visit(e),
             AnyEngine::Analytic(e) => visitor.visit(e),
             AnyEngine::Exact(e) => visitor.visit(e),
-            AnyEngine::Gpu(e) => visitor.visit(e),
+            AnyEngine::Gpu(e) => visitor.visit(e.as_ref()),
         }
     }
 
