@@ -46,7 +46,7 @@ pub enum GpuMode {
     /// cumulative factors.
     HwSpatialPixel,
     /// Geometry resident, the five faces of a batch of shooters drawn per
-    /// submission into a texture array, reduced on the GPU; one readback
+    /// submission into the tiles of one atlas, reduced on the GPU; one readback
     /// of the rows per batch.
     Batched,
 }

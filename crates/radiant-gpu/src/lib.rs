@@ -8,7 +8,7 @@
 //! crate implements that method as published ([`GpuMode::Hw`],
 //! [`GpuMode::HwSpatial`], [`GpuMode::HwSpatialPixel`]) and a batched one
 //! ([`GpuMode::Batched`]) that keeps the geometry resident, draws the five
-//! faces of many shooters per submission into a texture array and reduces
+//! faces of many shooters per submission into one atlas texture and reduces
 //! the item buffers to per-patch sums with a compute shader, so that only
 //! the rows come back.
 //!

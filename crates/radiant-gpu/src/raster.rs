@@ -1,14 +1,14 @@
 //! Drawing patch ids into hemi-cube faces on the GPU: one render pipeline
 //! (shaders/raster.wgsl) writing the patch id into an R32Uint atlas with a
-//! Depth32Float test, one R x R tile per face ("layer"), all the faces of
+//! Depth32Float test, one R x R tile per face (a "layer" in the reduction), all the faces of
 //! a submission in one render pass with a viewport and scissor per tile.
 //! (An array texture with a render pass per layer was tried first: on
 //! lavapipe each pass then cost time proportional to the number of layers,
-//! 4 ms per pass at 80 layers against 0.6 ms at 5.)
+//! about 3 ms per pass at 80 layers against 0.5 ms at 5.)
 //!
 //! Conventions, matched to the CPU raster (radiant's `hemicube::raster`):
 //! pixel (c, r) of a face is sampled at its centre; a side face is the
-//! upper R/2 rows of its R x R layer (viewport R x R/2); the depth stored
+//! upper R/2 rows of its R x R tile (viewport R x R/2); the depth stored
 //! is z = near / d, affine in screen space like the CPU's w = 1/d, and the
 //! test is strict (`Greater`) with primitives in ascending patch id, so
 //! exact ties go to the smaller id as on the CPU (Vulkan and WebGPU keep
