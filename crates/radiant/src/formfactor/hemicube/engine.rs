@@ -1,14 +1,22 @@
 //! [`HemicubeEngine`]: rows of form factors by the hemi-cube, with the
 //! coherence variants of [`Coherence`].
 //!
-//! One row: put the hemi-cube frame on the eye; for each face, clear the
-//! buffers and draw every candidate polygon (all of them, or those listed
-//! in grid cells in front of the eye and, with face culling, only those
-//! not wholly outside one of the face's frustum planes), each polygon
-//! transformed at most once per row and back-face eliminated first; then
-//! sum delta factors over the item buffer ([`Coherence::None`],
-//! [`Coherence::Spatial`]) or the visible segments of the span buffer
-//! ([`Coherence::Pixel`], [`Coherence::Both`]). All scratch memory lives
+//! One row: put the hemi-cube frame on the eye; take the candidate
+//! polygons (all of them, or those listed in grid cells in front of the
+//! eye), transform each once into the frame and back-face eliminate it
+//! (in parallel over fixed chunks of the candidate list, into a compact
+//! array in list order); for each face, clear the buffers and draw the
+//! front candidates (with face culling only those not wholly outside one
+//! of the face's frustum planes); then sum delta factors over the item
+//! buffer ([`Coherence::None`], [`Coherence::Spatial`]) or the visible
+//! segments of the span buffer ([`Coherence::Pixel`], [`Coherence::Both`]).
+//!
+//! The span buffer's five faces are independent (each has its own scan
+//! lines and scratch) and are drawn in parallel; each face records which
+//! polygons it drew, and the records and the factor sums are then merged
+//! face by face in [`Face::ALL`] order, so a row is the same, bit for bit,
+//! whatever the number of threads (the depth-buffer variants draw the
+//! faces one after the other into one buffer). All scratch memory lives
 //! in the [`HemicubeWorkspace`]: a row allocates nothing once the span
 //! lists have grown to the scene's size.
 //!
@@ -26,6 +34,7 @@ use super::spans::{FaceSpans, SpanBuffer};
 use super::{DeltaFormFactors, HemicubeError, HemicubeOptions, sum};
 use crate::formfactor::{FormFactorEngine, FormFactorRow};
 use crate::geom::{Mesh, Vec3};
+use rayon::prelude::*;
 use std::sync::OnceLock;
 
 /// Near-plane distance as a fraction of the mesh diagonal (see [`super::clip`]).
@@ -34,6 +43,9 @@ const NEAR_FRACTION: f64 = 1e-7;
 /// grid cells within it of the eye's plane count as in front, which only
 /// keeps extra (empty) work, never drops coverage.
 const TOLERANCE_FRACTION: f64 = 1e-12;
+/// Candidates per parallel work item of the transform pass (a fixed split;
+/// each candidate's result depends on it alone).
+const PREPARE_CHUNK: usize = 512;
 
 /// Hemi-cube form factors over one mesh.
 #[derive(Clone, Debug)]
@@ -53,10 +65,11 @@ struct LocalPolygon {
     vertices: [[f64; 3]; 4],
     len: usize,
     normal: [f64; 3],
-    front: bool,
-    /// The [`frustum_mask`] half-spaces that every vertex lies outside.
-    outside: u16,
 }
+
+/// Skip bits of a candidate that no face draws (a back face, or the
+/// excluded patch): every face has some [`Face::frustum_bits`].
+const SKIP_ALL: u16 = u16::MAX;
 
 /// Where the faces are drawn.
 #[derive(Clone, Debug)]
@@ -77,6 +90,15 @@ enum Target<'a> {
     Spans(FaceSpans<'a>),
 }
 
+/// The prepared candidates of a row, shared by the faces.
+struct Candidates<'a> {
+    ids: &'a [u32],
+    local: &'a [LocalPolygon],
+    skip: &'a [u16],
+    /// Whether to sum the coverage (unoccluded) factors.
+    coverage: bool,
+}
+
 /// Per-thread scratch of a [`HemicubeEngine`].
 #[derive(Clone, Debug)]
 pub struct HemicubeWorkspace {
@@ -84,12 +106,20 @@ pub struct HemicubeWorkspace {
     front: FrontCells,
     generation: u32,
     /// Per patch: generation at which it was last put in a candidate list,
-    /// transformed, and first drawn.
+    /// and first drawn.
     listed: Vec<u32>,
-    prepared: Vec<u32>,
     drawn_at: Vec<u32>,
-    local: Vec<LocalPolygon>,
+    /// The candidate ids of the row (grid cells in front of the eye).
     list: Vec<u32>,
+    /// Per candidate (in `list` order, or id order without the grid): the
+    /// polygon in the row's frame, and the face bits that skip it
+    /// ([`SKIP_ALL`], or with face culling the [`frustum_mask`]
+    /// half-spaces that every vertex lies outside).
+    local: Vec<LocalPolygon>,
+    skip: Vec<u16>,
+    /// Per face: (id, coverage factor) of every polygon that covered a
+    /// pixel centre, in drawing order.
+    face_drawn: [Vec<(u32, f64)>; 5],
     drawn: Vec<u32>,
     visible: Vec<f64>,
     unoccluded: Vec<f64>,
@@ -113,7 +143,7 @@ impl HemicubeWorkspace {
     fn begin_row(&mut self) -> u32 {
         if self.generation > u32::MAX - 8 {
             self.generation = 0;
-            for stamps in [&mut self.listed, &mut self.prepared, &mut self.drawn_at] {
+            for stamps in [&mut self.listed, &mut self.drawn_at] {
                 stamps.fill(0);
             }
         }
@@ -221,20 +251,16 @@ impl<'m> HemicubeEngine<'m> {
         }
         let coverage = unoccluded.is_some();
         let row = ws.begin_row();
-        if let Buffers::Spans(_, painted) = &mut ws.buffers {
-            painted.take();
-        }
         let mut list = std::mem::take(&mut ws.list);
         if let Some(grid) = &self.grid {
             grid.classify(frame, self.tolerance, &mut ws.front);
             self.collect(grid, ws, &mut list);
         }
         let ids: &[u32] = if self.grid.is_some() { &list } else { &self.all };
-        for face in Face::ALL {
-            self.draw_face(face, frame, ids, exclude, row, coverage, ws);
-            self.sum_face(face, ws);
-        }
+        self.prepare_all(frame, ids, exclude, ws);
+        self.draw_faces(ids, coverage, ws);
         ws.list = list;
+        self.merge_faces(row, ws);
         self.transfer(ws, visible, unoccluded);
     }
 
@@ -259,78 +285,132 @@ impl<'m> HemicubeEngine<'m> {
         }
     }
 
-    /// Clears one face and draws the polygons `ids` into it.
-    #[allow(clippy::too_many_arguments)]
-    fn draw_face(
+    /// Every candidate `ids[k]` into the row's frame (`ws.local[k]`) with
+    /// its skip bits (`ws.skip[k]`), in parallel over fixed chunks.
+    fn prepare_all(
         &self,
-        face: Face,
         frame: &HemicubeFrame,
         ids: &[u32],
         exclude: Option<usize>,
-        row: u32,
-        coverage: bool,
         ws: &mut HemicubeWorkspace,
     ) {
-        let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
         let cull = self.grid.is_some() && self.options.face_culling;
-        let HemicubeWorkspace { buffers, prepared, local, drawn_at, drawn, unoccluded, .. } = ws;
-        let (mut target, runs) = match buffers {
-            Buffers::Raster(buffer) => (Target::Raster(buffer.clear_face(face)), false),
-            Buffers::Spans(spans, _) => (Target::Spans(spans.clear_face(face)), true),
-        };
-        for &j in ids {
-            let j = j as usize;
-            if Some(j) == exclude {
-                continue;
-            }
-            if prepared[j] != row {
-                prepared[j] = row;
-                local[j] = self.prepare(j, frame);
-            }
-            let local = &local[j];
-            if !local.front || (cull && local.outside & face.frustum_bits() != 0) {
-                continue;
-            }
-            let Some((polygon, plane)) = self.project(local, face) else { continue };
-            let on_span = |start, end| {
-                if drawn_at[j] != row {
-                    drawn_at[j] = row;
-                    drawn.push(j as u32);
+        ws.local.resize(ids.len(), LocalPolygon::default());
+        ws.skip.resize(ids.len(), SKIP_ALL);
+        let chunks = ws.local.par_chunks_mut(PREPARE_CHUNK).zip(ws.skip.par_chunks_mut(PREPARE_CHUNK));
+        chunks.zip(ids.par_chunks(PREPARE_CHUNK)).for_each(|((local, skip), ids)| {
+            for ((local, skip), &j) in local.iter_mut().zip(skip).zip(ids) {
+                let j = j as usize;
+                *skip = SKIP_ALL;
+                if Some(j) != exclude
+                    && let Some((polygon, outside)) = self.prepare(j, frame)
+                {
+                    *local = polygon;
+                    *skip = if cull { outside } else { 0 };
                 }
-                if coverage {
-                    unoccluded[j] += sum::span(delta, cumulative, start, end, runs);
+            }
+        });
+    }
+
+    /// Patch j in the row's frame if the eye is in front of j's plane (the
+    /// back-face test, seed line ~310), with the frustum half-spaces its
+    /// vertices all miss. A convex polygon with every vertex outside one
+    /// of a face's frustum planes misses the face, and the clipper would
+    /// drop it; the tolerance (the engine's, plus 1e-12 of the vertex's
+    /// size for the rounding of the two evaluations) keeps the test
+    /// conservative.
+    fn prepare(&self, j: usize, frame: &HemicubeFrame) -> Option<(LocalPolygon, u16)> {
+        let patch = &self.mesh.patches()[j];
+        if (frame.eye - patch.centroid).dot(patch.normal) <= self.tolerance {
+            return None;
+        }
+        let v = patch.polygon.vertices();
+        let mut local = LocalPolygon { len: v.len(), ..LocalPolygon::default() };
+        let mut outside = u16::MAX;
+        for (out, &p) in local.vertices.iter_mut().zip(v) {
+            *out = frame.to_local(p);
+            let size = out.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            outside &= !frustum_mask(*out, self.tolerance + 1e-12 * size);
+        }
+        local.normal = frame.direction_to_local(patch.normal);
+        Some((local, outside))
+    }
+
+    /// Clears the faces and draws the prepared candidates into them: the
+    /// span buffer's faces in parallel, the depth buffer's in turn.
+    fn draw_faces(&self, ids: &[u32], coverage: bool, ws: &mut HemicubeWorkspace) {
+        let HemicubeWorkspace { buffers, local, skip, face_drawn, .. } = ws;
+        let candidates = Candidates { ids, local, skip, coverage };
+        match buffers {
+            Buffers::Raster(buffer) => {
+                for (face, drawn) in Face::ALL.into_iter().zip(face_drawn) {
+                    let target = Target::Raster(buffer.clear_face(face));
+                    self.draw_face(face, target, &candidates, drawn);
                 }
-            };
-            match &mut target {
-                Target::Raster(t) => t.draw(&polygon, &plane, j as u32, on_span),
-                Target::Spans(t) => t.draw(&polygon, &plane, j as u32, on_span),
+            }
+            Buffers::Spans(spans, painted) => {
+                painted.take();
+                let faces = spans.clear_faces().into_par_iter().zip(face_drawn.par_iter_mut());
+                faces.zip(Face::ALL).for_each(|((target, drawn), face)| {
+                    self.draw_face(face, Target::Spans(target), &candidates, drawn)
+                });
             }
         }
     }
 
-    /// Patch j in the row's frame, with its back-face test: kept only if
-    /// the eye is in front of j's plane (seed line ~310), and the frustum
-    /// half-spaces its vertices all miss. A convex polygon with every
-    /// vertex outside one of a face's frustum planes misses the face, and
-    /// the clipper would drop it; the tolerance (the engine's, plus 1e-12
-    /// of the vertex's size for the rounding of the two evaluations) keeps
-    /// the test conservative.
-    fn prepare(&self, j: usize, frame: &HemicubeFrame) -> LocalPolygon {
-        let patch = &self.mesh.patches()[j];
-        let front = (frame.eye - patch.centroid).dot(patch.normal) > self.tolerance;
-        let mut local = LocalPolygon { front, ..LocalPolygon::default() };
-        if front {
-            let v = patch.polygon.vertices();
-            local.len = v.len();
-            local.outside = u16::MAX;
-            for (out, &p) in local.vertices.iter_mut().zip(v) {
-                *out = frame.to_local(p);
-                let size = out.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-                local.outside &= !frustum_mask(*out, self.tolerance + 1e-12 * size);
+    /// Draws the candidates that the face does not skip into `target`,
+    /// recording in `drawn` (cleared first) the id and coverage factor of
+    /// every polygon that covered a pixel centre.
+    fn draw_face(
+        &self,
+        face: Face,
+        mut target: Target,
+        candidates: &Candidates,
+        drawn: &mut Vec<(u32, f64)>,
+    ) {
+        let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
+        let runs = matches!(target, Target::Spans(_));
+        let bits = face.frustum_bits();
+        drawn.clear();
+        for (k, &skip) in candidates.skip.iter().enumerate() {
+            if skip & bits != 0 {
+                continue;
             }
-            local.normal = frame.direction_to_local(patch.normal);
+            let Some((polygon, plane)) = self.project(&candidates.local[k], face) else { continue };
+            let j = candidates.ids[k];
+            let (mut hit, mut covered) = (false, 0.0);
+            let on_span = |start, end| {
+                hit = true;
+                if candidates.coverage {
+                    covered += sum::span(delta, cumulative, start, end, runs);
+                }
+            };
+            match &mut target {
+                Target::Raster(t) => t.draw(&polygon, &plane, j, on_span),
+                Target::Spans(t) => t.draw(&polygon, &plane, j, on_span),
+            }
+            if hit {
+                drawn.push((j, covered));
+            }
         }
-        local
+    }
+
+    /// Face by face in [`Face::ALL`] order: the polygons drawn (listed
+    /// once, at their first face), their coverage, and the face's visible
+    /// factor sums.
+    fn merge_faces(&self, row: u32, ws: &mut HemicubeWorkspace) {
+        for face in Face::ALL {
+            let HemicubeWorkspace { face_drawn, drawn_at, drawn, unoccluded, .. } = &mut *ws;
+            for &(j, covered) in &face_drawn[face.index()] {
+                let j = j as usize;
+                if drawn_at[j] != row {
+                    drawn_at[j] = row;
+                    drawn.push(j as u32);
+                }
+                unoccluded[j] += covered;
+            }
+            self.sum_face(face, ws);
+        }
     }
 
     /// Clips a polygon to a face and projects it to pixel coordinates with
@@ -410,10 +490,11 @@ impl FormFactorEngine for HemicubeEngine<'_> {
             front: FrontCells::default(),
             generation: 0,
             listed: vec![0; n],
-            prepared: vec![0; n],
             drawn_at: vec![0; n],
-            local: vec![LocalPolygon::default(); n],
             list: Vec::with_capacity(n),
+            local: Vec::with_capacity(n),
+            skip: Vec::with_capacity(n),
+            face_drawn: Default::default(),
             drawn: Vec::with_capacity(n),
             visible: vec![0.0; n],
             unoccluded: vec![0.0; n],

@@ -42,10 +42,17 @@ pub struct Segment {
 }
 
 /// The segment lists of every scan line of the five faces, in
-/// [`Face::ALL`] order (R rows on the top, R/2 on each side).
+/// [`Face::ALL`] order (R rows on the top, R/2 on each side), each face
+/// with its own scratch so that the faces can be drawn in parallel.
 #[derive(Clone, Debug)]
 pub struct SpanBuffer {
     resolution: usize,
+    faces: [FaceLines; 5],
+}
+
+/// The scan lines of one face.
+#[derive(Clone, Debug, Default)]
+struct FaceLines {
     rows: Vec<Vec<Segment>>,
     scratch: Vec<Segment>,
 }
@@ -60,38 +67,35 @@ pub struct FaceSpans<'a> {
 impl SpanBuffer {
     /// Empty scan lines (no segments) for resolution R.
     pub fn new(resolution: usize) -> SpanBuffer {
-        SpanBuffer { resolution, rows: vec![Vec::new(); 3 * resolution], scratch: Vec::new() }
+        let faces = Face::ALL
+            .map(|face| FaceLines { rows: vec![Vec::new(); face.rows(resolution)], scratch: Vec::new() });
+        SpanBuffer { resolution, faces }
     }
 
-    /// The row range of a face.
-    fn rows_of(&self, face: Face) -> std::ops::Range<usize> {
-        let r = self.resolution;
-        let start = if face == Face::Top { 0 } else { r + (face.index() - 1) * r / 2 };
-        start..start + face.rows(r)
-    }
-
-    /// One face, every scan line reset to a single empty segment.
-    pub fn clear_face(&mut self, face: Face) -> FaceSpans<'_> {
-        let range = self.rows_of(face);
+    /// The five faces in [`Face::ALL`] order, every scan line reset to a
+    /// single empty segment: disjoint borrows, to draw in parallel.
+    pub fn clear_faces(&mut self) -> [FaceSpans<'_>; 5] {
         let width = self.resolution;
         let empty = Segment { start: 0, end: width as u32, id: NONE, depth: SpanDepth::EMPTY };
-        for row in &mut self.rows[range.clone()] {
-            row.clear();
-            row.push(empty);
-        }
-        FaceSpans { width, rows: &mut self.rows[range], scratch: &mut self.scratch }
+        self.faces.each_mut().map(|lines| {
+            for row in &mut lines.rows {
+                row.clear();
+                row.push(empty);
+            }
+            FaceSpans { width, rows: &mut lines.rows, scratch: &mut lines.scratch }
+        })
     }
 
     /// The segments of scan line `row` of a face (empty before any row).
     pub fn segments(&self, face: Face, row: usize) -> &[Segment] {
-        &self.rows[self.rows_of(face).start + row]
+        &self.faces[face.index()].rows[row]
     }
 
     /// Calls `run(start, end, id)` with the face-local pixel range of
     /// every segment of a face that shows a polygon.
     pub fn for_each_visible(&self, face: Face, mut run: impl FnMut(usize, usize, u32)) {
         let width = self.resolution;
-        for (row, segments) in self.rows[self.rows_of(face)].iter().enumerate() {
+        for (row, segments) in self.faces[face.index()].rows.iter().enumerate() {
             for s in segments.iter().filter(|s| s.id != NONE) {
                 run(row * width + s.start as usize, row * width + s.end as usize, s.id);
             }

@@ -52,8 +52,7 @@ mod tests {
     fn segments_and_pixels_give_the_same_sums() {
         let d = DeltaFormFactors::new(16).unwrap();
         let mut spans = SpanBuffer::new(16);
-        for face in Face::ALL {
-            let mut target = spans.clear_face(face);
+        for mut target in spans.clear_faces() {
             let flat = DepthPlane { x_coef: 0.0, y_coef: 0.0, constant: 0.5 };
             let slope = DepthPlane { x_coef: 0.1, y_coef: 0.0, constant: 0.1 };
             target.draw(&rectangle([0.2, 12.3], [1.0, 7.7]), &flat, 1, |_, _| {});
