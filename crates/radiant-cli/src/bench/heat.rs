@@ -1,17 +1,22 @@
 //! Radiation heat transfer with the row-at-a-time Gauss-Seidel solver
 //! (seed lines 650-690) on patch nodes: time per sweep, sweeps to converge
 //! (or done within a budget) and peak memory, which must stay O(N) plus one
-//! factor row per thread.
+//! factor row per thread. Sizes too large to sweep in the time at hand can
+//! be timed on a sample of rows instead (`--sample-from`): the seconds per
+//! sweep are then extrapolated, N / K times the time of K evenly spaced
+//! rows computed as the solver does (in parallel), and no sweep is run.
 
 use super::peak_memory_mib;
 use super::scaling::subdivide_to;
 use crate::Common;
 use anyhow::Result;
 use radiant::formfactor::hemicube::{HemicubeEngine, HemicubeOptions};
+use radiant::formfactor::{FormFactorEngine, FormFactorRow};
 use radiant::heat::{
     Boundary, Emissivity, HeatProblem, Method, Nodes, Openings, SolveOptions, SurfaceCondition, solve,
 };
 use radiant::scene::SurfaceMode;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -30,6 +35,13 @@ pub struct Args {
     /// Seconds per size at most (checked after each sweep).
     #[arg(long, default_value_t = 300.0)]
     pub budget: f64,
+    /// Sizes of at least this many nodes are not solved: the time per
+    /// sweep is extrapolated from `--sample-rows` evenly spaced rows.
+    #[arg(long)]
+    pub sample_from: Option<usize>,
+    /// Rows timed for a sampled size.
+    #[arg(long, default_value_t = 512)]
+    pub sample_rows: usize,
 }
 
 #[derive(Serialize)]
@@ -39,6 +51,8 @@ struct Point {
     setup_seconds: f64,
     sweeps: usize,
     seconds_per_sweep: f64,
+    /// Rows timed when the time per sweep is extrapolated (no sweep run).
+    sampled_rows: Option<usize>,
     residual: f64,
     converged: bool,
     peak_mib: Option<f64>,
@@ -69,6 +83,9 @@ fn run_size(target: usize, args: &Args) -> Result<Point> {
     let mesh = subdivide_to(&radiant::scene::cube(SurfaceMode::Groups), target);
     let options = HemicubeOptions { resolution: args.resolution, ..HemicubeOptions::default() };
     let engine = HemicubeEngine::new(&mesh, options)?;
+    if args.sample_from.is_some_and(|from| mesh.patches().len() >= from) {
+        return Ok(sample_size(&engine, args.sample_rows));
+    }
     let solve_options = SolveOptions {
         method: Method::GaussSeidel,
         nodes: Nodes::Patches,
@@ -105,11 +122,39 @@ fn run_size(target: usize, args: &Args) -> Result<Point> {
         setup_seconds,
         sweeps,
         seconds_per_sweep,
+        sampled_rows: None,
         residual,
         converged: solution.termination == radiant::heat::Termination::Converged,
         peak_mib,
         peak_bytes_per_node: peak_mib.zip(baseline).map(|(m, b)| (m - b) * 1024.0 * 1024.0 / nodes as f64),
     })
+}
+
+/// Times `rows` evenly spaced rows of the engine, in parallel with one
+/// workspace and row per worker as the solver holds them, and extrapolates
+/// the seconds per sweep (all N rows).
+fn sample_size(engine: &HemicubeEngine, rows: usize) -> Point {
+    let n = engine.mesh().patches().len();
+    let rows = rows.clamp(1, n);
+    let baseline = reset_peak_memory();
+    let start = Instant::now();
+    (0..rows).into_par_iter().for_each_init(
+        || (engine.workspace(), FormFactorRow::new(n)),
+        |(workspace, row), k| engine.row(k * n / rows, workspace, row),
+    );
+    let seconds_per_sweep = start.elapsed().as_secs_f64() * n as f64 / rows as f64;
+    let peak_mib = peak_memory_mib();
+    Point {
+        nodes: n,
+        setup_seconds: seconds_per_sweep,
+        sweeps: 0,
+        seconds_per_sweep,
+        sampled_rows: Some(rows),
+        residual: f64::NAN,
+        converged: false,
+        peak_mib,
+        peak_bytes_per_node: peak_mib.zip(baseline).map(|(m, b)| (m - b) * 1024.0 * 1024.0 / n as f64),
+    }
 }
 
 /// Resets the process's peak resident memory (VmHWM) to the current one
@@ -150,11 +195,14 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
     );
     println!("|---|---|---|---|---|---|---|---|");
     for p in &points {
+        let per_sweep = match p.sampled_rows {
+            Some(k) => format!("{:.1} (from {k} rows)", p.seconds_per_sweep),
+            None => format!("{:.3}", p.seconds_per_sweep),
+        };
         println!(
-            "| {} | {:.2} | {:.3} | {} | {:.1e} | {} | {:.1} | {:.0} |",
+            "| {} | {:.2} | {per_sweep} | {} | {:.1e} | {} | {:.1} | {:.0} |",
             p.nodes,
             p.setup_seconds,
-            p.seconds_per_sweep,
             p.sweeps,
             p.residual,
             p.converged,

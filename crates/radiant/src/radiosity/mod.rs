@@ -12,6 +12,7 @@ mod gather;
 mod progressive;
 mod shooters;
 mod system;
+mod unshot;
 
 pub use adaptive::{AdaptiveError, AdaptiveOptions, AdaptiveRefinement};
 pub use checkpoint::CheckpointError;

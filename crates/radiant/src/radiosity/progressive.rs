@@ -9,7 +9,13 @@
 //! radiosity of the patch owning e, then sets ΔB_p = 0. The state after any
 //! shot is a consistent partial solution (the document's I_int): by the
 //! linearity of transport the remaining shots only add to it.
+//!
+//! Per shot the work outside the shooter is O(elements it reaches): the
+//! updates go to the touched elements only, and the next shooter and the
+//! unshot fraction come from blocked sums and maxima ([`super::unshot`])
+//! refreshed where the shot changed something.
 
+use super::unshot::{UnshotBlocks, patch_power, total_unshot_power};
 use super::{RadiosityScene, Shooter};
 use crate::formfactor::FormFactorRow;
 use crate::progress::Flow;
@@ -84,6 +90,7 @@ pub struct ProgressiveRefinement<'a, S: Shooter> {
     state: ProgressiveState,
     workspace: S::Workspace,
     received: FormFactorRow,
+    blocks: UnshotBlocks,
 }
 
 impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
@@ -97,7 +104,8 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
     /// against the scene's fingerprint when they are decoded).
     pub fn resume(scene: &'a RadiosityScene, shooter: &'a S, state: ProgressiveState) -> Self {
         let received = FormFactorRow::new(scene.elements().patches().len());
-        ProgressiveRefinement { scene, shooter, workspace: shooter.workspace(), state, received }
+        let blocks = UnshotBlocks::new(scene, &state);
+        ProgressiveRefinement { scene, shooter, workspace: shooter.workspace(), state, received, blocks }
     }
 
     /// The state, giving up the solver.
@@ -115,24 +123,16 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
         self.state.unshot_power(self.scene, patch)
     }
 
-    /// Total unshot power over its initial value (0 when nothing emits).
+    /// Total unshot power over its initial value (0 when nothing emits);
+    /// the same number as [`ProgressiveState::unshot_fraction`].
     pub fn unshot_fraction(&self) -> f64 {
-        self.state.unshot_fraction(self.scene)
+        self.state.fraction_of(self.blocks.total())
     }
 
     /// The patch with the most unshot power (the lowest index on ties), if
     /// any has some.
     pub fn next_shooter(&self) -> Option<usize> {
-        let mut best = None;
-        let mut best_power = 0.0;
-        for p in 0..self.scene.patches().patches().len() {
-            let power = self.unshot_power(p);
-            if power > best_power {
-                best_power = power;
-                best = Some(p);
-            }
-        }
-        best
+        self.blocks.best()
     }
 
     /// Shoots patch `p`'s unshot radiosity to every element; returns what
@@ -142,6 +142,7 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
         let bands = scene.bands();
         let shot: Vec<f64> = self.state.unshot[patch * bands..][..bands].to_vec();
         self.state.unshot[patch * bands..][..bands].iter_mut().for_each(|u| *u = 0.0);
+        self.blocks.touch(patch);
         self.shooter.receiver_factors(scene, patch, &mut self.workspace, &mut self.received);
         let elements = scene.elements().patches();
         let patches = scene.patches().patches();
@@ -154,7 +155,9 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
                 self.state.radiosity[e * bands + b] += delta;
                 self.state.unshot[owner * bands + b] += delta * share;
             }
+            self.blocks.touch(owner);
         }
+        self.blocks.refresh(scene, &self.state);
         self.state.shots += 1;
         shot
     }
@@ -240,16 +243,20 @@ impl ProgressiveState {
 
     /// Unshot power of patch `p`, summed over bands (W).
     pub fn unshot_power(&self, scene: &RadiosityScene, patch: usize) -> f64 {
-        let bands = scene.bands();
-        scene.patches().patches()[patch].area * self.unshot[patch * bands..][..bands].iter().sum::<f64>()
+        patch_power(scene, self, patch)
     }
 
-    /// Total unshot power over its initial value (0 when nothing emits).
+    /// Total unshot power (summed by blocks, [`super::unshot`]) over its
+    /// initial value (0 when nothing emits).
     pub fn unshot_fraction(&self, scene: &RadiosityScene) -> f64 {
+        self.fraction_of(total_unshot_power(scene, self))
+    }
+
+    /// `total` over the initial unshot power (0 when nothing emits).
+    fn fraction_of(&self, total: f64) -> f64 {
         if self.initial_unshot_power == 0.0 {
             return 0.0;
         }
-        let total: f64 = (0..scene.patches().patches().len()).map(|p| self.unshot_power(scene, p)).sum();
         total / self.initial_unshot_power
     }
 

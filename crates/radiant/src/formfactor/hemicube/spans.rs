@@ -47,7 +47,7 @@ pub struct Segment {
 #[derive(Clone, Debug)]
 pub struct SpanBuffer {
     resolution: usize,
-    faces: [FaceLines; 5],
+    faces: Box<[FaceLines; 5]>,
 }
 
 /// The scan lines of one face.
@@ -69,7 +69,7 @@ impl SpanBuffer {
     pub fn new(resolution: usize) -> SpanBuffer {
         let faces = Face::ALL
             .map(|face| FaceLines { rows: vec![Vec::new(); face.rows(resolution)], scratch: Vec::new() });
-        SpanBuffer { resolution, faces }
+        SpanBuffer { resolution, faces: Box::new(faces) }
     }
 
     /// The five faces in [`Face::ALL`] order, every scan line reset to a
