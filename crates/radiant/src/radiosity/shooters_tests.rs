@@ -153,20 +153,20 @@ fn energy_imbalance<S: Shooter>(scene: &RadiosityScene, shooter: &S) -> f64 {
 
 #[test]
 fn hemicube_shots_do_not_depend_on_the_thread_count() {
-    // 864 elements: several transform chunks, faces drawn in parallel.
+    // 864 elements: several transform chunks. Run from the test thread the
+    // engine draws the faces in parallel on the global pool; run on a
+    // worker of a one-thread pool it does everything on that thread.
     let scene = cube_scene([0.6, 0.3], 6);
     let options = HemicubeOptions { resolution: 32, ..HemicubeOptions::default() };
     let shooter = HemicubeShooter::new(&scene, options).unwrap();
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| {
-            let mut prr = ProgressiveRefinement::new(&scene, &shooter);
-            let rule = StopRule { unshot_fraction: 0.0, max_shots: Some(30), max_seconds: None };
-            prr.run(&rule, |_, _| Flow::Continue);
-            prr.into_state()
-        })
+    let run = || {
+        let mut prr = ProgressiveRefinement::new(&scene, &shooter);
+        let rule = StopRule { unshot_fraction: 0.0, max_shots: Some(30), max_seconds: None };
+        prr.run(&rule, |_, _| Flow::Continue);
+        prr.into_state()
     };
-    let one = run(1);
-    assert_eq!(one.shots, 30);
-    assert_eq!(one, run(3));
+    let parallel = run();
+    assert_eq!(parallel.shots, 30);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    assert_eq!(parallel, pool.install(run));
 }

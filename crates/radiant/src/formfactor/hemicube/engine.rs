@@ -16,7 +16,10 @@
 //! polygons it drew, and the records and the factor sums are then merged
 //! face by face in [`Face::ALL`] order, so a row is the same, bit for bit,
 //! whatever the number of threads (the depth-buffer variants draw the
-//! faces one after the other into one buffer). All scratch memory lives
+//! faces one after the other into one buffer). A row asked for from a
+//! thread of the pool (a caller already computing rows in parallel, as the
+//! heat solvers do) is computed on that thread alone: nesting only adds
+//! waits there. All scratch memory lives
 //! in the [`HemicubeWorkspace`]: a row allocates nothing once the span
 //! lists have grown to the scene's size.
 //!
@@ -297,8 +300,7 @@ impl<'m> HemicubeEngine<'m> {
         let cull = self.grid.is_some() && self.options.face_culling;
         ws.local.resize(ids.len(), LocalPolygon::default());
         ws.skip.resize(ids.len(), SKIP_ALL);
-        let chunks = ws.local.par_chunks_mut(PREPARE_CHUNK).zip(ws.skip.par_chunks_mut(PREPARE_CHUNK));
-        chunks.zip(ids.par_chunks(PREPARE_CHUNK)).for_each(|((local, skip), ids)| {
+        let chunk = |((local, skip), ids): ((&mut [LocalPolygon], &mut [u16]), &[u32])| {
             for ((local, skip), &j) in local.iter_mut().zip(skip).zip(ids) {
                 let j = j as usize;
                 *skip = SKIP_ALL;
@@ -309,7 +311,14 @@ impl<'m> HemicubeEngine<'m> {
                     *skip = if cull { outside } else { 0 };
                 }
             }
-        });
+        };
+        let (local, skip) = (ws.local.as_mut_slice(), ws.skip.as_mut_slice());
+        if nested() {
+            chunk(((local, skip), ids));
+        } else {
+            let chunks = local.par_chunks_mut(PREPARE_CHUNK).zip(skip.par_chunks_mut(PREPARE_CHUNK));
+            chunks.zip(ids.par_chunks(PREPARE_CHUNK)).for_each(chunk);
+        }
     }
 
     /// Patch j in the row's frame if the eye is in front of j's plane (the
@@ -350,10 +359,14 @@ impl<'m> HemicubeEngine<'m> {
             }
             Buffers::Spans(spans, painted) => {
                 painted.take();
-                let faces = spans.clear_faces().into_par_iter().zip(face_drawn.par_iter_mut());
-                faces.zip(Face::ALL).for_each(|((target, drawn), face)| {
-                    self.draw_face(face, Target::Spans(target), &candidates, drawn)
-                });
+                let draw =
+                    |((target, drawn), face)| self.draw_face(face, Target::Spans(target), &candidates, drawn);
+                let targets = spans.clear_faces();
+                if nested() {
+                    targets.into_iter().zip(face_drawn.iter_mut()).zip(Face::ALL).for_each(draw);
+                } else {
+                    targets.into_par_iter().zip(face_drawn.par_iter_mut()).zip(Face::ALL).for_each(draw);
+                }
             }
         }
     }
@@ -470,6 +483,11 @@ impl<'m> HemicubeEngine<'m> {
         }
         ws.drawn.clear();
     }
+}
+
+/// True on a thread of the rayon pool: the caller is already parallel.
+fn nested() -> bool {
+    rayon::current_thread_index().is_some()
 }
 
 impl FormFactorEngine for HemicubeEngine<'_> {
