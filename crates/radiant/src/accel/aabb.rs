@@ -58,6 +58,7 @@ pub(crate) struct SlabRay {
 pub(crate) const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 impl SlabRay {
+    #[inline(always)]
     pub fn new(ray: &Ray) -> SlabRay {
         let safe = |d: f32| if d.abs() < 1e-30 { 1e-30f32.copysign(d) } else { d };
         let d = ray.direction;

@@ -1,10 +1,11 @@
 //! A bounding volume hierarchy over triangles: a binary binned-SAH build
 //! ([`super::sah`], 32-byte depth-first nodes) collapsed into eight-wide
-//! nodes ([`super::wide`]), triangles reordered to leaf order, and
-//! stack-based traversal that visits the children nearest first.
+//! nodes ([`super::wide`]), triangles packed leaf by leaf into blocks of
+//! four ([`super::block`]), and stack-based traversal that visits the
+//! children nearest first.
 
+use super::block::{self, BlockRay, LANES, TriangleBlock};
 use super::sah;
-use super::triangle::WatertightRay;
 use super::wide::{self, LEAF, WideNode, WideSlabRay};
 use super::{Hit, Ray, RayCaster, Vec3f};
 use thiserror::Error;
@@ -18,10 +19,12 @@ pub struct Bvh {
     nodes: Vec<WideNode>,
     /// The root: a node index, or a leaf reference when the tree is one leaf.
     root: u32,
-    /// The triangles in leaf order.
-    triangles: Vec<[Vec3f; 3]>,
-    /// `ids[k]`: the caller's index of `triangles[k]`.
+    /// The triangles, leaf by leaf; a leaf starts a new block.
+    blocks: Vec<TriangleBlock>,
+    /// `ids[LANES * b + lane]`: the caller's index of that triangle.
     ids: Vec<u32>,
+    /// Number of triangles.
+    len: usize,
 }
 
 /// Why a [`Bvh`] could not be built.
@@ -62,26 +65,31 @@ impl Bvh {
         if triangles.len() > wide::MAX_TRIANGLES {
             return Err(BvhError::TooManyTriangles(triangles.len()));
         }
-        let built = sah::build(triangles);
+        let mut built = sah::build(triangles);
+        let leaves = built.nodes.iter().filter(|n| n.count > 0).map(|n| (n.offset as usize, n.count as usize));
+        let (blocks, ids, firsts) = block::pack(triangles, &built.order, leaves);
+        // Leaf offsets now address blocks.
+        for (node, first) in built.nodes.iter_mut().filter(|n| n.count > 0).zip(firsts) {
+            node.offset = first;
+        }
         let (nodes, root) = wide::collapse(&built.nodes);
-        let reordered = built.order.iter().map(|&i| triangles[i as usize]).collect();
-        Ok(Bvh { nodes, root, triangles: reordered, ids: built.order })
+        Ok(Bvh { nodes, root, blocks, ids, len: triangles.len() })
     }
 
     /// Number of triangles.
     pub fn len(&self) -> usize {
-        self.triangles.len()
+        self.len
     }
 
     /// True when built over no triangles.
     pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
+        self.len == 0
     }
 
     /// Node count, leaf count, depth and memory.
     pub fn stats(&self) -> BvhStats {
         let mut stats = BvhStats { nodes: self.nodes.len(), leaves: 0, max_depth: 0, memory_bytes: 0 };
-        let mut stack = if self.triangles.is_empty() { vec![] } else { vec![(self.root, 1usize)] };
+        let mut stack = if self.is_empty() { vec![] } else { vec![(self.root, 1usize)] };
         while let Some((child, depth)) = stack.pop() {
             stats.max_depth = stats.max_depth.max(depth);
             if child & LEAF != 0 {
@@ -92,7 +100,7 @@ impl Bvh {
             }
         }
         stats.memory_bytes = size_of_val(self.nodes.as_slice())
-            + size_of_val(self.triangles.as_slice())
+            + size_of_val(self.blocks.as_slice())
             + size_of_val(self.ids.as_slice());
         stats
     }
@@ -103,8 +111,8 @@ impl Bvh {
     /// farthest first with their entry distances, and an entry behind the
     /// closest hit found since is dropped unvisited.
     #[inline(always)]
-    fn traverse(&self, ray: &Ray, mut leaf: impl FnMut(&[[Vec3f; 3]], usize, &mut f32) -> bool) {
-        if self.triangles.is_empty() {
+    fn traverse(&self, ray: &Ray, mut leaf: impl FnMut(usize, usize, &mut f32) -> bool) {
+        if self.is_empty() {
             return;
         }
         let slab = WideSlabRay::new(ray);
@@ -116,8 +124,8 @@ impl Bvh {
                 continue;
             }
             if child & LEAF != 0 {
-                let (first, end) = wide::leaf_range(child);
-                if leaf(&self.triangles[first..end], first, &mut t_max) {
+                let (first, count) = wide::leaf_range(child);
+                if leaf(first, count, &mut t_max) {
                     return;
                 }
                 continue;
@@ -182,15 +190,26 @@ impl Stack {
     }
 }
 
-impl RayCaster for Bvh {
-    fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        let w = WatertightRay::new(ray)?;
+impl Bvh {
+    /// The blocks of the leaf whose first block is `first`, each with the
+    /// number of lanes in use.
+    #[inline(always)]
+    fn leaf_blocks(&self, first: usize, count: usize) -> impl Iterator<Item = (usize, &TriangleBlock, usize)> {
+        (0..count.div_ceil(LANES)).map(#[inline(always)] move |b| (first + b, &self.blocks[first + b], (count - b * LANES).min(LANES)))
+    }
+}
+
+impl Bvh {
+    /// [`RayCaster::intersect`] for any CPU.
+    #[inline(always)]
+    fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let br = BlockRay::new(ray.origin, ray.direction, ray.t_min)?;
         let mut best = None;
-        self.traverse(ray, |triangles, first, t_max| {
-            for (k, tri) in triangles.iter().enumerate() {
-                if let Some(h) = w.intersect(tri, *t_max) {
+        self.traverse(ray, #[inline(always)] |first, count, t_max| {
+            for (b, block, n) in self.leaf_blocks(first, count) {
+                if let Some((lane, h)) = br.closest(block, n, *t_max) {
                     *t_max = h.t;
-                    best = Some((first + k, h));
+                    best = Some((LANES * b + lane, h));
                 }
             }
             false
@@ -199,13 +218,53 @@ impl RayCaster for Bvh {
         Some(Hit { t: h.t, triangle: self.ids[k], u: h.u, v: h.v })
     }
 
-    fn occluded(&self, ray: &Ray) -> bool {
-        let Some(w) = WatertightRay::new(ray) else { return false };
+    /// [`RayCaster::occluded`] for any CPU.
+    #[inline(always)]
+    fn any_hit(&self, ray: &Ray) -> bool {
+        let Some(br) = BlockRay::new(ray.origin, ray.direction, ray.t_min) else { return false };
         let mut hit = false;
-        self.traverse(ray, |triangles, _, t_max| {
-            hit = triangles.iter().any(|tri| w.intersect(tri, *t_max).is_some());
+        self.traverse(ray, #[inline(always)] |first, count, t_max| {
+            for (_, block, n) in self.leaf_blocks(first, count) {
+                hit |= br.any(block, n, *t_max);
+            }
             hit
         });
         hit
+    }
+
+    /// [`Bvh::closest_hit`] compiled for AVX2: the eight-box node test in
+    /// one 256-bit pass. Same operations, no fused multiply-adds (Rust
+    /// never contracts), so the same bits as on any CPU.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn closest_hit_avx2(&self, ray: &Ray) -> Option<Hit> {
+        self.closest_hit(ray)
+    }
+
+    /// [`Bvh::any_hit`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn any_hit_avx2(&self, ray: &Ray) -> bool {
+        self.any_hit(ray)
+    }
+}
+
+impl RayCaster for Bvh {
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2.
+            return unsafe { self.closest_hit_avx2(ray) };
+        }
+        self.closest_hit(ray)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2.
+            return unsafe { self.any_hit_avx2(ray) };
+        }
+        self.any_hit(ray)
     }
 }

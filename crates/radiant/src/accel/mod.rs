@@ -10,6 +10,7 @@
 //! triangle test of [`intersect_triangle`].
 
 mod aabb;
+mod block;
 mod brute;
 mod bvh;
 mod grid;

@@ -38,11 +38,21 @@ pub(crate) struct TriangleHit {
     pub v: f32,
 }
 
-impl WatertightRay {
-    /// Precomputes the shear for `ray`; `None` for a zero or non-finite
-    /// direction or origin, which hits nothing.
-    #[inline]
-    pub fn new(ray: &Ray) -> Option<WatertightRay> {
+/// The ray's axis permutation and shear (paper, Fig. 6): `k = [kx, ky,
+/// kz]` with `kz` the dominant axis of the direction, and `s = [Sx, Sy,
+/// Sz]`, so that a point `p` relative to the origin maps to
+/// `(p[kx] - Sx p[kz], p[ky] - Sy p[kz], Sz p[kz])`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shear {
+    pub k: [usize; 3],
+    pub s: [f32; 3],
+}
+
+impl Shear {
+    /// `None` for a zero or non-finite direction or origin, or a NaN
+    /// `t_min`: such a ray hits nothing.
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Option<Shear> {
         let d = ray.direction;
         if !d.is_finite() || !ray.origin.is_finite() || d == Vec3f::ZERO || ray.t_min.is_nan() {
             return None;
@@ -54,7 +64,16 @@ impl WatertightRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let (sx, sy, sz) = (d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]);
+        Some(Shear { k: [kx, ky, kz], s: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]] })
+    }
+}
+
+impl WatertightRay {
+    /// Precomputes the shear for `ray`; `None` for a ray that hits nothing
+    /// (see [`Shear::new`]).
+    #[inline]
+    pub fn new(ray: &Ray) -> Option<WatertightRay> {
+        let Shear { k: [kx, ky, kz], s: [sx, sy, sz] } = Shear::new(ray)?;
         let unit = |k: usize| Vec3f::AXES[k];
         let rows = [unit(kx) - sx * unit(kz), unit(ky) - sy * unit(kz), sz * unit(kz)];
         Some(WatertightRay { origin: ray.origin, rows, t_min: ray.t_min })
@@ -100,7 +119,7 @@ impl WatertightRay {
 /// The 2D edge function `px * qy - py * qx` in `f64`, for the ties that
 /// round to zero in `f32`.
 #[cold]
-fn edge_f64(px: f32, py: f32, qx: f32, qy: f32) -> f32 {
+pub(crate) fn edge_f64(px: f32, py: f32, qx: f32, qy: f32) -> f32 {
     (px as f64 * qy as f64 - py as f64 * qx as f64) as f32
 }
 

@@ -18,7 +18,8 @@ use super::aabb::{FAR_SCALE, SlabRay, fmax, fmin};
 use super::sah::Node;
 use super::{Ray, Vec3f};
 
-/// Marks a child reference as a leaf: `LEAF | first << COUNT_BITS | count`.
+/// Marks a child reference as a leaf: `LEAF | first << COUNT_BITS | count`,
+/// with `first` its first triangle block and `count` its triangles.
 pub(crate) const LEAF: u32 = 1 << 31;
 const COUNT_BITS: u32 = 4;
 /// Leaves address at most this many triangles.
@@ -45,14 +46,13 @@ fn leaf_ref(first: u32, count: u16) -> u32 {
     LEAF | first << COUNT_BITS | count as u32
 }
 
-/// The triangle range of a leaf reference.
+/// The first block and the triangle count of a leaf reference.
 #[inline(always)]
 pub(crate) fn leaf_range(child: u32) -> (usize, usize) {
-    let first = ((child & !LEAF) >> COUNT_BITS) as usize;
-    (first, first + (child & ((1 << COUNT_BITS) - 1)) as usize)
+    (((child & !LEAF) >> COUNT_BITS) as usize, (child & ((1 << COUNT_BITS) - 1)) as usize)
 }
 
-/// Collapses a depth-first binary tree (root at 0) into four-wide nodes,
+/// Collapses a depth-first binary tree (root at 0) into eight-wide nodes,
 /// also depth-first; returns them with the root reference (a node index,
 /// or a leaf when the whole tree is one leaf).
 pub(crate) fn collapse(binary: &[Node]) -> (Vec<WideNode>, u32) {
@@ -70,7 +70,7 @@ pub(crate) fn collapse(binary: &[Node]) -> (Vec<WideNode>, u32) {
 
 fn collapse_node(binary: &[Node], index: usize, out: &mut Vec<WideNode>) -> u32 {
     let mut lanes = vec![index + 1, binary[index].offset as usize];
-    // Open the interior child of largest area until four children.
+    // Open the interior child of largest area until eight children.
     while lanes.len() < WIDTH {
         let widest = (0..lanes.len())
             .filter(|&k| binary[lanes[k]].count == 0)
@@ -105,7 +105,7 @@ fn half_area(n: &Node) -> f32 {
     e.x * e.y + e.y * e.z + e.z * e.x
 }
 
-/// The per-ray constants of the four-box test: for each axis, whether the
+/// The per-ray constants of the eight-box test: for each axis, whether the
 /// near planes are the boxes' maxima (negative direction), so near and far
 /// distances need no min/max (Williams et al. 2005).
 #[derive(Clone, Copy, Debug)]
@@ -115,12 +115,14 @@ pub(crate) struct WideSlabRay {
 }
 
 impl WideSlabRay {
+    #[inline(always)]
     pub fn new(ray: &Ray) -> WideSlabRay {
         let slab = SlabRay::new(ray);
-        WideSlabRay { negative: [0, 1, 2].map(|a| slab.inv_dir[a] < 0.0), slab }
+        let inv = slab.inv_dir;
+        WideSlabRay { negative: [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0], slab }
     }
 
-    /// Entry distances of the four boxes and a mask of those hit within
+    /// Entry distances of the eight boxes and a mask of those hit within
     /// `(t_min, t_max)`. Unused lanes hold the inverted box (+inf, -inf),
     /// whose entry distance is +inf and exit -inf: never hit.
     #[inline(always)]

@@ -1,0 +1,182 @@
+//! BVH leaves: triangles packed [`LANES`] to a block in structure-of-arrays
+//! form, and the watertight test of [`super::triangle`] run on all lanes of
+//! a block at once.
+//!
+//! Woop et al.'s test (2013, JCGT 2(1)) shears each vertex into the ray's
+//! frame; with the coordinates stored by axis, the ray's axis permutation
+//! (`kx`, `ky`, `kz`) picks whole rows, so the per-lane work is the paper's
+//! arithmetic alone and compiles to one SIMD instruction per operation
+//! for four triangles (Embree's leaves hold four triangles in the same
+//! form: Wald et al. 2014). Each lane performs exactly the operations of
+//! the scalar [`WatertightRay`](super::triangle::WatertightRay), in the
+//! same order and without fused multiply-adds, so a block returns the same
+//! bits (t, u, v) as the scalar test, and stays watertight for the same
+//! reason: an edge function depends on its edge's two vertices only.
+
+use super::Vec3f;
+use super::triangle::{Shear, TriangleHit, edge_f64};
+
+/// Triangles per block.
+pub(crate) const LANES: usize = 4;
+
+/// Up to [`LANES`] triangles, `p[vertex][axis][lane]`; lanes past a leaf's
+/// count repeat its last triangle and are masked off by the count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub(crate) struct TriangleBlock {
+    p: [[[f32; LANES]; 3]; 3],
+}
+
+impl TriangleBlock {
+    /// Packs `1..=LANES` triangles.
+    fn pack(triangles: &[[Vec3f; 3]]) -> TriangleBlock {
+        let mut p = [[[0.0; LANES]; 3]; 3];
+        for lane in 0..LANES {
+            let t = triangles[lane.min(triangles.len() - 1)];
+            for (vertex, point) in t.iter().enumerate() {
+                for axis in 0..3 {
+                    p[vertex][axis][lane] = point[axis];
+                }
+            }
+        }
+        TriangleBlock { p }
+    }
+}
+
+/// Packs `triangles[order[k]]` for `k` in each range `first..first + count`
+/// into consecutive blocks; returns the blocks, the caller's triangle index
+/// of every lane, and for each range its first block.
+pub(crate) fn pack(
+    triangles: &[[Vec3f; 3]],
+    order: &[u32],
+    ranges: impl Iterator<Item = (usize, usize)>,
+) -> (Vec<TriangleBlock>, Vec<u32>, Vec<u32>) {
+    let (mut blocks, mut ids, mut firsts) = (Vec::new(), Vec::new(), Vec::new());
+    for (first, count) in ranges {
+        firsts.push(blocks.len() as u32);
+        for chunk in order[first..first + count].chunks(LANES) {
+            let tris: Vec<[Vec3f; 3]> = chunk.iter().map(|&i| triangles[i as usize]).collect();
+            blocks.push(TriangleBlock::pack(&tris));
+            ids.extend((0..LANES).map(|lane| chunk[lane.min(chunk.len() - 1)]));
+        }
+    }
+    (blocks, ids, firsts)
+}
+
+/// The per-ray constants of the block test: the shear, and the origin
+/// permuted to `(o[kx], o[ky], o[kz])`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BlockRay {
+    shear: Shear,
+    origin: [f32; 3],
+    t_min: f32,
+}
+
+/// The edge functions V, W (paper, Fig. 6), the determinant U + V + W,
+/// the unnormalised distance `T` and the acceptance of every lane.
+struct Lanes {
+    v: [f32; LANES],
+    w: [f32; LANES],
+    det: [f32; LANES],
+    t_scaled: [f32; LANES],
+    hit: [bool; LANES],
+}
+
+impl BlockRay {
+    /// `None` for a ray that hits nothing (see [`Shear::new`]).
+    #[inline(always)]
+    pub fn new(origin: Vec3f, direction: Vec3f, t_min: f32) -> Option<BlockRay> {
+        let ray = super::Ray { origin, direction, t_min, t_max: f32::INFINITY };
+        let shear = Shear::new(&ray)?;
+        let [kx, ky, kz] = shear.k;
+        Some(BlockRay { origin: [origin[kx], origin[ky], origin[kz]], shear, t_min })
+    }
+
+    /// The closest hit among the first `count` lanes with `t` in
+    /// `(t_min, t_max)`: its lane and hit.
+    #[inline(always)]
+    pub fn closest(&self, block: &TriangleBlock, count: usize, t_max: f32) -> Option<(usize, TriangleHit)> {
+        let lanes = self.lanes(block, count, t_max)?;
+        // Usually one lane is hit: the division only for those.
+        let mut best: Option<(usize, f32)> = None;
+        for l in (0..LANES).filter(|&l| lanes.hit[l]) {
+            // The scalar test's t = T * (1 / det), not T / det: same bits.
+            let t = lanes.t_scaled[l] * (1.0 / lanes.det[l]);
+            if best.is_none_or(|(_, b)| t < b) {
+                best = Some((l, t));
+            }
+        }
+        let (l, t) = best?;
+        let inv = 1.0 / lanes.det[l];
+        Some((l, TriangleHit { t, u: lanes.v[l] * inv, v: lanes.w[l] * inv }))
+    }
+
+    /// True when one of the first `count` lanes is hit in `(t_min, t_max)`.
+    #[inline(always)]
+    pub fn any(&self, block: &TriangleBlock, count: usize, t_max: f32) -> bool {
+        self.lanes(block, count, t_max).is_some_and(|lanes| lanes.hit.contains(&true))
+    }
+
+    /// Vertex `vertex` of every lane, translated to the origin and sheared:
+    /// `(x, y, z)` rows.
+    #[inline(always)]
+    fn sheared(&self, block: &TriangleBlock, vertex: usize) -> [[f32; LANES]; 3] {
+        let Shear { k: [kx, ky, kz], s: [sx, sy, sz] } = self.shear;
+        let [ox, oy, oz] = self.origin;
+        let p = &block.p[vertex];
+        // Whole rows by axis: one vector load each.
+        let (px, py, pz) = (p[kx], p[ky], p[kz]);
+        let mut out = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            let dz = pz[l] - oz;
+            out[0][l] = (px[l] - ox) - sx * dz;
+            out[1][l] = (py[l] - oy) - sy * dz;
+            out[2][l] = sz * dz;
+        }
+        out
+    }
+
+    /// The lanes' edge functions and hits; `None` when no lane's edge
+    /// functions agree in sign (the ray misses every triangle).
+    #[inline(always)]
+    fn lanes(&self, block: &TriangleBlock, count: usize, t_max: f32) -> Option<Lanes> {
+        let [ax, ay, az] = self.sheared(block, 0);
+        let [bx, by, bz] = self.sheared(block, 1);
+        let [cx, cy, cz] = self.sheared(block, 2);
+        let (mut u, mut v, mut w) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+        let mut tie = false;
+        for l in 0..LANES {
+            u[l] = cx[l] * by[l] - cy[l] * bx[l];
+            v[l] = ax[l] * cy[l] - ay[l] * cx[l];
+            w[l] = bx[l] * ay[l] - by[l] * ax[l];
+            tie |= (u[l] == 0.0) | (v[l] == 0.0) | (w[l] == 0.0);
+        }
+        if tie {
+            for l in 0..LANES {
+                if u[l] == 0.0 || v[l] == 0.0 || w[l] == 0.0 {
+                    u[l] = edge_f64(cx[l], cy[l], bx[l], by[l]);
+                    v[l] = edge_f64(ax[l], ay[l], cx[l], cy[l]);
+                    w[l] = edge_f64(bx[l], by[l], ax[l], ay[l]);
+                }
+            }
+        }
+        let mut inside = [false; LANES];
+        for l in 0..LANES {
+            let negative = (u[l] < 0.0) | (v[l] < 0.0) | (w[l] < 0.0);
+            inside[l] = !(negative & ((u[l] > 0.0) | (v[l] > 0.0) | (w[l] > 0.0))) & (l < count);
+        }
+        if !inside.contains(&true) {
+            return None;
+        }
+        let (mut det, mut t_scaled, mut hit) = ([0.0f32; LANES], [0.0f32; LANES], [false; LANES]);
+        for l in 0..LANES {
+            det[l] = u[l] + v[l] + w[l];
+            t_scaled[l] = u[l] * az[l] + v[l] * bz[l] + w[l] * cz[l];
+            let sign = det[l].signum();
+            let (t_abs, det_abs) = (t_scaled[l] * sign, det[l] * sign);
+            let out_of_range = (t_abs <= self.t_min * det_abs) | (t_abs >= t_max * det_abs);
+            hit[l] = inside[l] & (det[l] != 0.0) & !out_of_range;
+        }
+        Some(Lanes { v, w, det, t_scaled, hit })
+    }
+}
