@@ -180,3 +180,47 @@ impl BlockRay {
         Some(Lanes { v, w, det, t_scaled, hit })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Ray;
+    use crate::accel::triangle::WatertightRay;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// A point with coordinates in `[-1, 1)`, snapped to a grid of 1/8 for
+    /// every third call so that rays also pass exactly through vertices
+    /// and edges (the f64 tie path).
+    fn point(rng: &mut Pcg64, k: usize) -> Vec3f {
+        let p = Vec3f::new(rng.random(), rng.random(), rng.random()) * 2.0 - Vec3f::ONE;
+        if k.is_multiple_of(3) { (p * 8.0).round() / 8.0 } else { p }
+    }
+
+    #[test]
+    fn block_test_gives_the_scalar_tests_bits() {
+        let mut rng = Pcg64::seed_from_u64(5);
+        for k in 0..20_000 {
+            let count = 1 + k % LANES;
+            let tris: Vec<[Vec3f; 3]> = (0..count).map(|_| [0, 1, 2].map(|_| point(&mut rng, k))).collect();
+            let block = TriangleBlock::pack(&tris);
+            let origin = point(&mut rng, k) * 2.0;
+            let ray = Ray { origin, direction: point(&mut rng, k) - origin, t_min: 0.0, t_max: 1.5 };
+            let (Some(scalar), Some(fast)) =
+                (WatertightRay::new(&ray), BlockRay::new(ray.origin, ray.direction, ray.t_min))
+            else {
+                continue;
+            };
+            // The scalar closest hit: first triangle wins a tie, as in the block.
+            let mut slow: Option<(usize, TriangleHit)> = None;
+            for (lane, tri) in tris.iter().enumerate() {
+                let h = scalar.intersect(tri, ray.t_max);
+                if let Some(h) = h.filter(|h| slow.is_none_or(|(_, s)| h.t < s.t)) {
+                    slow = Some((lane, h));
+                }
+            }
+            assert_eq!(fast.closest(&block, count, ray.t_max), slow, "{tris:?} {ray:?}");
+            assert_eq!(fast.any(&block, count, ray.t_max), slow.is_some(), "{tris:?} {ray:?}");
+        }
+    }
+}

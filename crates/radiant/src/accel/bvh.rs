@@ -66,7 +66,8 @@ impl Bvh {
             return Err(BvhError::TooManyTriangles(triangles.len()));
         }
         let mut built = sah::build(triangles);
-        let leaves = built.nodes.iter().filter(|n| n.count > 0).map(|n| (n.offset as usize, n.count as usize));
+        let leaves =
+            built.nodes.iter().filter(|n| n.count > 0).map(|n| (n.offset as usize, n.count as usize));
         let (blocks, ids, firsts) = block::pack(triangles, &built.order, leaves);
         // Leaf offsets now address blocks.
         for (node, first) in built.nodes.iter_mut().filter(|n| n.count > 0).zip(firsts) {
@@ -194,8 +195,15 @@ impl Bvh {
     /// The blocks of the leaf whose first block is `first`, each with the
     /// number of lanes in use.
     #[inline(always)]
-    fn leaf_blocks(&self, first: usize, count: usize) -> impl Iterator<Item = (usize, &TriangleBlock, usize)> {
-        (0..count.div_ceil(LANES)).map(#[inline(always)] move |b| (first + b, &self.blocks[first + b], (count - b * LANES).min(LANES)))
+    fn leaf_blocks(
+        &self,
+        first: usize,
+        count: usize,
+    ) -> impl Iterator<Item = (usize, &TriangleBlock, usize)> {
+        (0..count.div_ceil(LANES)).map(
+            #[inline(always)]
+            move |b| (first + b, &self.blocks[first + b], (count - b * LANES).min(LANES)),
+        )
     }
 }
 
@@ -205,15 +213,19 @@ impl Bvh {
     fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
         let br = BlockRay::new(ray.origin, ray.direction, ray.t_min)?;
         let mut best = None;
-        self.traverse(ray, #[inline(always)] |first, count, t_max| {
-            for (b, block, n) in self.leaf_blocks(first, count) {
-                if let Some((lane, h)) = br.closest(block, n, *t_max) {
-                    *t_max = h.t;
-                    best = Some((LANES * b + lane, h));
+        self.traverse(
+            ray,
+            #[inline(always)]
+            |first, count, t_max| {
+                for (b, block, n) in self.leaf_blocks(first, count) {
+                    if let Some((lane, h)) = br.closest(block, n, *t_max) {
+                        *t_max = h.t;
+                        best = Some((LANES * b + lane, h));
+                    }
                 }
-            }
-            false
-        });
+                false
+            },
+        );
         let (k, h) = best?;
         Some(Hit { t: h.t, triangle: self.ids[k], u: h.u, v: h.v })
     }
@@ -223,12 +235,16 @@ impl Bvh {
     fn any_hit(&self, ray: &Ray) -> bool {
         let Some(br) = BlockRay::new(ray.origin, ray.direction, ray.t_min) else { return false };
         let mut hit = false;
-        self.traverse(ray, #[inline(always)] |first, count, t_max| {
-            for (_, block, n) in self.leaf_blocks(first, count) {
-                hit |= br.any(block, n, *t_max);
-            }
-            hit
-        });
+        self.traverse(
+            ray,
+            #[inline(always)]
+            |first, count, t_max| {
+                for (_, block, n) in self.leaf_blocks(first, count) {
+                    hit |= br.any(block, n, *t_max);
+                }
+                hit
+            },
+        );
         hit
     }
 
@@ -266,5 +282,32 @@ impl RayCaster for Bvh {
             return unsafe { self.any_hit_avx2(ray) };
         }
         self.any_hit(ray)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// The AVX2 build of the queries (taken on this CPU when it has AVX2)
+    /// must return what the baseline build returns, bit for bit.
+    #[test]
+    fn dispatched_queries_match_the_baseline_build() {
+        let mut rng = Pcg64::seed_from_u64(9);
+        let mut point = || Vec3f::new(rng.random(), rng.random(), rng.random());
+        let tris: Vec<[Vec3f; 3]> = (0..2000)
+            .map(|_| {
+                let a = point();
+                [a, a + 0.1 * point(), a + 0.1 * point()]
+            })
+            .collect();
+        let bvh = Bvh::new(&tris);
+        for _ in 0..5000 {
+            let ray = Ray::new(point(), point() - Vec3f::splat(0.5));
+            assert_eq!(bvh.intersect(&ray), bvh.closest_hit(&ray), "{ray:?}");
+            assert_eq!(bvh.occluded(&ray), bvh.any_hit(&ray), "{ray:?}");
+        }
     }
 }
