@@ -7,7 +7,8 @@
 //! Three casters share the [`RayCaster`] trait: [`Bvh`] (the fast one),
 //! [`UniformGrid`] (the document's spatial subdivision) and [`BruteForce`]
 //! (the slow twin both are tested against). All use the watertight
-//! triangle test of [`intersect_triangle`].
+//! triangle test of [`intersect_triangle`]; the BVH runs it on blocks of
+//! four triangles at once, with the same result bits.
 
 mod aabb;
 mod block;

@@ -7,7 +7,14 @@
 //! C = C_trav + C_isect (A_L N_L + A_R N_R) / A,
 //!
 //! at the `BINS - 1` bin boundaries (A = half surface area, N = primitive
-//! count), against the leaf cost C_isect N. Axes along which all centroids
+//! count), against the leaf cost C_isect N. N counts triangles although
+//! leaves are tested four at a time ([`super::block`]): counting blocks,
+//! ceil(N / 4), as Embree's builders do, made leaves of four triangles and
+//! ran 17-34 % faster on the 241k-patch room and 1M-triangle sphere but
+//! 28-30 % slower on the Cornell box, whose merged leaves (two walls at a
+//! right angle) span the whole room and are entered by every ray starting
+//! inside it, which the SAH's surface-area probability does not see; the
+//! path tracer's scenes are of the Cornell kind. Axes along which all centroids
 //! coincide are skipped (the normal axis of a wall of coplanar patches), so
 //! flat boxes split along their two in-plane axes. Large nodes build their
 //! children in parallel with `rayon::join`; the partition is a pure

@@ -11,6 +11,10 @@
 //! `f64` (the paper's fallback), which resolves the remaining ties.
 //!
 //! Both sides are hit: the signs of U, V, W only have to agree.
+//!
+//! This one-triangle form serves the brute-force and grid casters and is
+//! the slow twin of the BVH's four-lane test ([`super::block`]), which
+//! must return the same bits.
 
 use super::{Ray, Vec3f};
 
