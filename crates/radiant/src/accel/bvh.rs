@@ -148,6 +148,7 @@ impl Bvh {
                 }
             }
             for &(c, t) in &order[..n] {
+                self.prefetch(c);
                 stack.push(c, t);
             }
         }
@@ -192,6 +193,25 @@ impl Stack {
 }
 
 impl Bvh {
+    /// Starts fetching a child's node or first block into the cache, so
+    /// that the misses of the children waiting on the stack overlap.
+    #[inline(always)]
+    fn prefetch(&self, child: u32) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let (p, lines) = if child & LEAF != 0 {
+                (self.blocks.as_ptr().wrapping_add(wide::leaf_range(child).0) as *const i8, 3)
+            } else {
+                (self.nodes.as_ptr().wrapping_add(child as usize) as *const i8, 4)
+            };
+            for k in 0..lines {
+                // SAFETY: a prefetch never faults, whatever the address.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * k)) };
+            }
+        }
+    }
+
     /// The blocks of the leaf whose first block is `first`, each with the
     /// number of lanes in use.
     #[inline(always)]
