@@ -7,6 +7,7 @@ mod image;
 use crate::Common;
 use crate::engines::{AnyEngine, CoherenceArg, EngineVisitor, Method as FfMethod, MethodOptions};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
+use crate::progress::{Bar, CountedRows};
 use anyhow::Result;
 use radiant::formfactor::hemicube::HemicubeOptions;
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
@@ -16,6 +17,7 @@ use radiant::heat::{
     SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
+use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
 use std::io::Write;
 use std::ops::ControlFlow;
@@ -208,21 +210,26 @@ fn solve_cached(
         return Ok((solve_generic(problem, &dense, args)?, Some(note)));
     }
     let engine = AnyEngine::new(patches, options)?;
-    let dense = dense_of(&engine)?;
+    let dense = dense_of(&engine, args.common.quiet)?;
     let stored = cache::store(dir, key, &dense, patches.patches().len())?;
     let note = format!("view factors computed and cached in {}", stored.display());
     Ok((solve_generic(problem, &dense, args)?, Some(note)))
 }
 
-fn dense_of(engine: &AnyEngine) -> Result<DenseEngine> {
-    struct Dense;
+fn dense_of(engine: &AnyEngine, quiet: bool) -> Result<DenseEngine> {
+    struct Dense {
+        quiet: bool,
+    }
     impl EngineVisitor for Dense {
         type Output = Result<DenseEngine, radiant::formfactor::DenseError>;
         fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
-            DenseEngine::from_engine(engine, CACHE_LIMIT_BYTES)
+            let bar = Bar::heat(engine.mesh().patches().len(), self.quiet);
+            let dense = DenseEngine::from_engine(&CountedRows::new(engine, &bar), CACHE_LIMIT_BYTES);
+            bar.finish();
+            dense
         }
     }
-    engine.visit(Dense).map_err(bad_input)
+    engine.visit(Dense { quiet }).map_err(bad_input)
 }
 
 fn solve_with(problem: &HeatProblem, engine: &AnyEngine, args: &Args) -> Result<HeatSolution> {
@@ -244,19 +251,23 @@ fn solve_generic<E: FormFactorEngine>(
     engine: &E,
     args: &Args,
 ) -> Result<HeatSolution> {
-    let mut observer = |_: &heat::Progress<'_>| {
-        if crate::progress::stop_requested() { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    let bar = Bar::heat(engine.mesh().patches().len(), args.common.quiet);
+    let counted = CountedRows::new(engine, &bar);
+    let mut observer = |p: &heat::Progress<'_>| match bar.iteration(p.iteration, p.residual) {
+        Flow::Stop => ControlFlow::Break(()),
+        Flow::Continue => ControlFlow::Continue(()),
     };
-    let solution =
-        heat::solve(problem, engine, &args.solve_options(), &mut observer).map_err(|e| match e {
-            SolveError::Problem(_)
-            | SolveError::Options(_)
-            | SolveError::TooLargeForDirect { .. }
-            | SolveError::NotClosed { .. }
-            | SolveError::Undetermined
-            | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
-            other => anyhow::Error::new(other),
-        })?;
+    let solution = heat::solve(problem, &counted, &args.solve_options(), &mut observer);
+    bar.finish();
+    let solution = solution.map_err(|e| match e {
+        SolveError::Problem(_)
+        | SolveError::Options(_)
+        | SolveError::TooLargeForDirect { .. }
+        | SolveError::NotClosed { .. }
+        | SolveError::Undetermined
+        | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
+        other => anyhow::Error::new(other),
+    })?;
     Ok(solution)
 }
 

@@ -2,11 +2,13 @@
 //! or with `--quiet`) that also carry the Ctrl-C stop flag.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use radiant::formfactor::{FormFactorEngine, FormFactorRow};
+use radiant::geom::Mesh;
 use radiant::progress::{Flow, Progress};
 use radiant::radiosity::ShotReport;
 use std::io::IsTerminal;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -90,6 +92,57 @@ impl Bar {
 impl Progress for Bar {
     fn advance(&self, done: usize, _total: usize) -> Flow {
         self.bar.set_position(done as u64);
+        if stop_requested() { Flow::Stop } else { Flow::Continue }
+    }
+}
+
+/// A form-factor engine that moves a bar by one for every row it computes
+/// (the heat solvers ask for rows themselves: once for the dense matrix,
+/// every sweep for Gauss-Seidel).
+pub struct CountedRows<'a, E> {
+    engine: &'a E,
+    bar: &'a Bar,
+    rows: AtomicU64,
+}
+
+impl<'a, E: FormFactorEngine> CountedRows<'a, E> {
+    pub fn new(engine: &'a E, bar: &'a Bar) -> CountedRows<'a, E> {
+        CountedRows { engine, bar, rows: AtomicU64::new(0) }
+    }
+}
+
+impl<E: FormFactorEngine> FormFactorEngine for CountedRows<'_, E> {
+    type Workspace = E::Workspace;
+
+    fn mesh(&self) -> &Mesh {
+        self.engine.mesh()
+    }
+
+    fn workspace(&self) -> E::Workspace {
+        self.engine.workspace()
+    }
+
+    fn row(&self, shooter: usize, workspace: &mut E::Workspace, row: &mut FormFactorRow) {
+        self.engine.row(shooter, workspace, row);
+        let done = self.rows.fetch_add(1, Ordering::Relaxed) + 1;
+        let n = self.engine.mesh().patches().len().max(1) as u64;
+        self.bar.bar.set_position(done % n);
+        if done % n == 0 {
+            self.bar.bar.set_message(format!("{} passes over the rows", done / n));
+        }
+    }
+}
+
+impl Bar {
+    /// A bar over the `rows` factor rows of a heat solve, with the
+    /// iteration and its residual as the message.
+    pub fn heat(rows: usize, quiet: bool) -> Bar {
+        Bar::with_template(rows, "{elapsed_precise} [{bar:40}] {pos}/{len} rows {msg}", quiet)
+    }
+
+    /// Shows a finished iteration and says whether to stop.
+    pub fn iteration(&self, iteration: usize, residual: f64) -> Flow {
+        self.bar.set_message(format!("(iteration {iteration}, residual {residual:.2e})"));
         if stop_requested() { Flow::Stop } else { Flow::Continue }
     }
 }
