@@ -127,9 +127,6 @@ impl<E: FormFactorEngine> FormFactorEngine for CountedRows<'_, E> {
         let done = self.rows.fetch_add(1, Ordering::Relaxed) + 1;
         let n = self.engine.mesh().patches().len().max(1) as u64;
         self.bar.bar.set_position(done % n);
-        if done.is_multiple_of(n) {
-            self.bar.bar.set_message(format!("{} passes over the rows", done / n));
-        }
     }
 }
 
