@@ -161,7 +161,7 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     let pixel: serde_json::Value = serde_json::from_slice(&body).unwrap();
     assert_eq!(pixel["layers"]["final"].as_array().map(Vec::len), Some(3));
 
-    // Bad requests: 4xx or 503, none of them stopping the render.
+    // Bad requests: all 4xx, none of them stopping the render.
     assert_eq!(request(&addr, "GET", "/etc/passwd", b"").0, 404);
     assert_eq!(request(&addr, "GET", "/../Cargo.toml", b"").0, 404);
     assert_eq!(request(&addr, "GET", "/frame/x.png", b"").0, 404);
@@ -178,7 +178,7 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     );
     let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
     assert!(streams[..15].iter().all(Result::is_ok), "16 streams are allowed");
-    assert_eq!(streams[15].as_ref().err(), Some(&503), "the 17th is refused");
+    assert_eq!(streams[15].as_ref().err(), Some(&429), "the 17th is refused");
     drop(streams);
     let later = events.frame_after(second);
     assert!(child.try_wait().unwrap().is_none(), "the render goes on");

@@ -3,7 +3,7 @@
 //! [`FRAME_INTERVAL`]; `/status` gives it once), the newest frame as PNG, pixel values and the
 //! controls (for our page only). Nothing else is served: no file system access, unknown paths
 //! are 404, request bodies over [`MAX_BODY`] bytes are 413 and event
-//! streams beyond [`MAX_STREAMS`] are 503.
+//! streams beyond [`MAX_STREAMS`] are 429 (Too Many Requests).
 
 use super::FRAME_INTERVAL;
 use super::state::{Pass, Shared, lock};
@@ -91,7 +91,7 @@ fn json(text: String) -> Response {
 /// change, at most one per `FRAME_INTERVAL`, ending after "done".
 async fn events(State(shared): SharedState) -> Response {
     let Some(guard) = shared.join(MAX_STREAMS) else {
-        return (StatusCode::SERVICE_UNAVAILABLE, "too many preview connections\n").into_response();
+        return (StatusCode::TOO_MANY_REQUESTS, "too many preview connections\n").into_response();
     };
     let rx = shared.version.subscribe();
     // State: the change receiver, the slot guard, and whether the next
