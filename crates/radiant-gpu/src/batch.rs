@@ -8,11 +8,11 @@
 //! following requests from them (the matrix builders ask for ascending
 //! rows per thread, so little is computed twice).
 
-use crate::engine::{GpuHemicubeEngine, Phase};
+use crate::engine::{Eye, GpuHemicubeEngine, Phase};
 use crate::raster::{FaceDraw, FaceTargets};
 use crate::reduce::{FIXED_POINT_SCALE, ReduceBinding, Reduction};
 use radiant::formfactor::FormFactorRow;
-use radiant::formfactor::hemicube::{Face, HemicubeFrame};
+use radiant::formfactor::hemicube::Face;
 use std::time::Instant;
 
 /// Device buffers and the last batch's sums.
@@ -60,12 +60,33 @@ pub fn row(
     row: &mut FormFactorRow,
 ) {
     if !(ws.first..ws.first + ws.len).contains(&shooter) {
-        draw_batch(engine, shooter, targets, ws);
+        let len = (engine.batch as usize).min(engine.mesh.patches().len() - shooter);
+        let eyes: Vec<Eye> = (shooter..shooter + len).map(|i| Eye::on_patch(engine.mesh, i)).collect();
+        draw(engine, &eyes, targets, ws);
+        (ws.first, ws.len) = (shooter, len);
     }
+    fill(engine, ws, shooter - ws.first, row);
+}
+
+/// The row seen from `eye` into `row` (already cleared): a batch of one,
+/// which replaces the workspace's batch.
+pub fn view_row(
+    engine: &GpuHemicubeEngine<'_>,
+    eye: &Eye,
+    targets: &FaceTargets,
+    ws: &mut BatchWorkspace,
+    row: &mut FormFactorRow,
+) {
+    draw(engine, std::slice::from_ref(eye), targets, ws);
+    ws.len = 0;
+    fill(engine, ws, 0, row);
+}
+
+/// Row `k` of the sums in the workspace into `row`.
+fn fill(engine: &GpuHemicubeEngine<'_>, ws: &BatchWorkspace, k: usize, row: &mut FormFactorRow) {
     let start = Instant::now();
     let n = engine.mesh.patches().len();
-    let sums = &ws.values[(shooter - ws.first) * n..][..n];
-    for (j, &s) in sums.iter().enumerate() {
+    for (j, &s) in ws.values[k * n..][..n].iter().enumerate() {
         if s > 0 {
             row.add(j, s as f64 / FIXED_POINT_SCALE);
         }
@@ -73,16 +94,17 @@ pub fn row(
     engine.clocks.lap(Phase::Sum, start);
 }
 
-/// Draws and reduces rows first..first + B (clamped to the mesh) and reads
-/// their sums back into the workspace.
-fn draw_batch(engine: &GpuHemicubeEngine<'_>, first: usize, targets: &FaceTargets, ws: &mut BatchWorkspace) {
+/// Draws and reduces the hemi-cubes of `eyes` (at most the batch size) and
+/// reads their sums back into the workspace, one row per eye.
+fn draw(engine: &GpuHemicubeEngine<'_>, eyes: &[Eye], targets: &FaceTargets, ws: &mut BatchWorkspace) {
     let start = Instant::now();
-    let patches = engine.mesh.patches();
-    let len = (engine.batch as usize).min(patches.len() - first);
-    let views: Vec<_> = (first..first + len)
-        .flat_map(|i| {
-            let frame = HemicubeFrame::from_patch(&patches[i]);
-            Face::ALL.map(|f| engine.geometry.view(&frame, f, i as u32, engine.near, engine.tolerance))
+    let len = eyes.len();
+    let views: Vec<_> = eyes
+        .iter()
+        .flat_map(|eye| {
+            Face::ALL.map(|f| {
+                engine.geometry.view(&eye.frame, f, eye.excluded_id(), engine.near, engine.tolerance)
+            })
         })
         .collect();
     let ctx = &engine.ctx;
@@ -105,6 +127,5 @@ fn draw_batch(engine: &GpuHemicubeEngine<'_>, first: usize, targets: &FaceTarget
         ws.values.extend_from_slice(bytemuck::cast_slice(&mapped));
     }
     ws.readback.unmap();
-    (ws.first, ws.len) = (first, len);
     engine.clocks.lap(Phase::Readback, waited);
 }

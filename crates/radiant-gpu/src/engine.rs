@@ -6,7 +6,7 @@ use crate::raster::{FaceTargets, IdRaster};
 use crate::reduce::Reduction;
 use crate::{GpuContext, GpuError, batch, hw};
 use radiant::formfactor::hemicube::{
-    DeltaFormFactors, HemicubeError, NEAR_FRACTION, NONE, validate_resolution,
+    DeltaFormFactors, HemicubeError, HemicubeFrame, NEAR_FRACTION, NONE, validate_resolution,
 };
 use radiant::formfactor::{FormFactorEngine, FormFactorRow};
 use radiant::geom::Mesh;
@@ -49,6 +49,18 @@ pub enum GpuMode {
     /// submission into the tiles of one atlas, reduced on the GPU; one readback
     /// of the rows per batch.
     Batched,
+}
+
+impl std::fmt::Display for GpuMode {
+    /// The CLI's names: "batched", "hw", "hw-sc", "hw-sc-pc".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            GpuMode::Hw => "hw",
+            GpuMode::HwSpatial => "hw-sc",
+            GpuMode::HwSpatialPixel => "hw-sc-pc",
+            GpuMode::Batched => "batched",
+        })
+    }
 }
 
 /// How to build a [`GpuHemicubeEngine`].
@@ -132,6 +144,26 @@ pub struct GpuHemicubeEngine<'m> {
     pub(crate) near: f64,
     pub(crate) tolerance: f64,
     pub(crate) clocks: PhaseClocks,
+}
+
+/// Where a hemi-cube is drawn from: its frame, and the patch never drawn
+/// (the eye's own, when the eye sits on a patch of the mesh).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Eye {
+    pub frame: HemicubeFrame,
+    pub exclude: Option<usize>,
+}
+
+impl Eye {
+    /// The frame on patch `shooter` of `mesh`, excluding it.
+    pub fn on_patch(mesh: &Mesh, shooter: usize) -> Eye {
+        Eye { frame: HemicubeFrame::from_patch(&mesh.patches()[shooter]), exclude: Some(shooter) }
+    }
+
+    /// The id the vertex shader never draws (`u32::MAX`: none).
+    pub fn excluded_id(&self) -> u32 {
+        self.exclude.map_or(u32::MAX, |j| j as u32)
+    }
 }
 
 /// Per-thread GPU targets and host buffers of a [`GpuHemicubeEngine`].
@@ -233,6 +265,31 @@ impl<'m> GpuHemicubeEngine<'m> {
         }
     }
 
+    /// The row seen from any hemi-cube frame: F from the differential area
+    /// at `frame.eye` (normal `frame.n`) to every patch but `exclude`, the
+    /// GPU twin of radiant's `HemicubeEngine::view_row` (a point-to-patch
+    /// row, e.g. from a patch of another mesh over the same space).
+    /// [`FormFactorEngine::row`] is this with the shooter's own frame and
+    /// the shooter excluded; in batched mode this draws a batch of one.
+    ///
+    /// # Panics
+    /// If `exclude` is not a patch index, or the device is lost.
+    pub fn view_row(
+        &self,
+        frame: &HemicubeFrame,
+        exclude: Option<usize>,
+        workspace: &mut GpuWorkspace,
+        row: &mut FormFactorRow,
+    ) {
+        row.clear();
+        let eye = Eye { frame: *frame, exclude };
+        let GpuWorkspace { targets, mode } = workspace;
+        match mode {
+            ModeWorkspace::Hw(w) => hw::row(self, &eye, targets, w, row),
+            ModeWorkspace::Batched(w) => batch::view_row(self, &eye, targets, w, row),
+        }
+    }
+
     /// Waits for the GPU and maps `buffer` for reading.
     ///
     /// # Panics
@@ -313,11 +370,11 @@ impl FormFactorEngine for GpuHemicubeEngine<'_> {
     /// # Panics
     /// If `shooter` is not a patch index, or the device is lost.
     fn row(&self, shooter: usize, workspace: &mut GpuWorkspace, row: &mut FormFactorRow) {
-        row.clear();
-        let GpuWorkspace { targets, mode } = workspace;
-        match mode {
-            ModeWorkspace::Hw(w) => hw::row(self, shooter, targets, w, row),
-            ModeWorkspace::Batched(w) => batch::row(self, shooter, targets, w, row),
+        if let ModeWorkspace::Batched(w) = &mut workspace.mode {
+            row.clear();
+            return batch::row(self, shooter, &workspace.targets, w, row);
         }
+        let eye = Eye::on_patch(self.mesh, shooter);
+        self.view_row(&eye.frame, eye.exclude, workspace, row);
     }
 }

@@ -5,11 +5,11 @@
 //! shooter and not wholly outside one of the face's frustum planes, and
 //! sends only their triangles (an index buffer per row).
 
-use crate::engine::{GpuHemicubeEngine, GpuMode, Phase};
+use crate::engine::{Eye, GpuHemicubeEngine, GpuMode, Phase};
 use crate::raster::{FaceDraw, FaceTargets};
 use crate::sum;
 use radiant::formfactor::FormFactorRow;
-use radiant::formfactor::hemicube::{Face, HemicubeFrame, frustum_mask};
+use radiant::formfactor::hemicube::{Face, frustum_mask};
 use std::time::Instant;
 
 /// Buffer rows are copied with this byte alignment (WebGPU's rule).
@@ -57,21 +57,21 @@ fn first_row(face: Face, r: u32) -> u32 {
     if face == Face::Top { 0 } else { r + (face.index() as u32 - 1) * r / 2 }
 }
 
-/// Row `shooter` by the HW method into `row` (already cleared).
+/// The row seen from `eye` by the HW method into `row` (already cleared).
 pub fn row(
     engine: &GpuHemicubeEngine<'_>,
-    shooter: usize,
+    eye: &Eye,
     targets: &FaceTargets,
     ws: &mut HwWorkspace,
     row: &mut FormFactorRow,
 ) {
     let start = Instant::now();
-    let frame = HemicubeFrame::from_patch(&engine.mesh.patches()[shooter]);
+    let frame = &eye.frame;
     let views =
-        Face::ALL.map(|f| engine.geometry.view(&frame, f, shooter as u32, engine.near, engine.tolerance));
+        Face::ALL.map(|f| engine.geometry.view(frame, f, eye.excluded_id(), engine.near, engine.tolerance));
     let ctx = &engine.ctx;
     ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
-    let ranges = (engine.options.mode != GpuMode::Hw).then(|| cull(engine, &frame, shooter, ws));
+    let ranges = (engine.options.mode != GpuMode::Hw).then(|| cull(engine, eye, ws));
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let r = engine.options.resolution;
     let faces = Face::ALL.map(|face| FaceDraw {
@@ -135,19 +135,15 @@ fn sum_faces(engine: &GpuHemicubeEngine<'_>, items: &[u32], row: &mut FormFactor
 }
 
 /// Spatial coherence on the host: per face, the vertex indices of the
-/// patches in front of the eye (f64 test, the GPU's tolerance) and not
+/// patches but the excluded one in front of the eye (f64 test, the GPU's tolerance) and not
 /// wholly outside one of the face's frustum planes (radiant's
 /// `frustum_mask`, conservative by the same tolerance), uploaded as one
 /// index buffer; returns each face's index range.
-fn cull(
-    engine: &GpuHemicubeEngine<'_>,
-    frame: &HemicubeFrame,
-    shooter: usize,
-    ws: &mut HwWorkspace,
-) -> [std::ops::Range<u32>; 5] {
+fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, ws: &mut HwWorkspace) -> [std::ops::Range<u32>; 5] {
+    let frame = &eye.frame;
     let mut faces: [Vec<u32>; 5] = Default::default();
     for (j, patch) in engine.mesh.patches().iter().enumerate() {
-        if j == shooter || (frame.eye - patch.centroid).dot(patch.normal) <= engine.tolerance {
+        if Some(j) == eye.exclude || (frame.eye - patch.centroid).dot(patch.normal) <= engine.tolerance {
             continue;
         }
         let outside = patch

@@ -12,6 +12,9 @@
 //! the item buffers to per-patch sums with a compute shader, so that only
 //! the rows come back.
 //!
+//! [`GpuShooter`] is progressive radiosity's hemi-cube shooter on the same
+//! engine, through [`GpuHemicubeEngine::view_row`] (a row from any frame).
+//!
 //! Every mode uses the CPU engine's hemi-cube frame
 //! ([`radiant::formfactor::hemicube::HemicubeFrame::from_patch`]), face
 //! layout, pixel-centre convention and exact delta form factors
@@ -27,8 +30,10 @@ mod geometry;
 mod hw;
 pub mod raster;
 mod reduce;
+mod shooter;
 mod sum;
 
 pub use context::{GpuContext, GpuError};
 pub use engine::{GpuHemicubeEngine, GpuMode, GpuOptions, GpuWorkspace, PhaseTimes};
 pub use reduce::FIXED_POINT_SCALE;
+pub use shooter::{GpuShooter, GpuShooterWorkspace};

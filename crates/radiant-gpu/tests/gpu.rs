@@ -2,9 +2,12 @@
 //! matrices within the bounds the differences imply, closure in a closed
 //! cube.
 //!
-//! These need a graphics adapter; CI has Mesa's lavapipe. Without one they
-//! fail with a message saying so, unless RADIANT_SKIP_GPU_TESTS=1.
+//! These need a graphics adapter (see `common`: without one they fail,
+//! unless RADIANT_SKIP_GPU_TESTS=1).
 
+mod common;
+
+use common::context;
 use radiant::formfactor::hemicube::{
     Coherence, DeltaFormFactors, Face, HemicubeEngine, HemicubeOptions, NONE,
 };
@@ -13,21 +16,6 @@ use radiant::geom::{Mesh, Subdivision};
 use radiant::progress::Silent;
 use radiant::scene::{SurfaceMode, builtin_mesh};
 use radiant_gpu::{FIXED_POINT_SCALE, GpuContext, GpuHemicubeEngine, GpuMode, GpuOptions};
-
-/// The device, or `None` (skip) when RADIANT_SKIP_GPU_TESTS=1.
-fn context() -> Option<GpuContext> {
-    if std::env::var("RADIANT_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("RADIANT_SKIP_GPU_TESTS=1: GPU test skipped");
-        return None;
-    }
-    match GpuContext::new() {
-        Ok(ctx) => Some(ctx),
-        Err(e) => panic!(
-            "{e}\nThe GPU tests need a graphics adapter: install mesa-vulkan-drivers (lavapipe), \
-             or set RADIANT_SKIP_GPU_TESTS=1 to skip them."
-        ),
-    }
-}
 
 fn mesh(name: &str, factor: u32) -> Mesh {
     builtin_mesh(name, SurfaceMode::Groups).unwrap().subdivided(Subdivision { factor, max_area: None })
