@@ -13,11 +13,12 @@ use radiant::geom::Subdivision;
 use radiant::io::CellMesh;
 use radiant::progress::Flow;
 use radiant::radiosity::{
-    AdaptiveOptions, AdaptiveRefinement, ProgressiveState, RadiosityScene, ReceiverVisibility, ShooterKind,
-    ShotReport, StopReason, StopRule,
+    AdaptiveError, AdaptiveOptions, AdaptiveRefinement, ProgressiveRefinement, ProgressiveState,
+    RadiosityScene, ReceiverVisibility, ShooterKind, ShotReport, StopReason, StopRule,
 };
 use radiant::render::DiffuseOptics;
 use radiant::scene::{self, Scene};
+use radiant_gpu::{GpuContext, GpuError, GpuMode, GpuOptions, GpuShooter};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -25,6 +26,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant radiosity --builtin cornell-box --output box.png
   radiant radiosity scene.toml --subdivide 4 --elements 2 --stop 0.001 --output s.vtu --output s.exr
   radiant radiosity --builtin cornell-box --receiver-side --log conv.csv --json
+  radiant radiosity --builtin cornell-box --shooter gpu -r 100 --output box.png
   radiant radiosity --builtin cornell-box --subdivide 4 --adaptive 0.3 --output box.vtu
   radiant radiosity --builtin cornell-box --checkpoint run.ckpt --checkpoint-every 30 --output a.png
   radiant radiosity --builtin cornell-box --resume run.ckpt --output a.png
@@ -39,6 +41,28 @@ pub enum VisibilityArg {
     Ray,
     /// Elements that win a pixel of the shooter's hemi-cube.
     ItemBuffer,
+}
+
+/// Who computes the factors a shot is received with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ShooterArg {
+    /// A hemi-cube at the shooting patch (CPU).
+    Hemicube,
+    /// Analytic factors from each element to the shooter (see --visibility).
+    Receiver,
+    /// The shooting patch's hemi-cube drawn on the GPU (wgpu; batched, the
+    /// elements resident on the device). Not with --adaptive.
+    Gpu,
+}
+
+impl ShooterArg {
+    fn name(self) -> &'static str {
+        match self {
+            ShooterArg::Hemicube => "hemicube",
+            ShooterArg::Receiver => "receiver",
+            ShooterArg::Gpu => "gpu",
+        }
+    }
 }
 
 #[derive(clap::Args, Debug)]
@@ -69,9 +93,11 @@ pub struct Args {
     /// Splits every patch into K x K receiving elements.
     #[arg(long, default_value_t = 1)]
     pub elements: u32,
-    /// Receiver-side factors (analytic from each element to the shooter)
-    /// instead of the shooter's hemi-cube.
-    #[arg(long)]
+    /// How shots are received.
+    #[arg(long, value_enum, default_value_t = ShooterArg::Hemicube)]
+    pub shooter: ShooterArg,
+    /// The same as --shooter receiver.
+    #[arg(long, conflicts_with = "shooter")]
     pub receiver_side: bool,
     /// Visibility for --receiver-side.
     #[arg(long, value_enum, default_value_t = VisibilityArg::Ray)]
@@ -141,10 +167,18 @@ fn validate(args: &Args) -> Result<()> {
             bad.display()
         )));
     }
+    if shooter(args) == ShooterArg::Gpu && args.adaptive.is_some() {
+        return Err(bad_input_msg("--adaptive works with the CPU shooters only; drop it or --shooter gpu"));
+    }
     if let Some(log) = args.log.as_ref().filter(|p| p.extension().is_none_or(|e| e != "csv")) {
         return Err(bad_input_msg(format!("--log {}: the log is a .csv file", log.display())));
     }
     Ok(())
+}
+
+/// The shooter asked for (--receiver-side is --shooter receiver).
+fn shooter(args: &Args) -> ShooterArg {
+    if args.receiver_side { ShooterArg::Receiver } else { args.shooter }
 }
 
 /// The scene the arguments name, with the camera resized if asked.
@@ -180,10 +214,34 @@ pub fn run(args: Args) -> Result<()> {
         grid_cells: None,
         face_culling: true,
     };
-    let kind = match (args.receiver_side, args.visibility) {
-        (false, _) => ShooterKind::Hemicube(hemicube),
-        (true, VisibilityArg::Ray) => ShooterKind::Receiver(ReceiverVisibility::Ray, hemicube),
-        (true, VisibilityArg::ItemBuffer) => ShooterKind::Receiver(ReceiverVisibility::ItemBuffer, hemicube),
+    let preview = || Preview::start(&args.serve, None);
+    if shooter(&args) == ShooterArg::Gpu {
+        let gpu = GpuOptions { resolution: args.resolution, mode: GpuMode::Batched, batch: None };
+        let ctx = GpuContext::new().map_err(gpu_error)?;
+        let (resumed, saved) = match &args.resume {
+            Some(path) => read_checkpoint(path, &system).map(|(scene, state)| (Some(scene), Some(state)))?,
+            None => (None, None),
+        };
+        let elements = resumed.as_ref().unwrap_or(&system);
+        let shooter = GpuShooter::new(elements, ctx, gpu).map_err(gpu_error)?;
+        let mut prr = ProgressiveRefinement::new(elements, &shooter);
+        if let (Some(state), Some(path)) = (saved, &args.resume) {
+            state
+                .check_options(&prr.state().options)
+                .map_err(|e| bad_input_msg(format!("{}: {e}", path.display())))?;
+            prr = ProgressiveRefinement::resume(elements, &shooter, state);
+        }
+        let solver = Solver::Progressive { scene: elements, prr };
+        return solve(&args, &scene, &system, solver, preview()?.as_ref());
+    }
+    let kind = match (shooter(&args), args.visibility) {
+        (ShooterArg::Receiver, VisibilityArg::Ray) => {
+            ShooterKind::Receiver(ReceiverVisibility::Ray, hemicube)
+        }
+        (ShooterArg::Receiver, VisibilityArg::ItemBuffer) => {
+            ShooterKind::Receiver(ReceiverVisibility::ItemBuffer, hemicube)
+        }
+        _ => ShooterKind::Hemicube(hemicube),
     };
     let adaptive =
         args.adaptive.map(|threshold| AdaptiveOptions { threshold, max_depth: args.adaptive_depth });
@@ -197,8 +255,54 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => AdaptiveRefinement::new(system.clone(), kind, adaptive),
     };
-    let preview = Preview::start(&args.serve, None)?;
-    solve(&args, &scene, &system, prr, preview.as_ref())
+    solve(&args, &scene, &system, Solver::Adaptive(prr), preview()?.as_ref())
+}
+
+/// No adapter, or options the device cannot take, are the user's to fix
+/// (exit 2); a device that fails is not.
+fn gpu_error(e: GpuError) -> anyhow::Error {
+    match e {
+        GpuError::Device { .. } => anyhow::Error::new(e),
+        _ => crate::failure::bad_input(e),
+    }
+}
+
+/// What a run drives: radiant's adaptive solver with one of its own
+/// shooters, or plain progressive refinement with the GPU shooter (which
+/// the adaptive solver, rebuilding radiant's shooters, cannot hold).
+enum Solver<'s> {
+    Adaptive(AdaptiveRefinement),
+    Progressive { scene: &'s RadiosityScene, prr: ProgressiveRefinement<'s, GpuShooter<'s>> },
+}
+
+impl Solver<'_> {
+    fn scene(&self) -> &RadiosityScene {
+        match self {
+            Solver::Adaptive(a) => a.scene(),
+            Solver::Progressive { scene, .. } => scene,
+        }
+    }
+
+    fn state(&self) -> &ProgressiveState {
+        match self {
+            Solver::Adaptive(a) => a.state(),
+            Solver::Progressive { prr, .. } => prr.state(),
+        }
+    }
+
+    /// Shoots until `rule` or `observe` (after every shot) says stop.
+    fn run(
+        &mut self,
+        rule: &StopRule,
+        mut observe: impl FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> Flow,
+    ) -> Result<StopReason, AdaptiveError> {
+        match self {
+            Solver::Adaptive(a) => a.run(rule, observe),
+            Solver::Progressive { scene, prr } => {
+                Ok(prr.run(rule, |report, state| observe(report, scene, state)))
+            }
+        }
+    }
 }
 
 /// Reads and checks a checkpoint; any problem is bad input naming the file.
@@ -233,7 +337,7 @@ fn solve(
     args: &Args,
     scene: &Scene,
     base: &RadiosityScene,
-    mut prr: AdaptiveRefinement,
+    mut prr: Solver<'_>,
     preview: Option<&Preview>,
 ) -> Result<()> {
     let rule = StopRule { unshot_fraction: args.stop, max_shots: args.max_shots, max_seconds: args.time };
@@ -380,7 +484,7 @@ impl Summary {
             patches: system.patches().patches().len(),
             elements: system.elements().patches().len(),
             bands: system.bands(),
-            shooter: if args.receiver_side { "receiver" } else { "hemicube" },
+            shooter: shooter(args).name(),
             resolution: args.resolution,
             threads: rayon::current_num_threads(),
             energy: energy(system, state),
