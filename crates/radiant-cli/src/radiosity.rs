@@ -231,7 +231,7 @@ pub fn run(args: Args) -> Result<()> {
                 .map_err(|e| bad_input_msg(format!("{}: {e}", path.display())))?;
             prr = ProgressiveRefinement::resume(elements, &shooter, state);
         }
-        let solver = Solver::Progressive { scene: elements, prr };
+        let solver = Solver::Progressive { scene: elements, prr: Box::new(prr) };
         return solve(&args, &scene, &system, solver, preview()?.as_ref());
     }
     let kind = match (shooter(&args), args.visibility) {
@@ -255,7 +255,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => AdaptiveRefinement::new(system.clone(), kind, adaptive),
     };
-    solve(&args, &scene, &system, Solver::Adaptive(prr), preview()?.as_ref())
+    solve(&args, &scene, &system, Solver::Adaptive(Box::new(prr)), preview()?.as_ref())
 }
 
 /// No adapter, or options the device cannot take, are the user's to fix
@@ -271,8 +271,8 @@ fn gpu_error(e: GpuError) -> anyhow::Error {
 /// shooters, or plain progressive refinement with the GPU shooter (which
 /// the adaptive solver, rebuilding radiant's shooters, cannot hold).
 enum Solver<'s> {
-    Adaptive(AdaptiveRefinement),
-    Progressive { scene: &'s RadiosityScene, prr: ProgressiveRefinement<'s, GpuShooter<'s>> },
+    Adaptive(Box<AdaptiveRefinement>),
+    Progressive { scene: &'s RadiosityScene, prr: Box<ProgressiveRefinement<'s, GpuShooter<'s>>> },
 }
 
 impl Solver<'_> {
