@@ -30,8 +30,19 @@ impl PixelStats {
         self.m2 += delta * (x - self.mean);
     }
 
+    /// Statistics restored from their parts (a checkpoint's bit-exact
+    /// copy of [`PixelStats::count`], [`PixelStats::mean`], [`PixelStats::m2`]).
+    pub fn from_parts(count: u32, mean: Rgb, m2: Rgb) -> PixelStats {
+        PixelStats { count, mean, m2 }
+    }
+
     pub fn count(&self) -> u32 {
         self.count
+    }
+
+    /// The sum of squared deviations from the mean, per band (W²/(m⁴ sr²)).
+    pub fn m2(&self) -> Rgb {
+        self.m2
     }
 
     /// The sample mean: the pixel's estimate.

@@ -2,6 +2,7 @@
 //! light sampling and the integrators.
 
 mod camera;
+pub mod checkpoint;
 mod film;
 mod filter;
 mod geometry;
@@ -20,8 +21,8 @@ pub use integrator::radiosity::{
     DiffuseOptics, RadiosityError, RadiositySettings, RadiositySolution, RadiosityView, solve_radiosity,
 };
 pub use integrator::{
-    Adaptive, Budget, FINAL_LAYER, Flow, Integrator, Progress, RenderError, RenderOptions, RenderOutput,
-    render, render_radiosity,
+    Adaptive, BAND_ROWS, Budget, FINAL_LAYER, Flow, Integrator, Position, Progress, RenderError,
+    RenderOptions, RenderOutput, RenderState, Start, render, render_from, render_radiosity,
 };
 pub use light::{LightSample, LightSet};
 pub use raster::{BackFaces, GouraudMesh, RasterError, rasterize};
