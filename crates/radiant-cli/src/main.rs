@@ -10,6 +10,7 @@ mod heat;
 mod progress;
 mod radiosity;
 mod render;
+mod render_checkpoint;
 mod serve;
 mod viewfactors;
 

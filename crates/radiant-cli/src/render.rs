@@ -6,12 +6,14 @@
 //! mesh, an output that cannot be written) exits with code 2 and leaves no
 //! image behind. Images are written atomically: at the end, every
 //! `--progress-every` seconds, and once more when Ctrl-C stops the render
-//! (exit code 130, the image so far kept).
+//! (exit code 130, the image so far kept, with a checkpoint that
+//! `--resume` continues to the image of an uninterrupted render).
 
 use crate::Common;
 use crate::camera::CameraArgs;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
+use crate::render_checkpoint::{DEFAULT_CHECKPOINT, Key};
 use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -22,7 +24,8 @@ use radiant::progress::Progress as _;
 use radiant::radiosity::StopRule;
 use radiant::render::{
     Adaptive, Budget, FINAL_LAYER, Film, Filter, Flow, Integrator, PathTracer, Progress, RadiositySettings,
-    RadiositySolution, RenderOptions, RenderOutput, RenderScene, render, render_radiosity, solve_radiosity,
+    RadiositySolution, RenderOptions, RenderOutput, RenderScene, Start, render_from, render_radiosity,
+    solve_radiosity,
 };
 use radiant::scene::{self, Scene};
 use std::path::{Path, PathBuf};
@@ -38,7 +41,10 @@ pub const EXAMPLES: &str = "Examples:
   radiant render model.obj --eye 0,1,5 --target 0,0.5,0 --fov 45 --spp 64
   radiant render room.glb --spp 64 --exposure 9.4     # glTF nits / candela -> W: see docs/scene-format.md
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
-  radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/";
+  radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/
+  radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box
+  radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
+  radiant render --spp 4096 --resume box.ckpt --output box    # more samples on a finished render";
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -129,6 +135,17 @@ pub struct Args {
     /// Radiosity: splits every patch into K x K receiving elements.
     #[arg(long, default_value_t = 2)]
     pub elements: u32,
+    /// Writes the render state here (atomically) every --checkpoint-every
+    /// seconds and at the end; Ctrl-C writes one (here, else render.ckpt).
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoints.
+    #[arg(long, default_value_t = 30.0, requires = "checkpoint")]
+    pub checkpoint_every: f64,
+    /// Continues a render from its checkpoint (same scene, size, seed,
+    /// filter, depth and kind of budget; --spp or --time may grow).
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
     /// Writes the scene (after --width/--height) as radiant TOML and exits
     /// without rendering.
     #[arg(long)]
@@ -252,6 +269,7 @@ struct Plan {
     radiosity: Option<RadiositySettings>,
     outputs: Outputs,
     progress_every: Option<Duration>,
+    checkpoint_every: Duration,
 }
 
 /// Render settings a scene file asks for (Mitsuba XML); flags win.
@@ -326,6 +344,13 @@ fn plan(args: &Args) -> Result<Plan> {
         return Err(bad_input_msg("--exposure must be a finite number of stops"));
     }
     let progress_every = args.progress_every.map(|s| seconds("progress-every", s)).transpose()?;
+    let checkpoint_every = seconds("checkpoint-every", args.checkpoint_every)?;
+    if args.integrator == IntegratorArg::Radiosity && (args.checkpoint.is_some() || args.resume.is_some()) {
+        return Err(bad_input_msg("--checkpoint and --resume work with --integrator path only"));
+    }
+    if let Some(path) = &args.checkpoint {
+        writable_dir(path)?;
+    }
     let outputs = Outputs::from_args(args)?;
     let filter = match args.filter {
         Some(FilterArg::Box) => Filter::Box,
@@ -338,7 +363,7 @@ fn plan(args: &Args) -> Result<Plan> {
         IntegratorArg::Path => None,
         IntegratorArg::Radiosity => Some(radiosity_settings(args, &scene)?),
     };
-    Ok(Plan { scene, options, radiosity, outputs, progress_every })
+    Ok(Plan { scene, options, radiosity, outputs, progress_every, checkpoint_every })
 }
 
 /// The radiosity flags, checked; patch sizes scale with the scene.
@@ -420,13 +445,20 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let plan = plan(&args)?;
+    let render_scene = RenderScene::new(&plan.scene);
+    // Checkpoints are of path-traced renders only (checked in `plan`).
+    let key = plan.radiosity.is_none().then(|| Key::new(&render_scene, &plan.options));
+    let from = match (&args.resume, &key) {
+        (Some(path), Some(key)) => Some(key.read(path)?),
+        _ => None,
+    };
     let preview = Preview::start(&args.serve, args.accuracy)?;
     let solution = (plan.radiosity.as_ref())
         .map(|settings| solve(&plan, settings, args.common.quiet, preview.as_ref()))
         .transpose()?;
     preview.iter().for_each(Preview::begin_camera);
     let bar = Bar::new(1000, "‰ of the budget", args.common.quiet);
-    let mut last_write = Instant::now();
+    let (mut last_write, mut last_checkpoint) = (Instant::now(), Instant::now());
     let mut write_error = None;
     let mut on_wave = |p: &Progress, film: &Film| {
         // First, as a pause blocks here and Ctrl-C may come meanwhile.
@@ -439,28 +471,50 @@ pub fn run(args: Args) -> Result<()> {
                 return Flow::Stop;
             }
         }
+        if let (Some(path), Some(key)) = (&args.checkpoint, &key)
+            && last_checkpoint.elapsed() >= plan.checkpoint_every
+        {
+            last_checkpoint = Instant::now();
+            if let Err(e) = key.write(path, film, p.position) {
+                write_error = Some(e);
+                return Flow::Stop;
+            }
+        }
         if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
     };
     let result = match &solution {
         Some(s) => render_radiosity(&s.view, plan.scene.camera(), &plan.options, &mut on_wave),
         None => {
-            let render_scene = RenderScene::new(&plan.scene);
             let bvh = Bvh::new(render_scene.triangles());
-            render(&render_scene, &bvh, &plan.options, &mut on_wave)
+            let start = Start { from, ..Start::default() };
+            render_from(&render_scene, &bvh, &plan.options, start, &mut on_wave)
         }
     };
     bar.finish();
     let output = result.input()?;
     if let Some(e) = write_error {
-        return Err(e.context("writing a progress image"));
+        return Err(e.context("writing a progress image or checkpoint"));
     }
     plan.outputs.write(&output.film, args.exposure)?;
+    let interrupted = output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user);
+    let checkpoint = match (&args.checkpoint, interrupted) {
+        (Some(path), _) => Some(path.clone()),
+        (None, true) => key.as_ref().map(|_| PathBuf::from(DEFAULT_CHECKPOINT)),
+        (None, false) => None,
+    };
+    if let (Some(path), Some(key)) = (&checkpoint, &key) {
+        key.write(path, &output.film, output.position)?;
+    }
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
     preview.iter().for_each(Preview::finish);
-    if output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user) {
+    if interrupted {
+        let resume = checkpoint.map_or(String::new(), |c| {
+            let c = c.display();
+            format!(" and the checkpoint {c}; resume with the same command plus --resume {c}")
+        });
         return Err(Stopped(format!(
-            "interrupted after {} samples; the image so far was written",
+            "interrupted after {} samples; the image so far was written{resume}",
             output.samples
         ))
         .into());

@@ -1,0 +1,51 @@
+//! `radiant render --checkpoint/--resume`: reading and writing render
+//! checkpoints ([`radiant::render::checkpoint`]) as the CLI needs them:
+//! any problem with a file to resume is bad input (exit 2) naming it, and
+//! a checkpoint is verified by reading it back before it replaces a file.
+
+use crate::failure::bad_input_msg;
+use anyhow::{Context, Result};
+use radiant::render::checkpoint::{Checkpoint, options_key, scene_fingerprint};
+use radiant::render::{Film, Position, RenderOptions, RenderScene, RenderState};
+use std::path::Path;
+
+/// Checkpoint written on an interrupt when no --checkpoint was given.
+pub const DEFAULT_CHECKPOINT: &str = "render.ckpt";
+
+/// What ties a checkpoint to a render: the scene's fingerprint and the
+/// options key.
+pub struct Key {
+    scene: u64,
+    options: String,
+}
+
+impl Key {
+    pub fn new(scene: &RenderScene, options: &RenderOptions) -> Key {
+        Key { scene: scene_fingerprint(scene), options: options_key(options) }
+    }
+
+    /// Reads the state in `path`, refusing one of another render.
+    pub fn read(&self, path: &Path) -> Result<RenderState> {
+        let bad = |e: &dyn std::fmt::Display| bad_input_msg(format!("{}: {e}", path.display()));
+        let bytes = std::fs::read(path).map_err(|e| bad(&format!("cannot read: {e}")))?;
+        let checkpoint = Checkpoint::decode(&bytes).map_err(|e| bad(&e))?;
+        checkpoint.check(self.scene, &self.options).map_err(|e| bad(&e))?;
+        Ok(checkpoint.state)
+    }
+
+    /// Writes `film` at `position` to `path` atomically, after checking
+    /// that the bytes decode to the same state, so a good file is never
+    /// replaced by a broken one.
+    pub fn write(&self, path: &Path, film: &Film, position: Position) -> Result<()> {
+        use std::io::Write;
+        let bytes = Checkpoint::encode(self.scene, &self.options, film, position);
+        let same =
+            Checkpoint::decode(&bytes).is_ok_and(|c| c.state.position == position && c.state.film == *film);
+        if !same {
+            anyhow::bail!("{}: the checkpoint did not verify; the old file was kept", path.display());
+        }
+        let mut file = radiant::io::AtomicFile::create(path)?;
+        file.write_all(&bytes).with_context(|| format!("writing {}", path.display()))?;
+        Ok(file.commit()?)
+    }
+}
