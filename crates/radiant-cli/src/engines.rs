@@ -132,12 +132,18 @@ impl<'m> AnyEngine<'m> {
 /// A GPU engine on the first adapter; no adapter, or options the device
 /// cannot meet, are bad input (exit code 2), a device that fails is not.
 pub fn gpu_engine(mesh: &Mesh, options: GpuOptions) -> Result<GpuHemicubeEngine<'_>> {
-    let classify = |e: GpuError| match e {
+    let ctx = GpuContext::new().map_err(gpu_error)?;
+    GpuHemicubeEngine::new(mesh, ctx, options).map_err(gpu_error)
+}
+
+/// A GPU failure as the CLI reports it: a lost or failing device is an
+/// error of the run (exit 1); no adapter, or options the device cannot
+/// meet, is bad input (exit 2).
+pub fn gpu_error(e: GpuError) -> anyhow::Error {
+    match e {
         GpuError::Device { .. } => anyhow::Error::new(e),
         _ => bad_input(e),
-    };
-    let ctx = GpuContext::new().map_err(classify)?;
-    GpuHemicubeEngine::new(mesh, ctx, options).map_err(classify)
+    }
 }
 
 /// Something generic over engines, run on whichever [`AnyEngine`] holds

@@ -5,6 +5,7 @@
 mod output;
 
 use crate::Common;
+use crate::engines::gpu_error;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
@@ -18,7 +19,7 @@ use radiant::radiosity::{
 };
 use radiant::render::DiffuseOptics;
 use radiant::scene::{self, Scene};
-use radiant_gpu::{GpuContext, GpuError, GpuMode, GpuOptions, GpuShooter};
+use radiant_gpu::{GpuContext, GpuMode, GpuOptions, GpuShooter};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -256,15 +257,6 @@ pub fn run(args: Args) -> Result<()> {
         None => AdaptiveRefinement::new(system.clone(), kind, adaptive),
     };
     solve(&args, &scene, &system, Solver::Adaptive(Box::new(prr)), preview()?.as_ref())
-}
-
-/// No adapter, or options the device cannot take, are the user's to fix
-/// (exit 2); a device that fails is not.
-fn gpu_error(e: GpuError) -> anyhow::Error {
-    match e {
-        GpuError::Device { .. } => anyhow::Error::new(e),
-        _ => crate::failure::bad_input(e),
-    }
 }
 
 /// What a run drives: radiant's adaptive solver with one of its own

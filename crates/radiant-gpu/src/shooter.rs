@@ -66,15 +66,8 @@ impl Shooter for GpuShooter<'_> {
         ws: &mut GpuShooterWorkspace,
         received: &mut FormFactorRow,
     ) {
-        received.clear();
-        let shooter = &scene.patches().patches()[patch];
-        self.engine.view_row(&HemicubeFrame::from_patch(shooter), None, &mut ws.gpu, &mut ws.row);
-        let elements = scene.elements().patches();
-        for (e, f) in ws.row.nonzeros() {
-            // A planar patch cannot reach its own elements.
-            if scene.patch_of(e) != patch {
-                received.add(e, f * shooter.area / elements[e].area);
-            }
-        }
+        let frame = HemicubeFrame::from_patch(&scene.patches().patches()[patch]);
+        self.engine.view_row(&frame, None, &mut ws.gpu, &mut ws.row);
+        scene.receive_by_reciprocity(patch, &mut ws.row, received);
     }
 }

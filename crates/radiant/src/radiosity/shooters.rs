@@ -72,17 +72,9 @@ impl Shooter for HemicubeShooter<'_> {
         ws: &mut HemicubeShooterWorkspace,
         received: &mut FormFactorRow,
     ) {
-        received.clear();
-        let shooter = &scene.patches().patches()[patch];
-        let frame = HemicubeFrame::from_patch(shooter);
+        let frame = HemicubeFrame::from_patch(&scene.patches().patches()[patch]);
         self.engine.view_row(&frame, None, &mut ws.hemicube, &mut ws.row, None);
-        let elements = scene.elements().patches();
-        for (e, f) in ws.row.nonzeros() {
-            // A planar patch cannot reach its own elements.
-            if scene.patch_of(e) != patch {
-                received.add(e, f * shooter.area / elements[e].area);
-            }
-        }
+        scene.receive_by_reciprocity(patch, &mut ws.row, received);
     }
 }
 

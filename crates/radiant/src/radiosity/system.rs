@@ -1,6 +1,7 @@
 //! The radiosity system: patches that shoot, the elements they are split
 //! into that receive, and per-band reflectance and emission.
 
+use crate::formfactor::FormFactorRow;
 use crate::geom::{Mesh, MeshError, Polygon, Subdivision};
 use thiserror::Error;
 
@@ -226,6 +227,27 @@ impl RadiosityScene {
     /// The patch element `e` belongs to.
     pub fn patch_of(&self, element: usize) -> usize {
         self.element_patch[element] as usize
+    }
+
+    /// Element-to-patch factors from a patch-to-element row, by reciprocity:
+    /// F_{e→p} = F_{p→e} A_p / A_e (Cohen et al. 1988, the hemi-cube at the
+    /// shooter giving the factors the receivers need). `from_patch` holds
+    /// F_{p→e} per element; the patch's own elements are skipped (a planar
+    /// patch cannot reach them). `received` is cleared first.
+    pub fn receive_by_reciprocity(
+        &self,
+        patch: usize,
+        from_patch: &mut FormFactorRow,
+        received: &mut FormFactorRow,
+    ) {
+        received.clear();
+        let shooter_area = self.patches.patches()[patch].area;
+        let elements = self.elements.patches();
+        for (e, f) in from_patch.nonzeros() {
+            if self.patch_of(e) != patch {
+                received.add(e, f * shooter_area / elements[e].area);
+            }
+        }
     }
 
     /// The elements of `patch`, a contiguous range.
