@@ -50,6 +50,15 @@ fn control(addr: &str, action: &str, body: &[u8]) -> u16 {
 }
 
 /// [`request`] with extra header lines (each ending in CRLF).
+/// The status of `GET /` naming another host than the server's.
+fn foreign_host(addr: &str) -> u16 {
+    let mut stream = std::net::TcpStream::connect(addr).unwrap();
+    write!(stream, "GET / HTTP/1.1\r\nHost: rebound.example:80\r\nConnection: close\r\n\r\n").unwrap();
+    let mut reply = String::new();
+    stream.read_to_string(&mut reply).unwrap();
+    reply.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or(0)
+}
+
 fn request_with(addr: &str, method: &str, path: &str, headers: &str, body: &[u8]) -> (u16, String, Vec<u8>) {
     let mut stream = TcpStream::connect(addr).unwrap();
     stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
@@ -176,6 +185,7 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
         403,
         "no control header: another origin's page"
     );
+    assert_eq!(foreign_host(&addr), 403, "another host name: DNS rebinding");
     let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
     assert!(streams[..15].iter().all(Result::is_ok), "16 streams are allowed");
     assert_eq!(streams[15].as_ref().err(), Some(&429), "the 17th is refused");

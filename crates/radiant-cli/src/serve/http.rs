@@ -2,19 +2,24 @@
 //! event stream of the status (Server-Sent Events, at most one event per
 //! [`FRAME_INTERVAL`]; `/status` gives it once), the newest frame as PNG, pixel values and the
 //! controls (for our page only). Nothing else is served: no file system access, unknown paths
-//! are 404, request bodies over [`MAX_BODY`] bytes are 413 and event
-//! streams beyond [`MAX_STREAMS`] are 429 (Too Many Requests).
+//! are 404, request bodies over [`MAX_BODY`] bytes are 413, event
+//! streams beyond [`MAX_STREAMS`] are 429 (Too Many Requests), and on a
+//! loopback address a request naming another host is 403 (a page on
+//! another site that rebinds its name to 127.0.0.1 cannot read the frames).
 
 use super::FRAME_INTERVAL;
 use super::state::{Pass, Shared, lock};
 use axum::Router;
 use axum::body::Bytes;
+use axum::extract::Request;
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
 use axum::http::{HeaderMap, StatusCode, header};
+use axum::middleware::{self, Next};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use std::convert::Infallible;
+use std::net::SocketAddr;
 use std::sync::Arc;
 
 /// Largest request body accepted (the controls need none).
@@ -38,12 +43,13 @@ type SharedState = State<Arc<Shared>>;
 /// Serves `shared` on `listener` from a new thread with its own
 /// current-thread runtime.
 pub fn spawn(listener: std::net::TcpListener, shared: Arc<Shared>) -> std::io::Result<()> {
+    let hosts = Arc::new(allowed_hosts(listener.local_addr()?));
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
     std::thread::Builder::new().name("preview-http".into()).spawn(move || {
         runtime.block_on(async move {
             match tokio::net::TcpListener::from_std(listener) {
                 Ok(listener) => {
-                    if let Err(e) = axum::serve(listener, router(shared)).await {
+                    if let Err(e) = axum::serve(listener, router(shared, hosts)).await {
                         eprintln!("radiant: warning: the preview server stopped: {e}");
                     }
                 }
@@ -54,7 +60,30 @@ pub fn spawn(listener: std::net::TcpListener, shared: Arc<Shared>) -> std::io::R
     Ok(())
 }
 
-fn router(shared: Arc<Shared>) -> Router {
+/// The `Host` values a request may carry: on a loopback address, the
+/// loopback names with the bound port; `None` (any host) on a public
+/// address, which the user asked for with `--serve-public`.
+fn allowed_hosts(addr: SocketAddr) -> Option<Vec<String>> {
+    let port = addr.port();
+    addr.ip()
+        .is_loopback()
+        .then(|| vec![format!("127.0.0.1:{port}"), format!("localhost:{port}"), format!("[::1]:{port}")])
+}
+
+/// Refuses a request whose `Host` header is not one of `hosts` (DNS
+/// rebinding defence).
+async fn check_host(State(hosts): State<Arc<Option<Vec<String>>>>, request: Request, next: Next) -> Response {
+    let host = request.headers().get(header::HOST).and_then(|h| h.to_str().ok());
+    match (hosts.as_ref(), host) {
+        (None, _) => next.run(request).await,
+        (Some(allowed), Some(h)) if allowed.iter().any(|a| a.eq_ignore_ascii_case(h)) => {
+            next.run(request).await
+        }
+        _ => (StatusCode::FORBIDDEN, "unknown host\n").into_response(),
+    }
+}
+
+fn router(shared: Arc<Shared>, hosts: Arc<Option<Vec<String>>>) -> Router {
     Router::new()
         .route("/", get(|| async { asset("text/html; charset=utf-8", INDEX) }))
         .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", SCRIPT) }))
@@ -66,6 +95,7 @@ fn router(shared: Arc<Shared>) -> Router {
         .route("/control/{action}", post(control))
         .fallback(|| async { not_found() })
         .layer(DefaultBodyLimit::max(MAX_BODY))
+        .layer(middleware::from_fn_with_state(hosts, check_host))
         .with_state(shared)
 }
 
