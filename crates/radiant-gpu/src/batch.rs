@@ -20,6 +20,10 @@ pub struct BatchWorkspace {
     sums: wgpu::Buffer,
     readback: wgpu::Buffer,
     binding: ReduceBinding,
+    /// Vertex indices each tile draws (spatial coherence), and their
+    /// host copy.
+    indices: wgpu::Buffer,
+    scratch: Vec<u32>,
     /// Rows first..first + len are in `values` (len = 0: none yet).
     first: usize,
     len: usize,
@@ -46,7 +50,24 @@ impl BatchWorkspace {
         let sums = buffer("sums", U::STORAGE | U::COPY_SRC | U::COPY_DST);
         let readback = buffer("sums readback", U::MAP_READ | U::COPY_DST);
         let binding = reduction.bind(&engine.ctx, targets, &sums);
-        BatchWorkspace { sums, readback, binding, first: 0, len: 0, values: Vec::new() }
+        // At most every vertex in every tile of a batch.
+        let index_bytes = 4 * 5 * engine.batch as u64 * engine.geometry.vertices.len().max(1) as u64;
+        let indices = engine.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("batch face indices"),
+            size: index_bytes,
+            usage: U::INDEX | U::COPY_DST,
+            mapped_at_creation: false,
+        });
+        BatchWorkspace {
+            sums,
+            readback,
+            binding,
+            indices,
+            scratch: Vec::new(),
+            first: 0,
+            len: 0,
+            values: Vec::new(),
+        }
     }
 }
 
@@ -111,9 +132,16 @@ fn draw(engine: &GpuHemicubeEngine<'_>, eyes: &[Eye], targets: &FaceTargets, ws:
     ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.clear_buffer(&ws.sums, 0, None);
-    let faces: Vec<FaceDraw> =
-        (0..5 * len as u32).map(|tile| FaceDraw { tile, side: tile % 5 != 0, indices: None }).collect();
-    engine.raster.encode_faces(&mut encoder, targets, &faces, None);
+    ws.scratch.clear();
+    let ranges: Vec<_> = eyes.iter().flat_map(|eye| crate::hw::cull(engine, eye, &mut ws.scratch)).collect();
+    if !ws.scratch.is_empty() {
+        ctx.queue.write_buffer(&ws.indices, 0, bytemuck::cast_slice(&ws.scratch));
+    }
+    let faces: Vec<FaceDraw> = (0..5 * len as u32)
+        .zip(ranges)
+        .map(|(tile, range)| FaceDraw { tile, side: tile % 5 != 0, indices: Some(range) })
+        .collect();
+    engine.raster.encode_faces(&mut encoder, targets, &faces, Some(&ws.indices));
     let reduction = engine.reduction.as_ref().expect("a batched workspace comes with the engine's reduction");
     reduction.encode(ctx, &mut encoder, &ws.binding, targets, 5 * len as u32);
     let bytes = reduction.sums_size(len as u32);

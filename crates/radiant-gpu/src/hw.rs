@@ -71,7 +71,14 @@ pub fn row(
         Face::ALL.map(|f| engine.geometry.view(frame, f, eye.excluded_id(), engine.near, engine.tolerance));
     let ctx = &engine.ctx;
     ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
-    let ranges = (engine.options.mode != GpuMode::Hw).then(|| cull(engine, eye, ws));
+    let ranges = (engine.options.mode != GpuMode::Hw).then(|| {
+        ws.scratch.clear();
+        let ranges = cull(engine, eye, &mut ws.scratch);
+        if !ws.scratch.is_empty() {
+            ctx.queue.write_buffer(&ws.indices, 0, bytemuck::cast_slice(&ws.scratch));
+        }
+        ranges
+    });
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let r = engine.options.resolution;
     let faces = Face::ALL.map(|face| FaceDraw {
@@ -137,9 +144,10 @@ fn sum_faces(engine: &GpuHemicubeEngine<'_>, items: &[u32], row: &mut FormFactor
 /// Spatial coherence on the host: per face, the vertex indices of the
 /// patches but the excluded one in front of the eye (f64 test, the GPU's tolerance) and not
 /// wholly outside one of the face's frustum planes (radiant's
-/// `frustum_mask`, conservative by the same tolerance), uploaded as one
-/// index buffer; returns each face's index range.
-fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, ws: &mut HwWorkspace) -> [std::ops::Range<u32>; 5] {
+/// `frustum_mask`, conservative by the same tolerance), appended to
+/// `indices`; returns each face's range of `indices`. Used per row by HW+SC
+/// and per shooter of a batch by the batched mode.
+pub fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, indices: &mut Vec<u32>) -> [std::ops::Range<u32>; 5] {
     let frame = &eye.frame;
     let mut faces: [Vec<u32>; 5] = Default::default();
     for (j, patch) in engine.mesh.patches().iter().enumerate() {
@@ -158,14 +166,9 @@ fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, ws: &mut HwWorkspace) -> [std
             }
         }
     }
-    ws.scratch.clear();
-    let ranges = faces.each_ref().map(|f| {
-        let begin = ws.scratch.len() as u32;
-        ws.scratch.extend_from_slice(f);
-        begin..ws.scratch.len() as u32
-    });
-    if !ws.scratch.is_empty() {
-        engine.ctx.queue.write_buffer(&ws.indices, 0, bytemuck::cast_slice(&ws.scratch));
-    }
-    ranges
+    faces.each_ref().map(|f| {
+        let begin = indices.len() as u32;
+        indices.extend_from_slice(f);
+        begin..indices.len() as u32
+    })
 }
