@@ -31,7 +31,7 @@ pub const BUILTINS: &[Builtin] = &[
     },
     Builtin {
         name: "geometry2-n<K>",
-        description: "geometry 2 with each wall split K x K (geometry2-n4 is the View3D reference mesh, 376 polygons)",
+        description: "geometry 2 with each wall split K x K, K = 1 to 1000 (geometry2-n4 is the View3D reference mesh, 376 polygons)",
     },
     Builtin { name: "cube", description: "closed unit cube, walls facing inward (6 polygons)" },
     Builtin { name: "parallel-plates", description: "two unit squares facing each other 1 apart" },
@@ -52,9 +52,12 @@ fn valid_names() -> String {
     BUILTINS.iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
 }
 
+/// Largest K of `geometry2-n<K>` (6 million wall polygons).
+const MAX_WALL_SPLIT: u32 = 1000;
+
 /// The built-in geometry called `name` (see [`BUILTINS`]).
 pub fn builtin_mesh(name: &str, mode: SurfaceMode) -> Result<Mesh, UnknownBuiltin> {
-    let walls = |n: &str| n.parse::<u32>().ok().filter(|&n| n > 0);
+    let walls = |n: &str| n.parse::<u32>().ok().filter(|n| (1..=MAX_WALL_SPLIT).contains(n));
     match name {
         "geometry1" => Ok(geometry1(mode)),
         "geometry2" => Ok(geometry2(1, mode)),
@@ -316,6 +319,7 @@ mod tests {
         let err = builtin_mesh("geometry3", SurfaceMode::Groups).unwrap_err().to_string();
         assert!(err.contains("geometry3") && err.contains("perpendicular-plates"), "{err}");
         assert!(builtin_mesh("geometry2-n0", SurfaceMode::Groups).is_err());
+        assert!(builtin_mesh("geometry2-n1001", SurfaceMode::Groups).is_err());
     }
 
     #[test]
