@@ -26,7 +26,7 @@ use crate::radiosity::{
     HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, SceneError, ShotReport,
     StopReason, StopRule,
 };
-use crate::render::{Camera, Film, Sampler};
+use crate::render::{Camera, Film, GouraudMesh, Sampler};
 use crate::scene::{Emitter, Scene};
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -145,42 +145,31 @@ pub fn solve_radiosity(
 #[derive(Clone, Debug)]
 pub struct RadiosityView {
     bvh: Bvh,
-    /// Point indices of each triangle (fanned from the cells).
-    corners: Vec<[u32; 3]>,
+    /// The fanned triangles and their corner radiance B / π (the
+    /// rasteriser's mesh, so both images interpolate the same values).
+    mesh: GouraudMesh,
     /// Unit front normal of each triangle.
     normals: Vec<Vec3>,
-    /// Radiance B / π at each point (W/(m² sr), RGB).
-    point_radiance: Vec<Rgb>,
 }
 
 impl RadiosityView {
     /// From radiosity per cell (W/m², `bands` values per cell), averaged to
     /// the points.
     pub fn new(cells: &CellMesh, bands: usize, cell_radiosity: &[f64]) -> RadiosityView {
-        RadiosityView::from_points(cells, bands, &cells.point_average(cell_radiosity, bands))
+        RadiosityView::of(GouraudMesh::new(cells, bands, cell_radiosity))
     }
 
     /// From radiosity per point (W/m², `bands` values per point; the first
     /// three bands are RGB, missing ones 0).
     pub fn from_points(cells: &CellMesh, bands: usize, point_radiosity: &[f64]) -> RadiosityView {
-        let band = |p: usize, b: usize| if b < bands { point_radiosity[p * bands + b] } else { 0.0 };
-        let point_radiance =
-            (0..cells.points.len()).map(|p| Rgb::new(band(p, 0), band(p, 1), band(p, 2)) / PI).collect();
-        let mut corners = Vec::new();
-        for cell in &cells.cells {
-            corners.extend((1..cell.len().saturating_sub(1)).map(|k| [cell[0], cell[k], cell[k + 1]]));
-        }
-        let position = |ids: &[u32; 3]| ids.map(|i| cells.points[i as usize]);
-        let normals = corners
-            .iter()
-            .map(|ids| {
-                let [a, b, c] = position(ids);
-                (b - a).cross(c - a).normalize_or_zero()
-            })
-            .collect();
-        let triangles: Vec<[Vec3f; 3]> =
-            corners.iter().map(|ids| position(ids).map(|v| v.as_vec3())).collect();
-        RadiosityView { bvh: Bvh::new(&triangles), corners, normals, point_radiance }
+        RadiosityView::of(GouraudMesh::from_points(cells, bands, point_radiosity))
+    }
+
+    fn of(mesh: GouraudMesh) -> RadiosityView {
+        let normals =
+            mesh.triangles.iter().map(|[a, b, c]| (*b - *a).cross(*c - *a).normalize_or_zero()).collect();
+        let triangles: Vec<[Vec3f; 3]> = mesh.triangles.iter().map(|t| t.map(|v| v.as_vec3())).collect();
+        RadiosityView { bvh: Bvh::new(&triangles), mesh, normals }
     }
 
     /// The radiance arriving along `ray` (W/(m² sr), RGB): the interpolated
@@ -193,10 +182,7 @@ impl RadiosityView {
             return Rgb::BLACK;
         }
         let weights = [1.0 - hit.u - hit.v, hit.u, hit.v];
-        self.corners[t]
-            .iter()
-            .zip(weights)
-            .fold(Rgb::BLACK, |l, (&p, w)| l + self.point_radiance[p as usize] * w as f64)
+        self.mesh.radiance[t].iter().zip(weights).fold(Rgb::BLACK, |l, (&corner, w)| l + corner * w as f64)
     }
 }
 

@@ -63,9 +63,9 @@ pub enum RasterError {
 pub struct GouraudMesh {
     /// Corner positions (world, length unit), counter-clockwise seen from
     /// the front.
-    triangles: Vec<[Vec3; 3]>,
+    pub(crate) triangles: Vec<[Vec3; 3]>,
     /// Radiance B / π at each corner (W/(m² sr), RGB).
-    radiance: Vec<[Rgb; 3]>,
+    pub(crate) radiance: Vec<[Rgb; 3]>,
 }
 
 impl GouraudMesh {
@@ -77,7 +77,8 @@ impl GouraudMesh {
 
     /// From radiosity per point (W/m², `bands` values per point; the first
     /// three bands are RGB, missing ones 0). Each cell is fanned from its
-    /// first point, as [`RadiosityView`](super::RadiosityView) fans it.
+    /// first point; [`RadiosityView`](super::RadiosityView) ray-casts the
+    /// same triangles.
     pub fn from_points(cells: &CellMesh, bands: usize, point_radiosity: &[f64]) -> GouraudMesh {
         let band = |p: u32, b: usize| if b < bands { point_radiosity[p as usize * bands + b] } else { 0.0 };
         let radiance = |p: u32| Rgb::new(band(p, 0), band(p, 1), band(p, 2)) / PI;
