@@ -10,6 +10,7 @@
 use crate::geom::{Mesh, MeshError, SurfaceId, Vec3};
 use crate::material::{Material, Rgb, SampledSpectrum};
 use crate::render::Camera;
+use std::path::PathBuf;
 use thiserror::Error;
 
 /// A material with the name scene files use for it.
@@ -158,4 +159,18 @@ fn check_emitter(e: &Emitter, surfaces: usize) -> Result<(), String> {
             check_rgb("intensity", *intensity)
         }
     }
+}
+
+/// Why a scene file (radiant TOML, Mitsuba XML) could not be read: the
+/// file itself, or a problem at a line of it.
+#[derive(Debug, Error)]
+pub enum SceneFileError {
+    #[error("{}: {source}", file.display())]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}:{line}: {message}", file.display())]
+    Invalid { file: PathBuf, line: usize, message: String },
 }

@@ -6,6 +6,7 @@
 //! scene pipeline): every error names the file and the line of the item at
 //! fault.
 
+use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
 use crate::geom::{Mesh, Vec3};
@@ -13,22 +14,11 @@ use crate::material::{Material, Phong, Rgb, SampledSpectrum, Ward};
 use crate::render::{Camera, FovAxis};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use thiserror::Error;
+use std::path::Path;
 use toml::Spanned;
 
 /// Why a TOML scene could not be loaded.
-#[derive(Debug, Error)]
-pub enum TomlSceneError {
-    #[error("{}: {source}", file.display())]
-    Io {
-        file: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{}:{line}: {message}", file.display())]
-    Invalid { file: PathBuf, line: usize, message: String },
-}
+pub type TomlSceneError = SceneFileError;
 
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

@@ -20,6 +20,7 @@ mod bsdf;
 mod reader;
 mod shapes;
 
+use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use crate::geom::{Mesh, Vec3};
 use crate::material::{Material, Rgb};
@@ -28,21 +29,10 @@ use glam::DMat4;
 use reader::Reader;
 use roxmltree::{Document, Node};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use thiserror::Error;
+use std::path::Path;
 
 /// Why a Mitsuba scene could not be imported.
-#[derive(Debug, Error)]
-pub enum MitsubaError {
-    #[error("{}: {source}", file.display())]
-    Io {
-        file: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{}:{line}: {message}", file.display())]
-    Invalid { file: PathBuf, line: usize, message: String },
-}
+pub type MitsubaError = SceneFileError;
 
 /// An imported scene and the render settings the file asks for.
 #[derive(Clone, Debug)]

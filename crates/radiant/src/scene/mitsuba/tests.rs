@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::scene::cornell_box_mitsuba;
+use std::path::PathBuf;
 
 fn reference_xml() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
