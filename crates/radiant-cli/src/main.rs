@@ -11,6 +11,8 @@ mod progress;
 mod radiosity;
 mod render;
 mod render_checkpoint;
+mod render_output;
+mod render_watch;
 mod serve;
 mod viewfactors;
 

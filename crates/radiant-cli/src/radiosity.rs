@@ -13,11 +13,11 @@ use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::geom::Subdivision;
 use radiant::io::CellMesh;
 use radiant::progress::Flow;
+use radiant::radiosity::DiffuseOptics;
 use radiant::radiosity::{
     AdaptiveError, AdaptiveOptions, AdaptiveRefinement, ProgressiveRefinement, ProgressiveState,
     RadiosityScene, ReceiverVisibility, ShooterKind, ShotReport, StopReason, StopRule,
 };
-use radiant::render::DiffuseOptics;
 use radiant::scene::{self, Scene};
 use radiant_gpu::{GpuContext, GpuMode, GpuOptions, GpuShooter};
 use std::path::{Path, PathBuf};

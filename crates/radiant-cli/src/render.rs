@@ -12,24 +12,20 @@
 use crate::Common;
 use crate::camera::CameraArgs;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
-use crate::progress::Bar;
 use crate::render_checkpoint::{DEFAULT_CHECKPOINT, Key};
-use crate::serve::{Gate, Preview, ServeArgs};
-use anyhow::{Context, Result};
+use crate::render_output::{Outputs, Summary, extension, writable_dir, write_text};
+use crate::render_watch::Watch;
+use crate::serve::{Preview, ServeArgs};
+use anyhow::Result;
 use clap::ValueEnum;
-use radiant::accel::Bvh;
 use radiant::geom::Subdivision;
-use radiant::material::Rgb;
-use radiant::progress::Progress as _;
-use radiant::radiosity::StopRule;
+use radiant::radiosity::{RadiositySettings, StopRule};
 use radiant::render::{
-    Adaptive, Budget, FINAL_LAYER, Film, Filter, Flow, Integrator, PathTracer, Progress, RadiositySettings,
-    RadiositySolution, RenderOptions, RenderOutput, RenderScene, Start, render_from, render_radiosity,
-    solve_radiosity,
+    Adaptive, Budget, Filter, Integrator, PathTracer, RenderOptions, RenderScene, Start, render_scene,
 };
 use radiant::scene::{self, Scene};
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 pub const EXAMPLES: &str = "Examples:
   radiant render                                   # built-in Cornell box -> radiant.exr + radiant.png
@@ -156,80 +152,6 @@ pub struct Args {
     pub common: Common,
 }
 
-/// Image files to write.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct Outputs {
-    exr: Vec<PathBuf>,
-    png: Vec<PathBuf>,
-    stddev: Option<PathBuf>,
-}
-
-impl Outputs {
-    fn from_args(args: &Args) -> Result<Outputs> {
-        let mut out = Outputs::default();
-        for path in &args.output {
-            match extension(path).as_deref() {
-                Some("exr") => out.exr.push(path.clone()),
-                Some("png") => out.png.push(path.clone()),
-                None => {
-                    out.exr.push(path.with_extension("exr"));
-                    out.png.push(path.with_extension("png"));
-                }
-                Some(e) => {
-                    return Err(bad_input_msg(format!(
-                        "--output {}: unknown image type .{e} (give .exr, .png or no extension for both)",
-                        path.display()
-                    )));
-                }
-            }
-        }
-        if let Some(path) = &args.stddev {
-            if extension(path).as_deref() != Some("exr") {
-                return Err(bad_input_msg(format!("--stddev {}: give an .exr file", path.display())));
-            }
-            out.stddev = Some(path.clone());
-        }
-        for path in out.all() {
-            writable_dir(path)?;
-        }
-        Ok(out)
-    }
-
-    fn all(&self) -> impl Iterator<Item = &PathBuf> {
-        self.exr.iter().chain(&self.png).chain(&self.stddev)
-    }
-
-    /// Writes every image of `film` (atomically, each file).
-    fn write(&self, film: &Film, exposure: f64) -> Result<()> {
-        let image = film.display_image();
-        for path in &self.exr {
-            radiant::io::write_exr(path, &image)?;
-        }
-        for path in &self.png {
-            radiant::io::write_png(path, &image, exposure)?;
-        }
-        if let (Some(path), Some(sd)) = (&self.stddev, film.std_error_image(FINAL_LAYER)) {
-            radiant::io::write_exr(path, &sd)?;
-        }
-        Ok(())
-    }
-}
-
-fn extension(path: &Path) -> Option<String> {
-    path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase())
-}
-
-/// Fails early (exit 2) when a file could not be created in `path`'s
-/// directory, rather than after a long render.
-fn writable_dir(path: &Path) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if dir.is_dir() {
-        Ok(())
-    } else {
-        Err(bad_input_msg(format!("{}: the directory {} does not exist", path.display(), dir.display())))
-    }
-}
-
 /// Positive finite seconds.
 fn seconds(flag: &str, s: f64) -> Result<Duration> {
     Duration::try_from_secs_f64(s)
@@ -262,14 +184,12 @@ fn budget(args: &Args, hints: &Hints) -> Result<Budget> {
 }
 
 /// Everything a render needs, checked.
-struct Plan {
-    scene: Scene,
-    options: RenderOptions,
-    /// Set for the radiosity integrator.
-    radiosity: Option<RadiositySettings>,
-    outputs: Outputs,
-    progress_every: Option<Duration>,
-    checkpoint_every: Duration,
+pub struct Plan {
+    pub scene: Scene,
+    pub options: RenderOptions,
+    pub outputs: Outputs,
+    pub progress_every: Option<Duration>,
+    pub checkpoint_every: Duration,
 }
 
 /// Render settings a scene file asks for (Mitsuba XML); flags win.
@@ -345,9 +265,6 @@ fn plan(args: &Args) -> Result<Plan> {
     }
     let progress_every = args.progress_every.map(|s| seconds("progress-every", s)).transpose()?;
     let checkpoint_every = seconds("checkpoint-every", args.checkpoint_every)?;
-    if args.integrator == IntegratorArg::Radiosity && (args.checkpoint.is_some() || args.resume.is_some()) {
-        return Err(bad_input_msg("--checkpoint and --resume work with --integrator path only"));
-    }
     if let Some(path) = &args.checkpoint {
         writable_dir(path)?;
     }
@@ -357,13 +274,12 @@ fn plan(args: &Args) -> Result<Plan> {
         Some(FilterArg::Gaussian) => Filter::Gaussian { stddev: 0.5 },
         None => hints.filter.unwrap_or_default(),
     };
-    let integrator = Integrator::Path(PathTracer { max_depth, ..PathTracer::default() });
-    let options = RenderOptions { integrator, budget, seed: args.seed, filter };
-    let radiosity = match args.integrator {
-        IntegratorArg::Path => None,
-        IntegratorArg::Radiosity => Some(radiosity_settings(args, &scene)?),
+    let integrator = match args.integrator {
+        IntegratorArg::Path => Integrator::Path(PathTracer { max_depth, ..PathTracer::default() }),
+        IntegratorArg::Radiosity => Integrator::Radiosity(radiosity_settings(args, &scene)?),
     };
-    Ok(Plan { scene, options, radiosity, outputs, progress_every, checkpoint_every })
+    let options = RenderOptions { integrator, budget, seed: args.seed, filter };
+    Ok(Plan { scene, options, outputs, progress_every, checkpoint_every })
 }
 
 /// The radiosity flags, checked; patch sizes scale with the scene.
@@ -387,52 +303,6 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
     })
 }
 
-/// Solves the scene's radiosity (Ctrl-C, or the preview's interrupt,
-/// stops the shooting and renders what there is), printing a one-line
-/// summary.
-fn solve(
-    plan: &Plan,
-    settings: &RadiositySettings,
-    quiet: bool,
-    preview: Option<&Preview>,
-) -> Result<RadiositySolution> {
-    let bar = Bar::radiosity(quiet);
-    let start = Instant::now();
-    if let Some(p) = preview {
-        p.begin_radiosity(*plan.scene.camera(), plan.options.filter);
-    }
-    let solution = solve_radiosity(&plan.scene, settings, &mut |report, system, state| {
-        let mut flow = bar.shot(report, settings.stop.unshot_fraction);
-        if let Some(p) = preview {
-            if p.shot(report, system, state) != Gate::Go {
-                flow = radiant::progress::Flow::Stop;
-            }
-            // The solution the camera pass will show, whatever the throttle.
-            if flow == radiant::progress::Flow::Stop
-                || report.unshot_fraction <= settings.stop.unshot_fraction
-            {
-                p.radiosity_frame(system, state, true);
-            }
-        }
-        flow
-    });
-    bar.finish();
-    let solution = solution.input()?;
-    if !quiet {
-        solution.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
-        eprintln!(
-            "radiosity: {} patches, {} elements, {} shots in {:.2} s, unshot {:.3e} ({:?})",
-            solution.patches,
-            solution.elements,
-            solution.shots,
-            start.elapsed().as_secs_f64(),
-            solution.unshot_fraction,
-            solution.reason
-        );
-    }
-    Ok(solution)
-}
-
 pub fn run(args: Args) -> Result<()> {
     args.common.thread_pool()?;
     if let Some(path) = &args.write_scene {
@@ -445,52 +315,22 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let plan = plan(&args)?;
-    let render_scene = RenderScene::new(&plan.scene);
-    // Checkpoints are of path-traced renders only (checked in `plan`).
-    let key = plan.radiosity.is_none().then(|| Key::new(&render_scene, &plan.options));
-    let from = match (&args.resume, &key) {
-        (Some(path), Some(key)) => Some(key.read(path)?),
-        _ => None,
-    };
+    let key = Key::new(&RenderScene::new(&plan.scene), &plan.options);
+    let from = args.resume.as_ref().map(|path| key.read(path)).transpose()?;
     let preview = Preview::start(&args.serve, args.accuracy)?;
-    let solution = (plan.radiosity.as_ref())
-        .map(|settings| solve(&plan, settings, args.common.quiet, preview.as_ref()))
-        .transpose()?;
-    preview.iter().for_each(Preview::begin_camera);
-    let bar = Bar::new(1000, "‰ of the budget", args.common.quiet);
-    let (mut last_write, mut last_checkpoint) = (Instant::now(), Instant::now());
-    let mut write_error = None;
-    let mut on_wave = |p: &Progress, film: &Film| {
-        // First, as a pause blocks here and Ctrl-C may come meanwhile.
-        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
-        let flow = bar.advance((p.fraction * 1000.0) as usize, 1000);
-        if plan.progress_every.is_some_and(|e| last_write.elapsed() >= e) {
-            last_write = Instant::now();
-            if let Err(e) = plan.outputs.write(film, args.exposure) {
-                write_error = Some(e);
-                return Flow::Stop;
-            }
-        }
-        if let (Some(path), Some(key)) = (&args.checkpoint, &key)
-            && last_checkpoint.elapsed() >= plan.checkpoint_every
-        {
-            last_checkpoint = Instant::now();
-            if let Err(e) = key.write(path, film, p.position) {
-                write_error = Some(e);
-                return Flow::Stop;
-            }
-        }
-        if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
-    };
-    let result = match &solution {
-        Some(s) => render_radiosity(&s.view, plan.scene.camera(), &plan.options, &mut on_wave),
-        None => {
-            let bvh = Bvh::new(render_scene.triangles());
-            let start = Start { from, ..Start::default() };
-            render_from(&render_scene, &bvh, &plan.options, start, &mut on_wave)
-        }
-    };
-    bar.finish();
+    let mut watch = Watch::new(
+        args.common.quiet,
+        preview.as_ref(),
+        &plan.outputs,
+        (*plan.scene.camera(), plan.options.filter),
+    );
+    watch.exposure = args.exposure;
+    watch.progress_every = plan.progress_every;
+    watch.checkpoint = args.checkpoint.as_ref().map(|path| (path, &key, plan.checkpoint_every));
+    watch.stop_fraction = stop_fraction(&plan.options);
+    let result = render_scene(&plan.scene, &plan.options, Start { from, ..Start::default() }, &mut watch);
+    watch.finish();
+    let write_error = watch.write_error.take();
     let output = result.input()?;
     if let Some(e) = write_error {
         return Err(e.context("writing a progress image or checkpoint"));
@@ -499,10 +339,10 @@ pub fn run(args: Args) -> Result<()> {
     let interrupted = output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user);
     let checkpoint = match (&args.checkpoint, interrupted) {
         (Some(path), _) => Some(path.clone()),
-        (None, true) => key.as_ref().map(|_| PathBuf::from(DEFAULT_CHECKPOINT)),
+        (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
         (None, false) => None,
     };
-    if let (Some(path), Some(key)) = (&checkpoint, &key) {
+    if let Some(path) = &checkpoint {
         key.write(path, &output.film, output.position)?;
     }
     let summary = Summary::new(&output, &plan, args.integrator);
@@ -522,79 +362,11 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// Writes a text file atomically.
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    use std::io::Write;
-    let mut file = radiant::io::AtomicFile::create(path).input()?;
-    file.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    file.commit().with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
-}
-
-/// What a render reports (`--json`).
-#[derive(serde::Serialize)]
-struct Summary {
-    integrator: IntegratorArg,
-    width: u32,
-    height: u32,
-    /// Mean samples per pixel, and the fewest and most in any pixel.
-    spp: f64,
-    min_spp: u32,
-    max_spp: u32,
-    samples: u64,
-    seconds: f64,
-    samples_per_s: f64,
-    threads: usize,
-    /// Mean linear RGB radiance over the image.
-    mean_rgb: [f64; 3],
-    stopped: bool,
-    outputs: Vec<String>,
-}
-
-impl Summary {
-    fn new(output: &RenderOutput, plan: &Plan, integrator: IntegratorArg) -> Summary {
-        let film = &output.film;
-        let counts: Vec<u32> =
-            film.layer(FINAL_LAYER).map_or(Vec::new(), |l| l.pixels().iter().map(|p| p.count()).collect());
-        let pixels = (film.width() as f64 * film.height() as f64).max(1.0);
-        let seconds = output.elapsed.as_secs_f64();
-        let mean: Rgb = film.display_image().mean();
-        Summary {
-            integrator,
-            width: film.width(),
-            height: film.height(),
-            spp: output.samples as f64 / pixels,
-            min_spp: counts.iter().copied().min().unwrap_or(0),
-            max_spp: counts.iter().copied().max().unwrap_or(0),
-            samples: output.samples,
-            seconds,
-            samples_per_s: output.samples as f64 / seconds.max(1e-9),
-            threads: rayon::current_num_threads(),
-            mean_rgb: mean.to_array(),
-            stopped: output.stopped,
-            outputs: plan.outputs.all().map(|p| p.display().to_string()).collect(),
-        }
-    }
-
-    fn print(&self, json: bool, quiet: bool) -> Result<()> {
-        if json {
-            println!("{}", serde_json::to_string(self)?);
-        }
-        if !quiet {
-            let [r, g, b] = self.mean_rgb;
-            eprintln!(
-                "{} x {}, {:.1} spp ({}..{}), {:.2} s on {} threads, {:.3} Msamples/s, mean RGB ({r:.5}, {g:.5}, {b:.5})",
-                self.width,
-                self.height,
-                self.spp,
-                self.min_spp,
-                self.max_spp,
-                self.seconds,
-                self.threads,
-                self.samples_per_s / 1e6
-            );
-            eprintln!("wrote {}", self.outputs.join(", "));
-        }
-        Ok(())
+/// The unshot fraction the integrator's radiosity pre-pass stops at (for
+/// the progress bar).
+fn stop_fraction(options: &RenderOptions) -> f64 {
+    match options.integrator {
+        Integrator::Radiosity(r) => r.stop.unshot_fraction,
+        Integrator::Path(_) => 0.0,
     }
 }

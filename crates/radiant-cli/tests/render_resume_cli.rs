@@ -100,7 +100,7 @@ fn damaged_or_foreign_checkpoints_exit_2_and_write_nothing() {
         (&["--resume", "a.ckpt", "--max-depth", "3"], "different render options"),
         (&["--resume", "a.ckpt", "--fov", "41"], "a.ckpt: the checkpoint belongs to a different scene"),
         (&["--resume", "a.ckpt", "--accuracy", "0.1"], "different render options"),
-        (&["--resume", "a.ckpt", "--integrator", "radiosity"], "--integrator path only"),
+        (&["--resume", "a.ckpt", "--integrator", "radiosity"], "different render options"),
         (&["--checkpoint", "a.ckpt", "--checkpoint-every", "0"], "--checkpoint-every 0"),
     ];
     for (extra, message) in cases {

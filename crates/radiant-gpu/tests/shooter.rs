@@ -9,8 +9,8 @@ use common::context;
 use radiant::formfactor::FormFactorRow;
 use radiant::formfactor::hemicube::{Coherence, DeltaFormFactors, Face, HemicubeOptions};
 use radiant::geom::Subdivision;
+use radiant::radiosity::DiffuseOptics;
 use radiant::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene, Shooter};
-use radiant::render::DiffuseOptics;
 use radiant::scene::{SurfaceMode, builtin_mesh, builtin_scene};
 use radiant_gpu::{FIXED_POINT_SCALE, GpuContext, GpuMode, GpuOptions, GpuShooter};
 

@@ -15,10 +15,10 @@ use radiant::accel::Bvh;
 use radiant::geom::{Mesh, Subdivision, Vec3};
 use radiant::material::{Material, Rgb};
 use radiant::progress;
-use radiant::radiosity::StopRule;
+use radiant::radiosity::{RadiositySettings, StopRule, solve_radiosity};
 use radiant::render::{
-    Budget, Camera, Film, Filter, Flow, FovAxis, RadiositySettings, RenderOptions, RenderScene, render,
-    render_radiosity, solve_radiosity,
+    Budget, Camera, Film, Filter, Flow, FovAxis, RadiosityView, RenderOptions, RenderScene, render,
+    render_radiosity,
 };
 use radiant::scene::{Emitter, NamedMaterial, Scene};
 
@@ -152,7 +152,10 @@ fn radiosity(scene: &Scene, patches: u32, elements: u32) -> Vec<(Rgb, Rgb)> {
     };
     let solution =
         solve_radiosity(scene, &settings, &mut |_, _, _| progress::Flow::Continue).expect("solvable");
-    let out = render_radiosity(&solution.view, scene.camera(), &options(4), &mut |_, _| Flow::Continue)
+    let out =
+        render_radiosity(&RadiosityView::of_solution(&solution), scene.camera(), &options(4), &mut |_, _| {
+            Flow::Continue
+        })
         .expect("valid options");
     region_means(&out.film, scene.camera())
 }

@@ -6,11 +6,10 @@
 
 use radiant::accel::Bvh;
 use radiant::material::{Material, Phong, Rgb};
+use radiant::radiosity::{RadiositySettings, StopRule, solve_radiosity};
 use radiant::render::{
-    Adaptive, Budget, Film, Filter, Flow, RadiositySettings, RenderOptions, RenderScene, render,
-    render_radiosity, solve_radiosity,
+    Adaptive, Budget, Film, Filter, Flow, RadiosityView, RenderOptions, RenderScene, render, render_radiosity,
 };
-use radiant::radiosity::StopRule;
 use radiant::scene::{NamedMaterial, Scene, builtin_scene};
 
 /// FNV-1a (64 bit) over the final layer's exact bits.
@@ -57,7 +56,8 @@ fn specular_box() -> Scene {
             _ => {}
         }
     }
-    Scene::new(scene.mesh().clone(), materials, assignment, scene.emitters().to_vec(), *scene.camera()).unwrap()
+    Scene::new(scene.mesh().clone(), materials, assignment, scene.emitters().to_vec(), *scene.camera())
+        .unwrap()
 }
 
 fn path_hash(scene: &Scene, options: &RenderOptions) -> u64 {
@@ -87,9 +87,15 @@ fn radiosity_films_are_those_of_the_pre_seam_code() {
         stop: StopRule { unshot_fraction: 0.05, ..StopRule::default() },
         ..RadiositySettings::default()
     };
-    let solution = solve_radiosity(&scene, &settings, &mut |_, _, _| radiant::progress::Flow::Continue).unwrap();
+    let solution =
+        solve_radiosity(&scene, &settings, &mut |_, _, _| radiant::progress::Flow::Continue).unwrap();
     let options = RenderOptions { budget: Budget::Samples(4), seed: 1, ..RenderOptions::default() };
-    let film = render_radiosity(&solution.view, scene.camera(), &options, &mut |_, _| Flow::Continue).unwrap().film;
+    let film =
+        render_radiosity(&RadiosityView::of_solution(&solution), scene.camera(), &options, &mut |_, _| {
+            Flow::Continue
+        })
+        .unwrap()
+        .film;
     let hash = film_hash(&film);
     println!("{hash:#x}");
     assert_eq!(hash, EXPECTED_RADIOSITY);

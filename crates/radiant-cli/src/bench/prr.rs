@@ -59,8 +59,8 @@ fn optics(name: &str) -> Result<(Mesh, PerSurface, PerSurface)> {
         return Ok((mesh, vec![vec![0.5]; n], emission));
     }
     let scene = radiant::scene::builtin_scene(name).map_err(crate::failure::bad_input)?;
-    let radiant::render::DiffuseOptics { reflectance, emission, .. } =
-        radiant::render::DiffuseOptics::of(&scene);
+    let radiant::radiosity::DiffuseOptics { reflectance, emission, .. } =
+        radiant::radiosity::DiffuseOptics::of(&scene);
     Ok((scene.mesh().clone(), reflectance, emission))
 }
 

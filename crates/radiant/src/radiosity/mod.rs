@@ -10,6 +10,7 @@ mod adaptive;
 mod checkpoint;
 mod gather;
 mod progressive;
+mod scene_solve;
 mod shooters;
 mod system;
 mod unshot;
@@ -18,6 +19,7 @@ pub use adaptive::{AdaptiveError, AdaptiveOptions, AdaptiveRefinement};
 pub use checkpoint::CheckpointError;
 pub use gather::{DIRECT_LIMIT, DirectError, GatherMethod, GatherReport, gather, solve_direct};
 pub use progressive::{ProgressiveRefinement, ProgressiveState, ShotReport, StopReason, StopRule};
+pub use scene_solve::{DiffuseOptics, RadiosityError, RadiositySettings, RadiositySolution, solve_radiosity};
 pub use shooters::{
     AnyShooter, AnyShooterWorkspace, HemicubeShooter, HemicubeShooterWorkspace, ReceiverShooter,
     ReceiverVisibility, ReceiverWorkspace, ShooterKind,

@@ -2,25 +2,32 @@
 //! interrupted render resumes to the bit-identical image of an
 //! uninterrupted one.
 //!
-//! Binary layout, format 1 (little endian): the magic `RADRND01`; the
+//! Binary layout, format 2 (little endian): the magic `RADRND02`; the
 //! scene fingerprint (u64, [`scene_fingerprint`]); the render options as
 //! UTF-8 ([`options_key`]; u64 length, bytes); width, height (u32); the
-//! position (waves, wave size, bands done: u32; elapsed ns: u64); the layer
-//! count (u32) and per layer its name (u32 length, bytes), then per pixel
-//! the Welford statistics (count u32; mean, M2: 3 f64 each) and the splat
-//! sums (sum: 3 f64; weight: f64); and a CRC-32 of everything before it.
+//! position (pass u32, prepared u8, the pre-pass steps of each of the
+//! [`MAX_PASSES`] passes u64, then waves, wave size, bands done: u32;
+//! elapsed ns: u64); the layer count (u32) and per layer its name (u32
+//! length, bytes), its kind (u8: 0 camera, 1 light) and light paths (u64),
+//! then per pixel the Welford statistics (count u32; mean, M2: 3 f64 each)
+//! and the splat sums (sum: 3 f64; weight: f64); the develop terms (u32
+//! count; per term the layer index u32 and the superseding layer index
+//! plus one, 0 for none, u32); and a CRC-32 of everything before it.
 //! Floats are stored bit-exactly. The CRC makes a damaged file an error,
 //! the fingerprint and the options key a file of another render one.
+//! Both keys are spelled out field by field, never from a type's debug
+//! text, so renaming a type does not orphan a checkpoint.
 
-use super::film::{Film, PixelStats, Splat};
+use super::film::{Film, FilmLayout, LayerKind, PixelStats, Splat, Term};
+use super::filter::Filter;
 use super::geometry::RenderScene;
-use super::integrator::{Budget, Position, RenderOptions, RenderState};
-use crate::material::Rgb;
+use super::integrator::{Budget, MAX_PASSES, Position, RenderOptions, RenderState};
+use crate::material::{Material, Rgb};
 use std::time::Duration;
 use thiserror::Error;
 
 const MAGIC: &[u8; 6] = b"RADRND";
-const VERSION: &[u8; 2] = b"01";
+const VERSION: &[u8; 2] = b"02";
 
 /// Bytes per pixel per layer: count, mean, M2, splat sum and weight.
 const PIXEL_BYTES: usize = 4 + 6 * 8 + 4 * 8;
@@ -30,7 +37,7 @@ const PIXEL_BYTES: usize = 4 + 6 * 8 + 4 * 8;
 pub enum CheckpointError {
     #[error("not a radiant render checkpoint (bad magic bytes)")]
     NotACheckpoint,
-    #[error("render checkpoint format {0} is not supported (this radiant reads format 01)")]
+    #[error("render checkpoint format {0} is not supported (this radiant reads format 02)")]
     Version(String),
     #[error("the checkpoint is truncated or corrupt (size or checksum mismatch)")]
     Corrupt,
@@ -74,22 +81,51 @@ pub fn scene_fingerprint(scene: &RenderScene) -> u64 {
         h.feed(&info.material.to_le_bytes());
         info.emission.to_array().iter().for_each(|x| h.feed(&x.to_le_bytes()));
     }
-    // Debug prints floats in their shortest round-trip form: exact.
-    h.feed(format!("{:?}{:?}", scene.materials(), scene.camera()).as_bytes());
+    for m in scene.materials() {
+        let (name, numbers) = material_numbers(m);
+        h.feed(name.as_bytes());
+        numbers.iter().for_each(|x| h.feed(&x.to_le_bytes()));
+    }
+    let c = scene.camera();
+    h.feed(c.fov_axis().name().as_bytes());
+    let numbers = [c.eye().to_array(), c.target().to_array(), c.up().to_array()].concat();
+    numbers.iter().chain(&[c.fov_deg()]).for_each(|x| h.feed(&x.to_le_bytes()));
+    h.feed(&c.width().to_le_bytes());
+    h.feed(&c.height().to_le_bytes());
     h.0
 }
 
-/// The render options the image depends on, as text: the integrator, the
-/// seed, the filter and the kind of budget (with the adaptive criterion).
-/// A sample or time budget's amount is not part of it: a resumed render
-/// may go on to more samples or for more time.
+/// A material's model name and parameters (reflectances band by band).
+fn material_numbers(m: &Material) -> (&'static str, Vec<f64>) {
+    match m {
+        Material::Lambertian(l) => ("lambertian", l.reflectance.to_array().to_vec()),
+        Material::Mirror(r) => ("mirror", r.reflectance.to_array().to_vec()),
+        Material::Dielectric(d) => ("dielectric", vec![d.ior]),
+        Material::Phong(p) => {
+            ("phong", [p.kd().to_array(), p.ks().to_array(), [p.exponent(), 0.0, 0.0]].concat())
+        }
+        Material::Ward(w) => {
+            let (ax, ay) = w.alpha();
+            ("ward", [w.rho_d().to_array(), w.rho_s().to_array(), [ax, ay, 0.0]].concat())
+        }
+    }
+}
+
+/// The render options the image depends on, as text: the integrator's
+/// key, the seed, the filter and the kind of budget (with the adaptive
+/// criterion). A sample or time budget's amount is not part of it: a
+/// resumed render may go on to more samples or for more time.
 pub fn options_key(options: &RenderOptions) -> String {
     let budget = match options.budget {
         Budget::Samples(_) => "samples".to_string(),
         Budget::Time(_) => "time".to_string(),
         Budget::Adaptive(a) => format!("adaptive {} {}..{}", a.accuracy, a.min_samples, a.max_samples),
     };
-    format!("{:?} seed {} {:?} {budget}", options.integrator, options.seed, options.filter)
+    let filter = match options.filter {
+        Filter::Box => "box".to_string(),
+        Filter::Gaussian { stddev } => format!("gaussian {stddev}"),
+    };
+    format!("{} seed {} filter {filter} {budget}", options.integrator.key(), options.seed)
 }
 
 impl Checkpoint {
@@ -104,7 +140,12 @@ impl Checkpoint {
         out.extend_from_slice(&scene.to_le_bytes());
         out.extend_from_slice(&(options.len() as u64).to_le_bytes());
         out.extend_from_slice(options.as_bytes());
-        for x in [film.width(), film.height(), position.waves, position.wave_size, position.bands_done] {
+        for x in [film.width(), film.height(), position.pass] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.push(position.prepared as u8);
+        position.prepass.iter().for_each(|n| out.extend_from_slice(&n.to_le_bytes()));
+        for x in [position.waves, position.wave_size, position.bands_done] {
             out.extend_from_slice(&x.to_le_bytes());
         }
         let nanos = u64::try_from(position.elapsed.as_nanos()).unwrap_or(u64::MAX);
@@ -113,6 +154,11 @@ impl Checkpoint {
         for layer in film.layers() {
             out.extend_from_slice(&(layer.name().len() as u32).to_le_bytes());
             out.extend_from_slice(layer.name().as_bytes());
+            out.push(match layer.kind() {
+                LayerKind::Camera => 0,
+                LayerKind::Light => 1,
+            });
+            out.extend_from_slice(&layer.light_paths().to_le_bytes());
             for (p, s) in layer.pixels().iter().zip(layer.splats()) {
                 out.extend_from_slice(&p.count().to_le_bytes());
                 let rgb = [p.mean(), p.m2(), s.sum].into_iter().flat_map(|c| c.to_array());
@@ -120,6 +166,13 @@ impl Checkpoint {
                     out.extend_from_slice(&x.to_le_bytes());
                 }
             }
+        }
+        let layout = film.layout();
+        let index = |name: &str| layout.layers.iter().position(|(n, _)| n == name).unwrap_or(0) as u32;
+        out.extend_from_slice(&(layout.develop.len() as u32).to_le_bytes());
+        for t in &layout.develop {
+            out.extend_from_slice(&index(&t.layer).to_le_bytes());
+            out.extend_from_slice(&t.unless.as_ref().map_or(0, |u| index(u) + 1).to_le_bytes());
         }
         let crc = crc32fast::hash(&out);
         out.extend_from_slice(&crc.to_le_bytes());
@@ -144,10 +197,19 @@ impl Checkpoint {
         let scene = r.u64()?;
         let options_len = usize::try_from(r.u64()?).map_err(|_| CheckpointError::Corrupt)?;
         let options = r.text(options_len)?;
-        let [width, height, waves, wave_size, bands_done] =
-            [r.u32()?, r.u32()?, r.u32()?, r.u32()?, r.u32()?];
+        let [width, height, pass] = [r.u32()?, r.u32()?, r.u32()?];
+        let prepared = match r.take::<1>()? {
+            [0] => false,
+            [1] => true,
+            _ => return Err(CheckpointError::Corrupt),
+        };
+        let mut prepass = [0u64; MAX_PASSES];
+        for n in &mut prepass {
+            *n = r.u64()?;
+        }
+        let [waves, wave_size, bands_done] = [r.u32()?, r.u32()?, r.u32()?];
         let elapsed = Duration::from_nanos(r.u64()?);
-        let position = Position { waves, wave_size, bands_done, elapsed };
+        let position = Position { pass, prepared, prepass, waves, wave_size, bands_done, elapsed };
         let film = r.film(width, height)?;
         if r.at != body.len() {
             return Err(CheckpointError::Corrupt);
@@ -204,13 +266,14 @@ impl<'b> Reader<'b> {
         Ok(text.to_string())
     }
 
-    /// The layers of a `width` x `height` film; sizes are checked against
-    /// the bytes left before anything is allocated.
+    /// The layers of a `width` x `height` film and its develop terms;
+    /// sizes are checked against the bytes left before anything is
+    /// allocated.
     fn film(&mut self, width: u32, height: u32) -> Result<Film, CheckpointError> {
         let pixels = (width as usize).checked_mul(height as usize).ok_or(CheckpointError::Corrupt)?;
         let count = self.u32()? as usize;
         let left = self.bytes.len() - self.at;
-        let layer_bytes = pixels.checked_mul(PIXEL_BYTES).and_then(|n| n.checked_add(4));
+        let layer_bytes = pixels.checked_mul(PIXEL_BYTES).and_then(|n| n.checked_add(13));
         if layer_bytes.and_then(|n| n.checked_mul(count)).is_none_or(|n| n > left) {
             return Err(CheckpointError::Corrupt);
         }
@@ -218,6 +281,12 @@ impl<'b> Reader<'b> {
         for _ in 0..count {
             let name_len = self.u32()? as usize;
             let name = self.text(name_len)?;
+            let kind = match self.take::<1>()? {
+                [0] => LayerKind::Camera,
+                [1] => LayerKind::Light,
+                _ => return Err(CheckpointError::Corrupt),
+            };
+            let paths = self.u64()?;
             let mut data = Vec::with_capacity(pixels);
             for _ in 0..pixels {
                 let count = self.u32()?;
@@ -225,15 +294,25 @@ impl<'b> Reader<'b> {
                 let weight = f64::from_bits(self.u64()?);
                 data.push((PixelStats::from_parts(count, mean, m2), Splat { sum, weight }));
             }
-            layers.push((name, data));
+            layers.push((name, kind, paths, data));
         }
-        let names: Vec<&str> = layers.iter().map(|(name, _)| name.as_str()).collect();
-        if (1..names.len()).any(|k| names[..k].contains(&names[k])) {
+        let terms = self.u32()? as usize;
+        if terms.checked_mul(8).is_none_or(|n| n > self.bytes.len() - self.at) {
             return Err(CheckpointError::Corrupt);
         }
-        let mut film = Film::new(width, height, &names);
-        for (name, data) in &layers {
+        let name = |k: u32| layers.get(k as usize).map(|l| l.0.clone()).ok_or(CheckpointError::Corrupt);
+        let mut develop = Vec::with_capacity(terms);
+        for _ in 0..terms {
+            let (layer, unless) = (self.u32()?, self.u32()?);
+            let unless = if unless == 0 { None } else { Some(name(unless - 1)?) };
+            develop.push(Term { layer: name(layer)?, unless });
+        }
+        let layout =
+            FilmLayout { layers: layers.iter().map(|(n, kind, _, _)| (n.clone(), *kind)).collect(), develop };
+        let mut film = Film::with_layout(width, height, &layout).map_err(|_| CheckpointError::Corrupt)?;
+        for (name, _, paths, data) in &layers {
             let layer = film.layer_mut(name).ok_or(CheckpointError::Corrupt)?;
+            layer.add_light_paths(*paths);
             for (k, (p, s)) in data.iter().enumerate() {
                 layer.pixels_mut()[k] = *p;
                 layer.splats_mut()[k] = *s;

@@ -14,15 +14,15 @@ mod splat;
 
 pub use camera::{Camera, CameraError, FovAxis};
 pub use film::{Film, Image, Layer, PixelStats, Splat};
+pub use film::{FilmLayout, LayerKind, LayoutError, Term};
 pub use filter::Filter;
 pub use geometry::{RenderScene, TriangleInfo};
 pub use integrator::path::PathTracer;
-pub use integrator::radiosity::{
-    DiffuseOptics, RadiosityError, RadiositySettings, RadiositySolution, RadiosityView, solve_radiosity,
-};
+pub use integrator::radiosity::RadiosityView;
 pub use integrator::{
-    Adaptive, BAND_ROWS, Budget, FINAL_LAYER, Flow, Integrator, Position, Progress, RenderError,
-    RenderOptions, RenderOutput, RenderState, Start, render, render_from, render_radiosity,
+    Adaptive, BAND_ROWS, Budget, FINAL_LAYER, Flow, Integrator, MAX_PASSES, Observer, PassPlan, Position,
+    Prepared, Progress, RenderError, RenderOptions, RenderOutput, RenderState, Replay, Stage, StageFlow,
+    Start, Technique, drive, render, render_from, render_radiosity, render_scene,
 };
 pub use light::{LightSample, LightSet};
 pub use raster::{BackFaces, GouraudMesh, RasterError, rasterize};

@@ -1,22 +1,27 @@
 //! Unidirectional path tracing (Kajiya 1986) with next-event estimation and
-//! multiple importance sampling.
+//! multiple importance sampling: the path loop ([`super::path_loop`]) with
+//! the policy "count emission (MIS-weighted after a non-delta bounce),
+//! sample a light at every non-delta vertex, scatter by the whole
+//! material".
 //!
-//! Estimates the rendering equation (seed eq. 4, lines ~1965):
+//! Estimates the rendering equation (Chen et al. 1991 eq. 2-4):
 //! `L_o = L_e + integral f_r L_i cos(theta_i) dw_i`. At each non-delta
 //! vertex one light is sampled (area, point or spot) and one BSDF direction
 //! is drawn; for area lights the two are combined with Veach's power
 //! heuristic `w = p_a^2 / (p_a^2 + p_b^2)` (Veach & Guibas 1995). Paths are
 //! ended by Russian roulette after `rr_depth` vertices with survival
-//! probability `min(max(beta), 0.95)` (as Mitsuba 3; the seed's eq. 11
-//! plays the same role) and by `max_depth`.
+//! probability `min(max(beta), 0.95)` (as Mitsuba 3) and by `max_depth`.
 //!
 //! Depth counts path segments as Mitsuba's `max_depth` does: 1 sees emitters
 //! only, 2 adds direct illumination.
 
+use super::path_loop::{Limits, Next, Vertex, VertexPolicy, Walk, spawn, walk};
+use super::technique::{PassPlan, Technique};
+use super::{Budget, FINAL_LAYER};
 use crate::accel::{Ray, RayCaster};
-use crate::geom::Vec3;
-use crate::material::{Material, Rgb};
-use crate::render::geometry::{RenderScene, TriangleInfo};
+use crate::material::Rgb;
+use crate::render::film::FilmLayout;
+use crate::render::geometry::RenderScene;
 use crate::render::sampler::Sampler;
 
 /// Path tracer settings.
@@ -35,18 +40,46 @@ impl Default for PathTracer {
 }
 
 /// Veach's power heuristic (beta = 2) for two one-sample strategies.
-fn power_heuristic(a: f64, b: f64) -> f64 {
+pub(crate) fn power_heuristic(a: f64, b: f64) -> f64 {
     let (a2, b2) = (a * a, b * b);
     if a2 + b2 == 0.0 { 0.0 } else { a2 / (a2 + b2) }
 }
 
-/// A surface point on a ray.
-struct Vertex<'a> {
-    p: Vec3,
-    info: &'a TriangleInfo,
-    material: &'a Material,
-    /// Outgoing direction (toward the previous vertex), local frame.
-    wo: Vec3,
+/// The path tracer's vertex policy.
+struct Unidirectional {
+    max_depth: u32,
+}
+
+impl VertexPolicy for Unidirectional {
+    type Out = Rgb;
+
+    fn visit<C: RayCaster + ?Sized>(
+        &self,
+        scene: &RenderScene,
+        caster: &C,
+        v: &Vertex,
+        walk: &Walk,
+        s: &mut Sampler,
+        l: &mut Rgb,
+    ) -> Next {
+        if v.wo.z > 0.0 && !v.info.emission.is_black() {
+            let weight = match walk.last_pdf {
+                None => 1.0,
+                Some(pb) => {
+                    let d = v.p.distance(walk.last_p);
+                    power_heuristic(pb, scene.lights().pdf_triangle(v.triangle, v.info.area, d, v.wo.z))
+                }
+            };
+            *l += walk.beta * v.info.emission * weight;
+        }
+        if walk.depth == self.max_depth || (v.wo.z <= 0.0 && !v.material.is_two_sided()) {
+            return Next::Stop;
+        }
+        if !v.material.is_delta() {
+            *l += walk.beta * direct(scene, caster, v, s);
+        }
+        Next::Scatter { material: *v.material, scale: 1.0 }
+    }
 }
 
 impl PathTracer {
@@ -58,86 +91,58 @@ impl PathTracer {
         ray: Ray,
         s: &mut Sampler,
     ) -> Rgb {
-        let (mut l, mut beta, mut ray) = (Rgb::BLACK, Rgb::WHITE, ray);
-        // Density of the last BSDF sample, or None after a delta lobe / the
-        // camera (then emission is counted without MIS).
-        let mut last_pdf: Option<f64> = None;
-        let mut last_p = ray.origin.as_dvec3();
-        for depth in 1..=self.max_depth {
-            let Some(hit) = caster.intersect(&ray) else { break };
-            let v = self.vertex(scene, &ray, hit.t, hit.triangle);
-            if v.wo.z > 0.0 && !v.info.emission.is_black() {
-                let weight = match last_pdf {
-                    None => 1.0,
-                    Some(pb) => {
-                        let d = v.p.distance(last_p);
-                        power_heuristic(pb, scene.lights().pdf_triangle(hit.triangle, v.info.area, d, v.wo.z))
-                    }
-                };
-                l += beta * v.info.emission * weight;
-            }
-            if depth == self.max_depth || (v.wo.z <= 0.0 && !v.material.is_two_sided()) {
-                break;
-            }
-            if !v.material.is_delta() {
-                l += beta * self.direct(scene, caster, &v, s);
-            }
-            let Some(bs) = v.material.sample(v.wo, s.next_3d()) else { break };
-            beta *= bs.weight;
-            last_pdf = (!bs.delta).then_some(bs.pdf);
-            last_p = v.p;
-            if depth >= self.rr_depth {
-                let q = beta.max_component().min(0.95);
-                if s.next_1d() >= q {
-                    break;
-                }
-                beta = beta / q;
-            }
-            let wi = v.info.frame.to_world(bs.wi);
-            ray = self.spawn(scene, &v, wi);
-        }
+        let mut l = Rgb::BLACK;
+        let limits = Limits { max_depth: self.max_depth, rr_depth: self.rr_depth };
+        walk(scene, caster, ray, limits, s, &Unidirectional { max_depth: self.max_depth }, &mut l);
         l
     }
+}
 
-    fn vertex<'a>(&self, scene: &'a RenderScene, ray: &Ray, t: f32, triangle: u32) -> Vertex<'a> {
-        let info = scene.triangle(triangle);
-        let p = ray.origin.as_dvec3() + t as f64 * ray.direction.as_dvec3();
-        let wo = info.frame.to_local(-ray.direction.as_dvec3().normalize());
-        Vertex { p, info, material: &scene.materials()[info.material as usize], wo }
+/// Next-event estimate at `v`: one light sample, MIS-weighted for area
+/// lights.
+pub(crate) fn direct<C: RayCaster + ?Sized>(
+    scene: &RenderScene,
+    caster: &C,
+    v: &Vertex,
+    s: &mut Sampler,
+) -> Rgb {
+    let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
+    let wi = v.info.frame.to_local(ls.wi);
+    let f = v.material.eval(v.wo, wi);
+    if f.is_black() || wi.z <= 0.0 {
+        return Rgb::BLACK;
+    }
+    let shadow = spawn(scene, v, ls.wi);
+    if !super::path_loop::visible(scene, caster, &shadow, ls.point) {
+        return Rgb::BLACK;
+    }
+    let weight = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, v.material.pdf(v.wo, wi)) };
+    f * ls.radiance * (wi.z * weight / ls.pdf)
+}
+
+/// The path tracer as a one-pass technique writing the final layer.
+pub(crate) struct PathTechnique<'a, C: RayCaster + ?Sized> {
+    pub tracer: PathTracer,
+    pub scene: &'a RenderScene,
+    pub caster: &'a C,
+    pub budget: Budget,
+}
+
+impl<C: RayCaster + ?Sized> Technique for PathTechnique<'_, C> {
+    fn layout(&self) -> FilmLayout {
+        FilmLayout::camera(&[FINAL_LAYER])
     }
 
-    /// A ray leaving `v` along world direction `wi`, its origin pushed off
-    /// the surface to the side `wi` leaves on.
-    fn spawn(&self, scene: &RenderScene, v: &Vertex, wi: Vec3) -> Ray {
-        let side = if wi.dot(v.info.normal) >= 0.0 { 1.0 } else { -1.0 };
-        let origin = v.p + side * scene.epsilon() * v.info.normal;
-        Ray::new(origin.as_vec3(), wi.as_vec3())
+    fn passes(&self) -> Vec<PassPlan> {
+        vec![PassPlan {
+            name: "path tracing",
+            camera_layers: vec![FINAL_LAYER],
+            light_layer: None,
+            budget: self.budget,
+        }]
     }
 
-    /// Next-event estimate at `v`: one light sample, MIS-weighted for area
-    /// lights.
-    fn direct<C: RayCaster + ?Sized>(
-        &self,
-        scene: &RenderScene,
-        caster: &C,
-        v: &Vertex,
-        s: &mut Sampler,
-    ) -> Rgb {
-        let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
-        let wi = v.info.frame.to_local(ls.wi);
-        let f = v.material.eval(v.wo, wi);
-        if f.is_black() || wi.z <= 0.0 {
-            return Rgb::BLACK;
-        }
-        let shadow = self.spawn(scene, v, ls.wi);
-        let to_light = ls.point - shadow.origin.as_dvec3();
-        let length = to_light.length();
-        let t_max = ((length - scene.epsilon()) / length).max(0.0) as f32;
-        let segment = Ray { origin: shadow.origin, direction: to_light.as_vec3(), t_min: 0.0, t_max };
-        if caster.occluded(&segment) {
-            return Rgb::BLACK;
-        }
-        let weight = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, v.material.pdf(v.wo, wi)) };
-        f * ls.radiance * (wi.z * weight / ls.pdf)
+    fn sample(&self, _pass: usize, ray: Ray, s: &mut Sampler, out: &mut [Rgb]) {
+        out[0] = self.tracer.radiance(self.scene, self.caster, ray, s);
     }
 }

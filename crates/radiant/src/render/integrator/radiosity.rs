@@ -9,137 +9,20 @@
 //! seen at `L_e`, as the path tracer sees it. Back sides are black, as the
 //! path tracer's one-sided surfaces are.
 //!
-//! [`solve_radiosity`] prepares such a solution from a render [`Scene`]:
-//! the diffuse part of each material as reflectance ([`DiffuseOptics`]),
-//! progressive refinement with hemi-cube shooters (seed lines 1412-1418;
-//! Cohen, Chen, Wallace & Greenberg 1988), and the display radiosity with
-//! the ambient term for the power not yet shot.
+//! As a [`Technique`], the solve ([`solve_radiosity`]) is the scene
+//! pre-pass and the lookup the camera pass.
 
-use super::{Flow, Progress, RenderError, RenderOptions, RenderOutput, drive};
+use super::technique::{PassPlan, Prepared, Replay, Stage, StageFlow, Technique};
+use super::{Budget, FINAL_LAYER, Flow, Progress, RenderError, RenderOptions, RenderOutput, Start, drive};
 use crate::accel::{Bvh, Ray, RayCaster, Vec3f};
-use crate::formfactor::hemicube::{HemicubeError, HemicubeOptions};
-use crate::geom::{Subdivision, Vec3};
+use crate::geom::Vec3;
 use crate::io::CellMesh;
-use crate::material::{Material, Rgb};
+use crate::material::Rgb;
 use crate::progress;
-use crate::radiosity::{
-    HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, SceneError, ShotReport,
-    StopReason, StopRule,
-};
+use crate::radiosity::{RadiositySettings, RadiositySolution, StopRule, solve_radiosity};
+use crate::render::film::FilmLayout;
 use crate::render::{Camera, Film, GouraudMesh, Sampler};
-use crate::scene::{Emitter, Scene};
-use std::f64::consts::PI;
-use thiserror::Error;
-
-/// What radiosity sees of a render scene, per surface and RGB band:
-/// reflectance ρ (the weakly directional part of each material, its
-/// diffuse albedo) and emission E = π L_e of the area emitters (W/m²),
-/// with warnings for what radiosity cannot represent.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DiffuseOptics {
-    pub reflectance: Vec<Vec<f64>>,
-    pub emission: Vec<Vec<f64>>,
-    pub warnings: Vec<String>,
-}
-
-impl DiffuseOptics {
-    pub fn of(scene: &Scene) -> DiffuseOptics {
-        let surfaces = scene.mesh().surfaces().len();
-        let mut warnings = Vec::new();
-        let reflectance = (0..surfaces)
-            .map(|s| {
-                let m = scene.material_of(s as u32);
-                if !matches!(m.material, Material::Lambertian(_)) {
-                    warnings.push(format!("material {:?}: only its diffuse part is used", m.name));
-                }
-                m.material.split().weak.to_array().to_vec()
-            })
-            .collect();
-        let mut emission = vec![vec![0.0; 3]; surfaces];
-        for e in scene.emitters() {
-            match e {
-                Emitter::Area { surface, radiance, .. } => {
-                    for (x, l) in emission[*surface as usize].iter_mut().zip(radiance.to_array()) {
-                        *x += PI * l;
-                    }
-                }
-                _ => warnings.push("point and spot lights are ignored by radiosity".to_string()),
-            }
-        }
-        warnings.dedup();
-        DiffuseOptics { reflectance, emission, warnings }
-    }
-}
-
-/// How [`solve_radiosity`] meshes and solves.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RadiositySettings {
-    /// Scene polygons into shooting patches.
-    pub patches: Subdivision,
-    /// Patches into receiving elements.
-    pub elements: Subdivision,
-    pub stop: StopRule,
-    pub hemicube: HemicubeOptions,
-}
-
-impl Default for RadiositySettings {
-    fn default() -> Self {
-        RadiositySettings {
-            patches: Subdivision { factor: 4, max_area: None },
-            elements: Subdivision { factor: 2, max_area: None },
-            stop: StopRule::default(),
-            hemicube: HemicubeOptions { resolution: 150, ..HemicubeOptions::default() },
-        }
-    }
-}
-
-/// Why a scene's radiosity could not be solved.
-#[derive(Clone, Debug, Error, PartialEq)]
-pub enum RadiosityError {
-    #[error(transparent)]
-    Scene(#[from] SceneError),
-    #[error(transparent)]
-    Hemicube(#[from] HemicubeError),
-}
-
-/// A solved scene, ready to render.
-#[derive(Clone, Debug)]
-pub struct RadiositySolution {
-    pub view: RadiosityView,
-    pub patches: usize,
-    pub elements: usize,
-    pub shots: u64,
-    pub unshot_fraction: f64,
-    pub reason: StopReason,
-    pub warnings: Vec<String>,
-}
-
-/// Meshes `scene`, shoots until `settings.stop` or until `observe` (called
-/// after every shot with the system and its state, e.g. to display the
-/// solution so far) says stop, and returns the display radiosity
-/// (B_e + ρ_e × ambient) as a [`RadiosityView`].
-pub fn solve_radiosity(
-    scene: &Scene,
-    settings: &RadiositySettings,
-    observe: &mut dyn FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> progress::Flow,
-) -> Result<RadiositySolution, RadiosityError> {
-    let optics = DiffuseOptics::of(scene);
-    let patches = scene.mesh().subdivided(settings.patches);
-    let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)?;
-    let shooter = HemicubeShooter::new(&system, settings.hemicube)?;
-    let mut prr = ProgressiveRefinement::new(&system, &shooter);
-    let reason = prr.run(&settings.stop, |report, state| observe(report, &system, state));
-    let cells = CellMesh::welded(system.elements());
-    Ok(RadiositySolution {
-        view: RadiosityView::new(&cells, system.bands(), &prr.display_radiosity()),
-        patches: system.patches().patches().len(),
-        elements: system.elements().patches().len(),
-        shots: prr.state().shots,
-        unshot_fraction: prr.unshot_fraction(),
-        reason,
-        warnings: optics.warnings,
-    })
-}
+use crate::scene::Scene;
 
 /// Element triangles with their vertex radiance, and a BVH over them.
 #[derive(Clone, Debug)]
@@ -165,6 +48,12 @@ impl RadiosityView {
         RadiosityView::of(GouraudMesh::from_points(cells, bands, point_radiosity))
     }
 
+    /// The display radiosity of a solution.
+    pub fn of_solution(solution: &RadiositySolution) -> RadiosityView {
+        let cells = CellMesh::welded(solution.system.elements());
+        RadiosityView::new(&cells, solution.system.bands(), &solution.display)
+    }
+
     fn of(mesh: GouraudMesh) -> RadiosityView {
         let normals =
             mesh.triangles.iter().map(|[a, b, c]| (*b - *a).cross(*c - *a).normalize_or_zero()).collect();
@@ -186,18 +75,118 @@ impl RadiosityView {
     }
 }
 
-/// Renders `view` through `camera` with the progressive driver of
-/// [`render`](super::render): the budget, seed and pixel filter of
-/// `options` (its `integrator` is not consulted). Jittered pixel samples
-/// give the same reconstruction as the path tracer's, so the two images
-/// compare pixel for pixel.
+/// A view seen through the camera: one pass writing the final layer.
+struct ViewTechnique<'a> {
+    view: &'a RadiosityView,
+    budget: Budget,
+}
+
+impl Technique for ViewTechnique<'_> {
+    fn layout(&self) -> FilmLayout {
+        FilmLayout::camera(&[FINAL_LAYER])
+    }
+
+    fn passes(&self) -> Vec<PassPlan> {
+        vec![PassPlan {
+            name: "radiosity view",
+            camera_layers: vec![FINAL_LAYER],
+            light_layer: None,
+            budget: self.budget,
+        }]
+    }
+
+    fn sample(&self, _pass: usize, ray: Ray, _s: &mut Sampler, out: &mut [Rgb]) {
+        out[0] = self.view.radiance(&ray);
+    }
+}
+
+/// Renders `view` through `camera` with the progressive driver: the
+/// budget, seed and pixel filter of `options` (its `integrator` is not
+/// consulted). Jittered pixel samples give the same reconstruction as the
+/// path tracer's, so the two images compare pixel for pixel.
 pub fn render_radiosity(
     view: &RadiosityView,
     camera: &Camera,
     options: &RenderOptions,
-    progress: &mut dyn FnMut(&Progress, &Film) -> Flow,
+    mut progress: &mut dyn FnMut(&Progress, &Film) -> Flow,
 ) -> Result<RenderOutput, RenderError> {
     options.check_sampling()?;
-    let radiance = |ray: Ray, _: &mut Sampler| view.radiance(&ray);
-    drive(camera, options, &radiance, progress)
+    let mut technique = ViewTechnique { view, budget: options.budget };
+    drive(&mut technique, camera, options, Start::default(), &mut progress)
+}
+
+/// The radiosity integrator: the solve as the pre-pass, the view as the
+/// camera pass.
+pub(crate) struct RadiosityTechnique<'a> {
+    scene: &'a Scene,
+    settings: RadiositySettings,
+    budget: Budget,
+    view: Option<RadiosityView>,
+}
+
+impl<'a> RadiosityTechnique<'a> {
+    pub fn new(scene: &'a Scene, settings: RadiositySettings, budget: Budget) -> Self {
+        RadiosityTechnique { scene, settings, budget, view: None }
+    }
+}
+
+impl Technique for RadiosityTechnique<'_> {
+    fn layout(&self) -> FilmLayout {
+        FilmLayout::camera(&[FINAL_LAYER])
+    }
+
+    fn passes(&self) -> Vec<PassPlan> {
+        vec![PassPlan {
+            name: "radiosity view",
+            camera_layers: vec![FINAL_LAYER],
+            light_layer: None,
+            budget: self.budget,
+        }]
+    }
+
+    /// Solves the radiosity: fresh, by the settings' stop rule (the
+    /// observer may end the shooting early), or exactly the shots of an
+    /// earlier solve.
+    fn prepare(
+        &mut self,
+        pass: usize,
+        replay: Replay,
+        control: &mut dyn FnMut(&Stage) -> StageFlow,
+    ) -> Result<Prepared, RenderError> {
+        let mut stop = self.settings.stop;
+        let floor = match replay {
+            Replay::Exactly(n) => {
+                stop = StopRule { unshot_fraction: 0.0, max_shots: Some(n), max_seconds: None };
+                n
+            }
+            Replay::From(n) => n,
+            Replay::Fresh => 0,
+        };
+        control(&Stage::Begin { pass, name: "radiosity" });
+        let settings = RadiositySettings { stop, ..self.settings };
+        let mut stopped = false;
+        let solution =
+            solve_radiosity(self.scene, &settings, &mut |report, system, state| match control(&Stage::Shot {
+                report,
+                system,
+                state,
+            }) {
+                StageFlow::Stop => {
+                    stopped = true;
+                    progress::Flow::Stop
+                }
+                StageFlow::EndStage if report.shots >= floor => progress::Flow::Stop,
+                _ => progress::Flow::Continue,
+            })
+            .map_err(|e| RenderError::Prepass(e.to_string()))?;
+        control(&Stage::Done { summary: &solution.summary(), warnings: &solution.warnings });
+        self.view = Some(RadiosityView::of_solution(&solution));
+        Ok(Prepared { steps: solution.state.shots, stopped })
+    }
+
+    fn sample(&self, _pass: usize, ray: Ray, _s: &mut Sampler, out: &mut [Rgb]) {
+        if let Some(view) = &self.view {
+            out[0] = view.radiance(&ray);
+        }
+    }
 }

@@ -270,8 +270,8 @@ fn bad_sample_counts_are_errors() {
 #[test]
 #[ignore = "benchmark: cargo test -p radiant --release raster_vs_ray_cast -- --ignored --nocapture"]
 fn raster_vs_ray_cast_cornell_512() {
+    use crate::radiosity::{DiffuseOptics, RadiositySettings};
     use crate::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene};
-    use crate::render::{DiffuseOptics, RadiositySettings};
     use std::time::Instant;
     let scene = crate::scene::cornell_box();
     let settings = RadiositySettings::default();
