@@ -103,3 +103,41 @@ fn radiosity_films_are_those_of_the_pre_seam_code() {
 
 const EXPECTED_PATH: [u64; 3] = [0x245c_6062_d3e5_5c99, 0x104f_6807_3385_2b98, 0x1dd5_8648_a781_03a1];
 const EXPECTED_RADIOSITY: u64 = 0x2959_babd_fe9d_a40e;
+
+/// The light tracer (the seam's splat level: paths from the lights onto
+/// any pixel) sees the diffuse Cornell box as the path tracer does: the
+/// image means agree within four standard errors (the light tracer's
+/// from four independent seeds), per band.
+#[test]
+fn light_tracing_splats_converge_to_the_path_traced_image() {
+    use radiant::render::{Integrator, LightTracer, Start, render_scene};
+    let scene = sized(builtin_scene("cornell-box").unwrap(), 32, 32);
+    let path = RenderOptions { budget: Budget::Samples(64), seed: 1, filter: Filter::Box, ..RenderOptions::default() };
+    let rs = RenderScene::new(&scene);
+    let bvh = Bvh::new(rs.triangles());
+    let film = render(&rs, &bvh, &path, &mut |_, _| Flow::Continue).unwrap().film;
+    let pixels = film.layer("final").unwrap().pixels();
+    let n = pixels.len() as f64;
+    let path_mean = pixels.iter().fold(Rgb::BLACK, |a, p| a + p.mean()) / n;
+    let path_var = pixels.iter().fold(Rgb::BLACK, |a, p| a + p.variance() / p.count() as f64) / (n * n);
+    let means: Vec<Rgb> = (0..4)
+        .map(|seed| {
+            let options = RenderOptions {
+                integrator: Integrator::Light(LightTracer::default()),
+                budget: Budget::Samples(64),
+                seed: 10 + seed,
+                ..path
+            };
+            let out = render_scene(&scene, &options, Start::default(), &mut |_: &_, _: &_| Flow::Continue).unwrap();
+            assert_eq!(out.film.layer("light").unwrap().light_paths(), 64 * 32 * 32);
+            out.film.display_image().mean()
+        })
+        .collect();
+    let light_mean = means.iter().fold(Rgb::BLACK, |a, m| a + *m) / 4.0;
+    let light_var = means.iter().fold(Rgb::BLACK, |a, m| a + (*m - light_mean) * (*m - light_mean)) / (3.0 * 4.0);
+    for ((p, l), var) in path_mean.to_array().into_iter().zip(light_mean.to_array()).zip((path_var + light_var).to_array()) {
+        let sigma = var.sqrt();
+        assert!((p - l).abs() < 4.0 * sigma, "path {path_mean:?}, light {light_mean:?} +- {sigma}");
+        assert!(sigma < 0.02 * p, "precise enough to mean something: {sigma} of {p}");
+    }
+}

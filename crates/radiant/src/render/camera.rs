@@ -165,6 +165,29 @@ impl Camera {
     }
 
     /// The primary ray through film point `(x, y)` (pixels).
+    /// Where the camera sees world point `p`: the film point (x, y) (px)
+    /// and the sensor's importance per unit solid angle there,
+    /// `1 / (a cos³ θ)` with `a` the pixel's area on the image plane at
+    /// distance 1 and `θ` the angle from the view axis (a pixel is the
+    /// mean radiance over its area on that plane, `dω = cos³ θ dA`); `None`
+    /// behind the camera or outside the image.
+    pub fn project(&self, p: Vec3) -> Option<(f64, f64, f64)> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let (sx, sy) = (d.dot(self.right) / z, d.dot(self.true_up) / z);
+        let x = (sx / self.half_w + 1.0) * 0.5 * self.width as f64;
+        let y = (1.0 - sy / self.half_h) * 0.5 * self.height as f64;
+        if !(x >= 0.0 && y >= 0.0 && x < self.width as f64 && y < self.height as f64) {
+            return None;
+        }
+        let cos = z / d.length();
+        let pixel_area = 4.0 * self.half_w * self.half_h / (self.width as f64 * self.height as f64);
+        Some((x, y, 1.0 / (pixel_area * cos * cos * cos)))
+    }
+
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         Ray::new(self.eye.as_vec3(), self.direction(x, y).as_vec3())
     }

@@ -10,6 +10,10 @@
 //! square root); its area density is turned into a solid-angle density
 //! `p_A d^2 / cos(theta_l)` for multiple importance sampling.
 
+mod emission;
+
+pub use emission::EmissionSample;
+
 use super::geometry::TriangleInfo;
 use crate::geom::Vec3;
 use crate::material::Rgb;
@@ -163,10 +167,7 @@ impl LightSet {
     /// remapping), so the point on the light keeps the stratification of
     /// `u` across the lights (both triangles of a quad light, for one).
     pub fn sample(&self, p: Vec3, u: [f64; 2]) -> Option<LightSample> {
-        let k = self.cdf.partition_point(|c| *c <= u[0]).min(self.lights.len().checked_sub(1)?);
-        let below = if k == 0 { 0.0 } else { self.cdf[k - 1] };
-        let select = self.cdf[k] - below;
-        let u0 = ((u[0] - below) / select).clamp(0.0, 1.0);
+        let (k, select, u0) = self.choose(u[0])?;
         match self.lights[k] {
             Light::Area { corner, e1, e2, normal, area, radiance, parallelogram } => {
                 let (a, b) = if parallelogram {
@@ -193,6 +194,15 @@ impl LightSet {
                 (falloff > 0.0).then_some(LightSample { radiance: s.radiance * falloff, ..s })
             }
         }
+    }
+
+    /// The light `u0` chooses, its selection probability and `u0`
+    /// rescaled to [0, 1) within its interval of the CDF.
+    fn choose(&self, u0: f64) -> Option<(usize, f64, f64)> {
+        let k = self.cdf.partition_point(|c| *c <= u0).min(self.lights.len().checked_sub(1)?);
+        let below = if k == 0 { 0.0 } else { self.cdf[k - 1] };
+        let select = self.cdf[k] - below;
+        Some((k, select, ((u0 - below) / select).clamp(0.0, 1.0)))
     }
 
     /// The solid-angle density with which [`LightSet::sample`] would have

@@ -17,6 +17,7 @@ pub use film::{Film, Image, Layer, PixelStats, Splat};
 pub use film::{FilmLayout, LayerKind, LayoutError, Term};
 pub use filter::Filter;
 pub use geometry::{RenderScene, TriangleInfo};
+pub use integrator::light::LightTracer;
 pub use integrator::path::PathTracer;
 pub use integrator::radiosity::RadiosityView;
 pub use integrator::{
@@ -24,6 +25,6 @@ pub use integrator::{
     Prepared, Progress, RenderError, RenderOptions, RenderOutput, RenderState, Replay, Stage, StageFlow,
     Start, Technique, drive, render, render_from, render_radiosity, render_scene,
 };
-pub use light::{LightSample, LightSet};
+pub use light::{EmissionSample, LightSample, LightSet};
 pub use raster::{BackFaces, GouraudMesh, RasterError, rasterize};
 pub use sampler::Sampler;

@@ -26,6 +26,7 @@
 
 mod bands;
 mod driver;
+pub mod light;
 pub mod path;
 pub(crate) mod path_loop;
 pub mod radiosity;
@@ -79,6 +80,8 @@ pub enum Budget {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Integrator {
     Path(PathTracer),
+    /// Light tracing with connections to the camera.
+    Light(light::LightTracer),
     /// Progressive refinement radiosity of the diffuse parts, seen
     /// through the camera (`L = B / π`).
     Radiosity(RadiositySettings),
@@ -91,6 +94,7 @@ impl Integrator {
     pub fn key(&self) -> String {
         match self {
             Integrator::Path(p) => format!("path max_depth {} rr_depth {}", p.max_depth, p.rr_depth),
+            Integrator::Light(l) => format!("light max_depth {} rr_depth {}", l.max_depth, l.rr_depth),
             Integrator::Radiosity(r) => format!("radiosity {}", radiosity_key(r)),
         }
     }
@@ -257,9 +261,12 @@ pub enum RenderError {
 impl RenderOptions {
     /// Checks the integrator's settings, the budget and the filter.
     fn check(&self) -> Result<(), RenderError> {
-        if let Integrator::Path(p) = self.integrator
-            && p.max_depth == 0
-        {
+        let depth = match self.integrator {
+            Integrator::Path(p) => p.max_depth,
+            Integrator::Light(l) => l.max_depth,
+            Integrator::Radiosity(_) => 1,
+        };
+        if depth == 0 {
             return Err(RenderError::MaxDepth);
         }
         self.check_sampling()
@@ -354,6 +361,12 @@ pub fn render_scene(
             let bvh = Bvh::new(rs.triangles());
             let mut technique =
                 path::PathTechnique { tracer, scene: &rs, caster: &bvh, budget: options.budget };
+            drive(&mut technique, scene.camera(), options, start, observer)
+        }
+        Integrator::Light(tracer) => {
+            let rs = RenderScene::new(scene);
+            let bvh = Bvh::new(rs.triangles());
+            let mut technique = light::LightTechnique { tracer, scene: &rs, caster: &bvh, budget: options.budget };
             drive(&mut technique, scene.camera(), options, start, observer)
         }
         Integrator::Radiosity(settings) => {
