@@ -12,6 +12,7 @@ mod radiosity;
 mod render;
 mod render_checkpoint;
 mod render_output;
+mod render_pmm;
 mod render_watch;
 mod serve;
 mod viewfactors;

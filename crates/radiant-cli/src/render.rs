@@ -21,7 +21,7 @@ use clap::ValueEnum;
 use radiant::geom::Subdivision;
 use radiant::radiosity::{RadiositySettings, StopRule};
 use radiant::render::{
-    Adaptive, Budget, Filter, Integrator, PathTracer, RenderOptions, RenderScene, Start, render_scene,
+    Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions, RenderScene, Start, render_scene,
 };
 use radiant::scene::{self, Scene};
 use std::path::{Path, PathBuf};
@@ -38,6 +38,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant render room.glb --spp 64 --exposure 9.4     # glTF nits / candela -> W: see docs/scene-format.md
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
   radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/
+  radiant render --integrator pmm --builtin pmm-room --time 30 --output room   # the 1991 test room
+  radiant render --integrator pmm --prr-stop 2s --accuracy 0.03 --serve          # watch each pass
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
   radiant render --spp 4096 --resume box.ckpt --output box    # more samples on a finished render";
@@ -50,6 +52,12 @@ pub enum IntegratorArg {
     /// Progressive refinement radiosity of the scene (diffuse parts only),
     /// then the solution seen through the camera (L = B / π).
     Radiosity,
+    /// Light tracing from the lights with connections to the camera.
+    Light,
+    /// The progressive multi-pass method (Chen et al. 1991): radiosity
+    /// pass, high-frequency pass (direct light, caustic maps, highlights),
+    /// low-frequency pass (path tracing with the radiosity solution).
+    Pmm,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -67,7 +75,10 @@ pub struct Args {
     /// first camera, else a framing of the bounds). Default: the built-in
     /// cornell-box.
     pub scene: Option<PathBuf>,
-    /// A built-in scene: cornell-box, cornell-box-mitsuba.
+    /// A built-in scene: cornell-box, cornell-box-mitsuba, pmm-room (the 1991
+    /// multi-pass test room), pmm-spot-wall (its Fig. 8), pmm-mirror-caustic
+    /// (a spotlight reaching the floor only through a mirror),
+    /// pmm-window-spot (its equivalent without the mirror).
     #[arg(long, conflicts_with = "scene")]
     pub builtin: Option<String>,
     #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
@@ -146,6 +157,8 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub pmm: crate::render_pmm::PmmArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
     #[command(flatten)]
@@ -277,6 +290,11 @@ fn plan(args: &Args) -> Result<Plan> {
     let integrator = match args.integrator {
         IntegratorArg::Path => Integrator::Path(PathTracer { max_depth, ..PathTracer::default() }),
         IntegratorArg::Radiosity => Integrator::Radiosity(radiosity_settings(args, &scene)?),
+        IntegratorArg::Light => Integrator::Light(LightTracer { max_depth, ..LightTracer::default() }),
+        IntegratorArg::Pmm => {
+            let depth = args.max_depth.or(hints.max_depth).unwrap_or(16);
+            Integrator::Pmm(crate::render_pmm::settings(args, radiosity_settings(args, &scene)?, depth)?)
+        }
     };
     let options = RenderOptions { integrator, budget, seed: args.seed, filter };
     Ok(Plan { scene, options, outputs, progress_every, checkpoint_every })
@@ -367,6 +385,7 @@ pub fn run(args: Args) -> Result<()> {
 fn stop_fraction(options: &RenderOptions) -> f64 {
     match options.integrator {
         Integrator::Radiosity(r) => r.stop.unshot_fraction,
-        Integrator::Path(_) => 0.0,
+        Integrator::Pmm(p) => p.prr_stop.unshot_fraction,
+        Integrator::Path(_) | Integrator::Light(_) => 0.0,
     }
 }

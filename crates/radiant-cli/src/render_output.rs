@@ -54,8 +54,22 @@ impl Outputs {
     /// Writes every image of `film` (atomically, each file).
     pub fn write(&self, film: &Film, exposure: f64) -> Result<()> {
         let image = film.display_image();
+        // A film of several layers (a multi-pass render's components) is
+        // written as a multi-part EXR: the displayed image first, then
+        // every layer by name.
+        let components: Vec<(String, radiant::render::Image)> = if film.layers().len() > 1 {
+            film.layers().iter().filter_map(|l| Some((l.name().to_string(), film.mean_image(l.name())?))).collect()
+        } else {
+            Vec::new()
+        };
+        let mut layers: Vec<(&str, &radiant::render::Image)> = vec![("display", &image)];
+        layers.extend(components.iter().map(|(n, i)| (n.as_str(), i)));
         for path in &self.exr {
-            radiant::io::write_exr(path, &image)?;
+            if components.is_empty() {
+                radiant::io::write_exr(path, &image)?;
+            } else {
+                radiant::io::write_exr_layers(path, &layers)?;
+            }
         }
         for path in &self.png {
             radiant::io::write_png(path, &image, exposure)?;

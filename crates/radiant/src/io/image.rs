@@ -59,6 +59,34 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), ImageWriteError> {
     })
 }
 
+/// Writes several named RGB images of one size into one multi-part
+/// OpenEXR file (atomically): the first is the one [`read_exr`] and most
+/// viewers show, the others are named layers (e.g. a render's component
+/// images).
+pub fn write_exr_layers(path: &Path, layers: &[(&str, &Image)]) -> Result<(), ImageWriteError> {
+    use exr::prelude::*;
+    let Some((_, first)) = layers.first() else {
+        return Err(ImageWriteError::Encode { path: path.into(), message: "no layers".into() });
+    };
+    let (w, h) = (first.width as usize, first.height as usize);
+    let rgb = |image: &crate::render::Image| {
+        let image = image.clone();
+        SpecificChannels::rgb(move |p: Vec2<usize>| {
+            let c = image.pixels[p.y() * image.width as usize + p.x()];
+            (c.r as f32, c.g as f32, c.b as f32)
+        })
+    };
+    let parts: Vec<_> = layers
+        .iter()
+        .filter(|(_, image)| image.width as usize == w && image.height as usize == h)
+        .map(|(name, image)| Layer::new((w, h), LayerAttributes::named(*name), Encoding::FAST_LOSSLESS, rgb(image)))
+        .collect();
+    let attributes = ImageAttributes::new(IntegerBounds::from_dimensions((w, h)));
+    atomically(path, |tmp| {
+        exr::prelude::Image::from_layers(attributes, parts).write().to_file(tmp).map_err(|e| e.to_string())
+    })
+}
+
 /// Reads the RGB channels of an OpenEXR file (for comparisons with
 /// reference images).
 pub fn read_exr(path: &Path) -> Result<Image, ImageWriteError> {

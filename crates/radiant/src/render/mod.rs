@@ -8,6 +8,7 @@ mod filter;
 mod geometry;
 pub mod integrator;
 mod light;
+pub mod pmm;
 pub mod raster;
 mod sampler;
 mod splat;

@@ -24,14 +24,15 @@ use crate::render::{Camera, FovAxis};
 use serde::Deserialize;
 
 /// Names accepted by [`builtin`].
-pub const BUILTIN_SCENES: &[&str] = &["cornell-box", "cornell-box-mitsuba"];
+pub const BUILTIN_SCENES: &[&str] =
+    &["cornell-box", "cornell-box-mitsuba", "pmm-room", "pmm-spot-wall", "pmm-mirror-caustic", "pmm-window-spot"];
 
 /// A built-in scene by name.
 pub fn builtin_scene(name: &str) -> Result<Scene, SceneError> {
     match name {
         "cornell-box" => Ok(cornell_box()),
         "cornell-box-mitsuba" => Ok(cornell_box_mitsuba()),
-        _ => Err(SceneError::UnknownBuiltin(name.into())),
+        _ => super::pmm_rooms::pmm_room(name).unwrap_or_else(|| Err(SceneError::UnknownBuiltin(name.into()))),
     }
 }
 

@@ -14,6 +14,8 @@ mod mitsuba;
 mod model;
 mod obj;
 mod obj_scene;
+mod pmm_rooms;
+mod recipe;
 mod surfaces;
 mod toml_scene;
 
@@ -26,6 +28,8 @@ pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
 pub use mitsuba::{MitsubaError, MitsubaScene, load_mitsuba, parse_mitsuba};
 pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
+pub use pmm_rooms::{PMM_ROOMS, pmm_recipe, pmm_room};
+pub use recipe::{Part, Recipe, Shape, Spot};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
 pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};

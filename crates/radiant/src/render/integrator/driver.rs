@@ -109,7 +109,7 @@ pub fn drive(
             stopped = true;
             break;
         }
-        if k + 1 == plans.len() {
+        if k + 1 == plans.len() || clock.out_of_time() {
             // The last pass stays current: a resumed render with a larger
             // budget goes on with it.
             break;

@@ -82,6 +82,8 @@ pub enum Integrator {
     Path(PathTracer),
     /// Light tracing with connections to the camera.
     Light(light::LightTracer),
+    /// The progressive multi-pass method (Chen et al. 1991).
+    Pmm(crate::render::pmm::PmmSettings),
     /// Progressive refinement radiosity of the diffuse parts, seen
     /// through the camera (`L = B / π`).
     Radiosity(RadiositySettings),
@@ -96,6 +98,7 @@ impl Integrator {
             Integrator::Path(p) => format!("path max_depth {} rr_depth {}", p.max_depth, p.rr_depth),
             Integrator::Light(l) => format!("light max_depth {} rr_depth {}", l.max_depth, l.rr_depth),
             Integrator::Radiosity(r) => format!("radiosity {}", radiosity_key(r)),
+            Integrator::Pmm(p) => p.key(),
         }
     }
 }
@@ -265,6 +268,7 @@ impl RenderOptions {
             Integrator::Path(p) => p.max_depth,
             Integrator::Light(l) => l.max_depth,
             Integrator::Radiosity(_) => 1,
+            Integrator::Pmm(p) => p.max_depth,
         };
         if depth == 0 {
             return Err(RenderError::MaxDepth);
@@ -367,6 +371,10 @@ pub fn render_scene(
             let rs = RenderScene::new(scene);
             let bvh = Bvh::new(rs.triangles());
             let mut technique = light::LightTechnique { tracer, scene: &rs, caster: &bvh, budget: options.budget };
+            drive(&mut technique, scene.camera(), options, start, observer)
+        }
+        Integrator::Pmm(settings) => {
+            let mut technique = crate::render::pmm::Pmm::new(scene, settings)?;
             drive(&mut technique, scene.camera(), options, start, observer)
         }
         Integrator::Radiosity(settings) => {
