@@ -28,10 +28,14 @@
 //! were 4 to 128 pixels a side).
 //!
 //! Bias: the kernel is symmetric, so a density linear across it is
-//! reconstructed without bias; at a smooth peak of curvature `∇²E` the
-//! estimate is low by `(3/40) h² ∇²E`, `h` the kernel radius (the cone's
-//! second moment per axis is `3 h² / 20`), e.g. `-(3/20) (h/σ)²` relative
-//! at the centre of a Gaussian spot of width `σ`.
+//! reconstructed without bias. A fixed cone of radius `h` would be low by
+//! `(3/40) h² ∇²E` at a smooth peak (the cone's second moment per axis is
+//! `3 h² / 20`; `-(3/20) (h/σ)²` relative at the centre of a Gaussian spot
+//! of width `σ`). The n-neighbour rule makes each photon's kernel area
+//! inversely proportional to the density there (`h ∝ E^(-1/2)`), the
+//! sample-point estimator of Abramson's square-root law (Abramson 1982),
+//! whose second-order bias cancels: the remaining bias is of order `h⁴`
+//! (measured below a quarter of the fixed kernel's at a Gaussian peak).
 
 use crate::geom::Vec3;
 use crate::material::Rgb;
@@ -280,13 +284,12 @@ mod tests {
         assert!(sd < 0.2, "noise {sd}");
     }
 
-    /// At the centre of a Gaussian spot the estimate is the cone-kernel
-    /// average of the density (the stated bias, `-(3/20) (h/σ)²` to
-    /// second order), h from the n-neighbour rule at the peak density:
-    /// within four standard errors over eight photon sets, and clearly
-    /// below the peak.
+    /// At the centre of a Gaussian spot the adaptive kernels cancel the
+    /// second-order bias a fixed cone of the same radius has (module
+    /// docs): the estimate is within a quarter of that fixed-kernel bias
+    /// of the true peak, and that bias is large enough to see.
     #[test]
-    fn a_gaussian_peak_is_low_by_the_stated_bias() {
+    fn a_gaussian_peak_keeps_only_a_higher_order_bias() {
         let (sigma, n, k) = (0.05f64, 20_000u64, 4000usize);
         let peak = 1.0 / (2.0 * std::f64::consts::PI * sigma * sigma);
         let estimates: Vec<f64> = (0..8)
@@ -305,8 +308,8 @@ mod tests {
             .collect();
         let mean = estimates.iter().sum::<f64>() / 8.0;
         let sd = (estimates.iter().map(|e| (e - mean) * (e - mean)).sum::<f64>() / 7.0).sqrt();
-        // The square holding k photons at the peak: (2h)² peak n = k; the
-        // cone's average of the Gaussian over radius h, by the midpoint rule.
+        // The square holding k photons at the peak: (2h)² peak n = k; a
+        // fixed cone's average of the Gaussian over radius h (midpoint rule).
         let h = 0.5 * (k as f64 / (peak * n as f64)).sqrt();
         let steps = 2000;
         let cone: f64 = (0..steps)
@@ -317,7 +320,7 @@ mod tests {
             .sum::<f64>()
             / (h * h / 6.0);
         let second_order = 1.0 - 0.15 * (h / sigma).powi(2);
-        assert!(cone < 0.97 && (cone - second_order).abs() < 0.01, "bias {cone} vs {second_order}");
-        assert!((mean - cone).abs() < 4.0 * sd / 8f64.sqrt(), "{mean} +- {sd}, expected {cone}");
+        assert!(cone < 0.97 && (cone - second_order).abs() < 0.01, "fixed-kernel bias {cone} vs {second_order}");
+        assert!((mean - 1.0).abs() < 0.25 * (1.0 - cone), "{mean} +- {sd}, fixed kernel {cone}");
     }
 }

@@ -400,3 +400,31 @@ impl Technique for Pmm<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Subdivision;
+
+    /// The negative light of the test room's sources (the area light
+    /// shot by hemi-cube and specular rays, the spotlights by shadow and
+    /// light rays) takes from each element exactly what the radiosity
+    /// pass gave it from them: never more than its reflected radiosity.
+    #[test]
+    fn negative_light_cancels_what_the_sources_delivered() {
+        let scene = crate::scene::builtin_scene("pmm-room").unwrap();
+        let side = scene.mesh().bounds().extent().length() / 5.0;
+        let mut settings = PmmSettings { specular_rays: 64, delta_rays: 2048, photons: 1000, ..PmmSettings::default() };
+        settings.radiosity.patches = Subdivision { factor: 1, max_area: Some(side * side) };
+        settings.radiosity.hemicube.resolution = 48;
+        let mut pmm = Pmm::new(&scene, settings).unwrap();
+        let mut go = |_: &Stage| StageFlow::Continue;
+        pmm.prepare(0, Replay::Fresh, &mut go).unwrap();
+        pmm.prepare(1, Replay::Fresh, &mut go).unwrap();
+        let sources = pmm.sources.as_ref().unwrap();
+        assert!(sources.emitters > 0);
+        assert!(sources.excess < 1e-9, "negative light exceeds the delivered light by {}", sources.excess);
+        let removed: f64 = sources.direct_prr.iter().flatten().map(|c| c.luminance()).sum();
+        assert!(removed > 0.0);
+    }
+}

@@ -40,6 +40,11 @@ pub(crate) struct Sources {
     /// light) and Fig. 5b (what stays), W/(m² sr).
     pub direct_prr: Vec<[Rgb; 3]>,
     pub indirect_prr: Vec<[Rgb; 3]>,
+    /// The largest excess of the negative light over the reflected
+    /// radiosity of an element, relative to the largest reflected
+    /// radiosity: zero up to rounding when the negative light removes
+    /// exactly what the sources delivered.
+    pub excess: f64,
     /// Counts for the summary: reflector and emitter source patches.
     pub reflectors: usize,
     pub emitters: usize,
@@ -94,6 +99,8 @@ impl Sources {
         let reflected: Vec<f64> = (0..elements.len() * 3)
             .map(|i| (display[i] - system.emission(system.patch_of(i / 3))[i % 3]).max(0.0))
             .collect();
+        let largest = reflected.iter().copied().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        let excess = reflected.iter().zip(&negative).map(|(r, n)| (n - r) / largest).fold(0.0, f64::max);
         let kept: Vec<f64> = reflected.iter().zip(&negative).map(|(r, n)| ((r - n).max(0.0)) / PI).collect();
         let removed: Vec<f64> = reflected.iter().zip(&negative).map(|(r, n)| n.min(*r).max(0.0) / PI).collect();
         let lights = source_lights(world, &nee_radiosity, emitters);
@@ -104,6 +111,7 @@ impl Sources {
             nee_radiosity,
             direct_prr: world.corners(&removed),
             indirect_prr: world.corners(&kept),
+            excess,
             reflectors,
             emitters,
         }
