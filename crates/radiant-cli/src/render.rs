@@ -21,7 +21,8 @@ use clap::ValueEnum;
 use radiant::geom::Subdivision;
 use radiant::radiosity::{RadiositySettings, StopRule};
 use radiant::render::{
-    Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions, RenderScene, Start, render_scene,
+    Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions, RenderScene, Start,
+    render_scene,
 };
 use radiant::scene::{self, Scene};
 use std::path::{Path, PathBuf};
@@ -157,6 +158,10 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    /// Writes a built-in room (pmm-room, ...) as Mitsuba 3 XML with its
+    /// own shapes (rectangle, cube, sphere, cylinder) and exits.
+    #[arg(long, requires = "builtin")]
+    pub write_mitsuba: Option<PathBuf>,
     #[command(flatten)]
     pub pmm: crate::render_pmm::PmmArgs,
     #[command(flatten)]
@@ -327,6 +332,21 @@ pub fn run(args: Args) -> Result<()> {
         writable_dir(path)?;
         let (scene, _) = load_scene(&args)?;
         write_text(path, &scene::write_scene(&scene))?;
+        if !args.common.quiet {
+            eprintln!("wrote {}", path.display());
+        }
+        return Ok(());
+    }
+    if let Some(path) = &args.write_mitsuba {
+        writable_dir(path)?;
+        let name = args.builtin.as_deref().unwrap_or_default();
+        let recipe = scene::pmm_recipe(name).ok_or_else(|| {
+            bad_input_msg(format!(
+                "--write-mitsuba: {name} is not a room built from shapes (give one of {})",
+                scene::PMM_ROOMS.join(", ")
+            ))
+        })?;
+        write_text(path, &recipe.mitsuba_xml(args.spp.unwrap_or(64)))?;
         if !args.common.quiet {
             eprintln!("wrote {}", path.display());
         }

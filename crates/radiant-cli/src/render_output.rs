@@ -58,7 +58,10 @@ impl Outputs {
         // written as a multi-part EXR: the displayed image first, then
         // every layer by name.
         let components: Vec<(String, radiant::render::Image)> = if film.layers().len() > 1 {
-            film.layers().iter().filter_map(|l| Some((l.name().to_string(), film.mean_image(l.name())?))).collect()
+            film.layers()
+                .iter()
+                .filter_map(|l| Some((l.name().to_string(), film.mean_image(l.name())?)))
+                .collect()
         } else {
             Vec::new()
         };

@@ -37,7 +37,8 @@ pub struct PmmArgs {
 
 /// `--prr-stop`: a fraction, or seconds with an `s` suffix.
 fn prr_stop(text: &str) -> Result<PrrStop> {
-    let bad = || bad_input_msg(format!("--prr-stop {text}: give an unshot fraction in [0, 1) or seconds like 2s"));
+    let bad =
+        || bad_input_msg(format!("--prr-stop {text}: give an unshot fraction in [0, 1) or seconds like 2s"));
     match text.strip_suffix('s') {
         Some(t) => {
             let s: f64 = t.parse().map_err(|_| bad())?;

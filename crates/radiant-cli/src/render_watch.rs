@@ -157,7 +157,7 @@ impl Observer for Watch<'_> {
     fn pass_begins(&mut self, pass: usize, plan: &PassPlan) {
         self.finish();
         if let Some(p) = self.preview {
-            p.begin_camera();
+            p.begin_pass(pass, plan.name);
         }
         if !self.quiet && pass > 0 {
             eprintln!("pass {}: {}", pass + 1, plan.name);

@@ -139,3 +139,63 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(files(&dir), ["bad_camera.toml", "missing_mesh.toml", "plugin.xml"], "no image left behind");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--integrator pmm` renders the mirror-caustic room: the EXR's first
+/// part is the displayed image (its mean the summary's), the caustic the
+/// method found is there (the path tracer finds nothing but the mirror's
+/// reflection of black), and bad method flags exit 2 with no image.
+#[test]
+fn pmm_renders_the_caustic_a_path_tracer_cannot_find() {
+    let dir = scratch("pmm");
+    let quick = [
+        "render",
+        "--builtin",
+        "pmm-mirror-caustic",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--prr-stop",
+        "0.3",
+        "--prr-final",
+        "0.2",
+        "--patch-size",
+        "0.25",
+        "--accuracy",
+        "0.3",
+        "--min-spp",
+        "2",
+        "--max-spp",
+        "4",
+        "--photons",
+        "20000",
+        "--json",
+        "--quiet",
+    ];
+    let mut args = quick.to_vec();
+    args.extend(["--integrator", "pmm", "--output", "pmm.exr"]);
+    let out = radiant(&dir, &args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let image = radiant::io::read_exr(&dir.join("pmm.exr")).unwrap();
+    let mean = summary["mean_rgb"][1].as_f64().unwrap();
+    assert!(
+        mean > 0.0 && (image.mean().g - mean).abs() < 1e-5 * mean,
+        "EXR {:?} vs summary {mean}",
+        image.mean()
+    );
+    let mut args = quick.to_vec();
+    args.extend(["--integrator", "path", "--output", "path.exr"]);
+    assert!(radiant(&dir, &args).status.success());
+    let path = radiant::io::read_exr(&dir.join("path.exr")).unwrap();
+    assert!(path.mean().g < 0.01 * image.mean().g, "path {:?} pmm {:?}", path.mean(), image.mean());
+    for bad in [["--prr-stop", "2"], ["--prr-stop", "-1s"], ["--source-threshold", "0"]] {
+        let mut args = quick.to_vec();
+        args.extend(["--integrator", "pmm", "--output", "bad.exr"]);
+        args.extend(bad);
+        let out = radiant(&dir, &args);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(!dir.join("bad.exr").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

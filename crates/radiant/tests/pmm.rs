@@ -8,8 +8,8 @@ use radiant::geom::Subdivision;
 use radiant::render::checkpoint::{Checkpoint, options_key, scene_fingerprint};
 use radiant::render::pmm::{INDIRECT, PmmSettings, PrrStop};
 use radiant::render::{
-    Adaptive, Budget, Film, Filter, Flow, Integrator, PathTracer, Progress, RenderOptions, RenderScene, RenderState,
-    Start, render_scene,
+    Adaptive, Budget, Film, Filter, Flow, Integrator, PathTracer, Progress, RenderOptions, RenderScene,
+    RenderState, Start, render_scene,
 };
 use radiant::scene::{Scene, builtin_scene};
 use std::time::Duration;
@@ -37,7 +37,12 @@ fn quick(scene: &Scene, high: Adaptive, low: Option<Adaptive>) -> PmmSettings {
 }
 
 fn pmm_options(settings: PmmSettings) -> RenderOptions {
-    RenderOptions { integrator: Integrator::Pmm(settings), budget: Budget::Samples(1), seed: 2, filter: Filter::Box }
+    RenderOptions {
+        integrator: Integrator::Pmm(settings),
+        budget: Budget::Samples(1),
+        seed: 2,
+        filter: Filter::Box,
+    }
 }
 
 fn run(scene: &Scene, options: &RenderOptions, start: Start, stop_at: usize) -> (Film, RenderState, bool) {
@@ -107,10 +112,12 @@ fn pmm_converges_to_the_path_image_without_specular_surfaces() {
     let mask: Vec<bool> = (0..w * h)
         .map(|k| {
             let (x, y) = (k % w, k / w);
-            !(-3..=3).any(|dy| (-3..=3).any(|dx| {
-                let (i, j) = (x + dx, y + dy);
-                (0..w).contains(&i) && (0..h).contains(&j) && light(i, j)
-            }))
+            !(-3..=3).any(|dy| {
+                (-3..=3).any(|dx| {
+                    let (i, j) = (x + dx, y + dy);
+                    (0..w).contains(&i) && (0..h).contains(&j) && light(i, j)
+                })
+            })
         })
         .collect();
     let pmm = quadrants(&film, &["hf", INDIRECT], &mask);
@@ -138,7 +145,10 @@ fn negative_light_leaves_no_negative_pixels() {
         assert!(image.pixels.iter().all(|p| p.is_finite() && p.min_component() >= 0.0), "{}", layer.name());
     }
     assert!(film.mean_image("direct_prr").unwrap().mean().luminance() > 0.0);
-    assert!(film.mean_image("caustic").unwrap().mean().luminance() > 0.0, "the spotlights' caustics are found");
+    assert!(
+        film.mean_image("caustic").unwrap().mean().luminance() > 0.0,
+        "the spotlights' caustics are found"
+    );
 }
 
 /// Stopped inside the radiosity view, the high-frequency and the
@@ -159,7 +169,8 @@ fn interrupted_and_resumed_pmm_is_bit_identical() {
         Flow::Continue
     };
     render_scene(&scene, &options, every(), &mut record).unwrap();
-    let stops: Vec<usize> = (0..3).filter_map(|k| passes.iter().position(|p| *p == k).map(|i| i + 2)).collect();
+    let stops: Vec<usize> =
+        (0..3).filter_map(|k| passes.iter().position(|p| *p == k).map(|i| i + 2)).collect();
     assert_eq!(stops.len(), 3, "three passes reported: {passes:?}");
     let (fp, key) = (scene_fingerprint(&RenderScene::new(&scene)), options_key(&options));
     let mut passes_seen = Vec::new();

@@ -112,7 +112,12 @@ const EXPECTED_RADIOSITY: u64 = 0x2959_babd_fe9d_a40e;
 fn light_tracing_splats_converge_to_the_path_traced_image() {
     use radiant::render::{Integrator, LightTracer, Start, render_scene};
     let scene = sized(builtin_scene("cornell-box").unwrap(), 32, 32);
-    let path = RenderOptions { budget: Budget::Samples(64), seed: 1, filter: Filter::Box, ..RenderOptions::default() };
+    let path = RenderOptions {
+        budget: Budget::Samples(64),
+        seed: 1,
+        filter: Filter::Box,
+        ..RenderOptions::default()
+    };
     let rs = RenderScene::new(&scene);
     let bvh = Bvh::new(rs.triangles());
     let film = render(&rs, &bvh, &path, &mut |_, _| Flow::Continue).unwrap().film;
@@ -128,14 +133,18 @@ fn light_tracing_splats_converge_to_the_path_traced_image() {
                 seed: 10 + seed,
                 ..path
             };
-            let out = render_scene(&scene, &options, Start::default(), &mut |_: &_, _: &_| Flow::Continue).unwrap();
+            let out =
+                render_scene(&scene, &options, Start::default(), &mut |_: &_, _: &_| Flow::Continue).unwrap();
             assert_eq!(out.film.layer("light").unwrap().light_paths(), 64 * 32 * 32);
             out.film.display_image().mean()
         })
         .collect();
     let light_mean = means.iter().fold(Rgb::BLACK, |a, m| a + *m) / 4.0;
-    let light_var = means.iter().fold(Rgb::BLACK, |a, m| a + (*m - light_mean) * (*m - light_mean)) / (3.0 * 4.0);
-    for ((p, l), var) in path_mean.to_array().into_iter().zip(light_mean.to_array()).zip((path_var + light_var).to_array()) {
+    let light_var =
+        means.iter().fold(Rgb::BLACK, |a, m| a + (*m - light_mean) * (*m - light_mean)) / (3.0 * 4.0);
+    for ((p, l), var) in
+        path_mean.to_array().into_iter().zip(light_mean.to_array()).zip((path_var + light_var).to_array())
+    {
         let sigma = var.sqrt();
         assert!((p - l).abs() < 4.0 * sigma, "path {path_mean:?}, light {light_mean:?} +- {sigma}");
         assert!(sigma < 0.02 * p, "precise enough to mean something: {sigma} of {p}");

@@ -132,8 +132,15 @@ impl Preview {
     }
 
     /// The camera pass begins (an interrupt of the radiosity pass is spent).
-    pub fn begin_camera(&self) {
+    fn begin_camera(&self) {
         self.begin(Pass::Camera, "relative RMS error vs seconds");
+    }
+
+    /// Pass `number` (0-based) of a multi-pass render, called `name`,
+    /// begins its camera samples: shown beside the stage on the page.
+    pub fn begin_pass(&self, number: usize, name: &str) {
+        self.begin_camera();
+        self.shared.update(|s| (s.pass_number, s.pass_name) = (number + 1, name.to_string()));
     }
 
     /// True once `FRAME_INTERVAL` has passed since the last publication.

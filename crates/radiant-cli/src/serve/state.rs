@@ -54,6 +54,10 @@ pub struct Controls {
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct Status {
     pub pass: Pass,
+    /// The multi-pass integrator's pass under way ("radiosity", "high
+    /// frequency", ...; empty for a single-pass render) and its number.
+    pub pass_name: String,
+    pub pass_number: usize,
     pub paused: bool,
     /// Seconds since the pass began.
     pub elapsed_s: f64,

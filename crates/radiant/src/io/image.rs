@@ -79,7 +79,9 @@ pub fn write_exr_layers(path: &Path, layers: &[(&str, &Image)]) -> Result<(), Im
     let parts: Vec<_> = layers
         .iter()
         .filter(|(_, image)| image.width as usize == w && image.height as usize == h)
-        .map(|(name, image)| Layer::new((w, h), LayerAttributes::named(*name), Encoding::FAST_LOSSLESS, rgb(image)))
+        .map(|(name, image)| {
+            Layer::new((w, h), LayerAttributes::named(*name), Encoding::FAST_LOSSLESS, rgb(image))
+        })
         .collect();
     let attributes = ImageAttributes::new(IntegerBounds::from_dimensions((w, h)));
     atomically(path, |tmp| {

@@ -24,8 +24,14 @@ use crate::render::{Camera, FovAxis};
 use serde::Deserialize;
 
 /// Names accepted by [`builtin`].
-pub const BUILTIN_SCENES: &[&str] =
-    &["cornell-box", "cornell-box-mitsuba", "pmm-room", "pmm-spot-wall", "pmm-mirror-caustic", "pmm-window-spot"];
+pub const BUILTIN_SCENES: &[&str] = &[
+    "cornell-box",
+    "cornell-box-mitsuba",
+    "pmm-room",
+    "pmm-spot-wall",
+    "pmm-mirror-caustic",
+    "pmm-window-spot",
+];
 
 /// A built-in scene by name.
 pub fn builtin_scene(name: &str) -> Result<Scene, SceneError> {

@@ -47,7 +47,9 @@ pub enum SceneError {
     MaterialCount { surfaces: usize, materials: usize },
     #[error("surface {surface:?} uses material index {index}, but there are {count} materials")]
     MaterialIndex { surface: String, index: usize, count: usize },
-    #[error("unknown built-in scene {0:?} (known: cornell-box, cornell-box-mitsuba, pmm-room, pmm-spot-wall, pmm-mirror-caustic, pmm-window-spot)")]
+    #[error(
+        "unknown built-in scene {0:?} (known: cornell-box, cornell-box-mitsuba, pmm-room, pmm-spot-wall, pmm-mirror-caustic, pmm-window-spot)"
+    )]
     UnknownBuiltin(String),
     #[error("emitter {index}: {message}")]
     Emitter { index: usize, message: String },

@@ -80,9 +80,17 @@ fn test_room() -> Recipe {
     ];
     let mut parts = vec![
         shell(v(0.0, 0.0, 0.0), v(6.0, 3.0, 5.0)),
-        part("floor", Shape::Rectangle { centre: v(3.0, 0.001, 2.5), u: v(0.0, 0.0, 2.5), v: v(3.0, 0.0, 0.0) }, 7),
+        part(
+            "floor",
+            Shape::Rectangle { centre: v(3.0, 0.001, 2.5), u: v(0.0, 0.0, 2.5), v: v(3.0, 0.0, 0.0) },
+            7,
+        ),
         ceiling_light(3.0, 3.0, 2.5, 0.3, Rgb::splat(25.0)),
-        part("mirror", Shape::Rectangle { centre: v(0.01, 1.4, 2.25), u: v(0.0, 0.6, 0.0), v: v(0.0, 0.0, 0.75) }, 2),
+        part(
+            "mirror",
+            Shape::Rectangle { centre: v(0.01, 1.4, 2.25), u: v(0.0, 0.6, 0.0), v: v(0.0, 0.0, 0.75) },
+            2,
+        ),
         part("chrome_sphere", Shape::Sphere { centre: v(3.9, 0.4, 1.4), radius: 0.4 }, 3),
         part("glass_sphere", Shape::Sphere { centre: v(2.0, 0.36, 1.6), radius: 0.35 }, 4),
         part("box", Shape::Cuboid { lo: v(4.3, 0.0, 2.8), hi: v(5.1, 0.8, 3.6), inward: false }, 5),
@@ -115,12 +123,25 @@ fn test_room() -> Recipe {
             beam_deg: 9.0,
         },
     ];
-    Recipe { materials, parts, spots, eye: v(5.6, 1.8, 4.8), target: v(2.0, 0.7, 2.0), fov_deg: 70.0, width: 320, height: 180 }
+    Recipe {
+        materials,
+        parts,
+        spots,
+        eye: v(5.6, 1.8, 4.8),
+        target: v(2.0, 0.7, 2.0),
+        fov_deg: 70.0,
+        width: 320,
+        height: 180,
+    }
 }
 
 /// The Fig. 8 room, 4 x 3 x 4 m: a spotlight on the back wall, a pole.
 fn spot_wall() -> Recipe {
-    let materials = vec![("walls", lambertian(0.75, 0.75, 0.75)), ("light", lambertian(0.0, 0.0, 0.0)), ("pole", lambertian(0.6, 0.6, 0.6))];
+    let materials = vec![
+        ("walls", lambertian(0.75, 0.75, 0.75)),
+        ("light", lambertian(0.0, 0.0, 0.0)),
+        ("pole", lambertian(0.6, 0.6, 0.6)),
+    ];
     let parts = vec![
         shell(v(0.0, 0.0, 0.0), v(4.0, 3.0, 4.0)),
         part("pole", Shape::Cylinder { p0: v(2.0, 0.0, 1.6), p1: v(2.0, 2.2, 1.6), radius: 0.06 }, 2),
@@ -132,7 +153,16 @@ fn spot_wall() -> Recipe {
         cone_deg: 15.0,
         beam_deg: 11.0,
     }];
-    Recipe { materials, parts, spots, eye: v(2.0, 1.5, 3.9), target: v(2.0, 0.7, 0.5), fov_deg: 75.0, width: 256, height: 192 }
+    Recipe {
+        materials,
+        parts,
+        spots,
+        eye: v(2.0, 1.5, 3.9),
+        target: v(2.0, 0.7, 0.5),
+        fov_deg: 75.0,
+        width: 256,
+        height: 192,
+    }
 }
 
 /// The mirror-caustic room, 4 x 3 x 4 m, or (with `window`) its
@@ -158,7 +188,12 @@ fn mirror_caustic(window: bool) -> Recipe {
         parts.push(wall("front", v(2.0, 1.5, 4.0), v(0.0, 1.5, 0.0), v(2.0, 0.0, 0.0)));
         // Left wall (x = 0, facing +x: u x v = +x with u = +y, v = +z) around the window.
         let left = |name, ya: f64, yb: f64, za: f64, zb: f64| {
-            wall(name, v(0.0, 0.5 * (ya + yb), 0.5 * (za + zb)), v(0.0, 0.5 * (yb - ya), 0.0), v(0.0, 0.0, 0.5 * (zb - za)))
+            wall(
+                name,
+                v(0.0, 0.5 * (ya + yb), 0.5 * (za + zb)),
+                v(0.0, 0.5 * (yb - ya), 0.0),
+                v(0.0, 0.0, 0.5 * (zb - za)),
+            )
         };
         parts.push(left("left_low", 0.0, y0, 0.0, 4.0));
         parts.push(left("left_high", y1, 3.0, 0.0, 4.0));
@@ -166,10 +201,18 @@ fn mirror_caustic(window: bool) -> Recipe {
         parts.push(left("left_front", y0, y1, z1, 4.0));
     } else {
         parts.push(shell(v(0.0, 0.0, 0.0), v(4.0, 3.0, 4.0)));
-        let mirror = Shape::Rectangle { centre: v(0.01, 0.5 * (y0 + y1), 0.5 * (z0 + z1)), u: v(0.0, 0.5 * (y1 - y0), 0.0), v: v(0.0, 0.0, 0.5 * (z1 - z0)) };
+        let mirror = Shape::Rectangle {
+            centre: v(0.01, 0.5 * (y0 + y1), 0.5 * (z0 + z1)),
+            u: v(0.0, 0.5 * (y1 - y0), 0.0),
+            v: v(0.0, 0.0, 0.5 * (z1 - z0)),
+        };
         parts.push(part("mirror", mirror, 2));
     }
-    parts.push(part("floor", Shape::Rectangle { centre: v(2.0, 0.001, 2.0), u: v(0.0, 0.0, 2.0), v: v(2.0, 0.0, 0.0) }, 3));
+    parts.push(part(
+        "floor",
+        Shape::Rectangle { centre: v(2.0, 0.001, 2.0), u: v(0.0, 0.0, 2.0), v: v(2.0, 0.0, 0.0) },
+        3,
+    ));
     let (position, target) = (v(3.0, 2.8, 2.0), v(0.01, 1.0, 2.0));
     // The mirror plane is x = 0.01: the image of the spot.
     let mirrored = |p: Vec3| v(0.02 - p.x, p.y, p.z);
@@ -180,5 +223,14 @@ fn mirror_caustic(window: bool) -> Recipe {
         cone_deg: 6.0,
         beam_deg: 4.5,
     };
-    Recipe { materials, parts, spots: vec![spot], eye: v(3.2, 1.7, 3.9), target: v(1.2, 0.4, 1.6), fov_deg: 70.0, width: 256, height: 192 }
+    Recipe {
+        materials,
+        parts,
+        spots: vec![spot],
+        eye: v(3.2, 1.7, 3.9),
+        target: v(1.2, 0.4, 1.6),
+        fov_deg: 70.0,
+        width: 256,
+        height: 192,
+    }
 }

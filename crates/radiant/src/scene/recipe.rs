@@ -26,12 +26,27 @@ pub const CYLINDER_SEGMENTS: usize = 12;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
     /// The parallelogram `centre ± u ± v`, facing `u x v`.
-    Rectangle { centre: Vec3, u: Vec3, v: Vec3 },
+    Rectangle {
+        centre: Vec3,
+        u: Vec3,
+        v: Vec3,
+    },
     /// The axis-aligned box `[lo, hi]`, facing out (or in, for a room).
-    Cuboid { lo: Vec3, hi: Vec3, inward: bool },
-    Sphere { centre: Vec3, radius: f64 },
+    Cuboid {
+        lo: Vec3,
+        hi: Vec3,
+        inward: bool,
+    },
+    Sphere {
+        centre: Vec3,
+        radius: f64,
+    },
     /// An open tube from `p0` to `p1`.
-    Cylinder { p0: Vec3, p1: Vec3, radius: f64 },
+    Cylinder {
+        p0: Vec3,
+        p1: Vec3,
+        radius: f64,
+    },
 }
 
 /// A named shape with a material (index into the recipe's materials) and
@@ -72,7 +87,9 @@ impl Shape {
     /// The shape's polygons, counter-clockwise seen from their front.
     pub fn polygons(&self) -> Vec<Vec<Vec3>> {
         match *self {
-            Shape::Rectangle { centre, u, v } => vec![vec![centre - u - v, centre + u - v, centre + u + v, centre - u + v]],
+            Shape::Rectangle { centre, u, v } => {
+                vec![vec![centre - u - v, centre + u - v, centre + u + v, centre - u + v]]
+            }
             Shape::Cuboid { lo, hi, inward } => cuboid(lo, hi, inward),
             Shape::Sphere { centre, radius } => sphere(centre, radius),
             Shape::Cylinder { p0, p1, radius } => cylinder(p0, p1, radius),
@@ -111,7 +128,8 @@ fn sphere(centre: Vec3, radius: f64) -> Vec<Vec<Vec3>> {
     let mut out = Vec::new();
     for ring in 0..RINGS {
         for seg in 0..SEGMENTS {
-            let mut p = vec![point(ring, seg), point(ring + 1, seg), point(ring + 1, seg + 1), point(ring, seg + 1)];
+            let mut p =
+                vec![point(ring, seg), point(ring + 1, seg), point(ring + 1, seg + 1), point(ring, seg + 1)];
             if ring == 0 {
                 p.remove(0);
             } else if ring == RINGS - 1 {
@@ -131,7 +149,9 @@ fn cylinder(p0: Vec3, p1: Vec3, radius: f64) -> Vec<Vec<Vec3>> {
         let phi = TAU * k as f64 / CYLINDER_SEGMENTS as f64;
         radius * (phi.cos() * a + phi.sin() * b)
     };
-    (0..CYLINDER_SEGMENTS).map(|k| vec![p0 + ring(k), p0 + ring(k + 1), p1 + ring(k + 1), p1 + ring(k)]).collect()
+    (0..CYLINDER_SEGMENTS)
+        .map(|k| vec![p0 + ring(k), p0 + ring(k + 1), p1 + ring(k + 1), p1 + ring(k)])
+        .collect()
 }
 
 impl Recipe {
@@ -158,10 +178,14 @@ impl Recipe {
                 falloff_start_deg: spot.beam_deg,
             });
         }
-        let materials =
-            self.materials.iter().map(|(name, m)| NamedMaterial { name: (*name).into(), material: *m, spectrum: None }).collect();
-        let camera = Camera::new(self.eye, self.target, Vec3::Y, self.fov_deg, FovAxis::X, self.width, self.height)
-            .map_err(|e| SceneError::Emitter { index: 0, message: format!("camera: {e}") })?;
+        let materials = self
+            .materials
+            .iter()
+            .map(|(name, m)| NamedMaterial { name: (*name).into(), material: *m, spectrum: None })
+            .collect();
+        let camera =
+            Camera::new(self.eye, self.target, Vec3::Y, self.fov_deg, FovAxis::X, self.width, self.height)
+                .map_err(|e| SceneError::Emitter { index: 0, message: format!("camera: {e}") })?;
         Scene::new(mesh, materials, assign, emitters, camera)
     }
 
@@ -184,15 +208,23 @@ impl Recipe {
         );
         for (name, m) in &self.materials {
             let body = match m {
-                Material::Lambertian(l) => format!("type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/>", rgb(l.reflectance)),
+                Material::Lambertian(l) => {
+                    format!("type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/>", rgb(l.reflectance))
+                }
                 Material::Mirror(r) => format!(
                     "type=\"conductor\"><string name=\"material\" value=\"none\"/><rgb name=\"specular_reflectance\" value=\"{}\"/>",
                     rgb(r.reflectance)
                 ),
                 Material::Dielectric(d) => {
-                    format!("type=\"dielectric\"><float name=\"int_ior\" value=\"{}\"/><float name=\"ext_ior\" value=\"1\"/>", d.ior)
+                    format!(
+                        "type=\"dielectric\"><float name=\"int_ior\" value=\"{}\"/><float name=\"ext_ior\" value=\"1\"/>",
+                        d.ior
+                    )
                 }
-                other => format!("type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/>", rgb(other.split().weak)),
+                other => format!(
+                    "type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/>",
+                    rgb(other.split().weak)
+                ),
             };
             let _ = writeln!(x, "    <bsdf id=\"{name}\" {body}</bsdf>");
         }
@@ -215,7 +247,10 @@ impl Recipe {
                     )
                 }
                 Shape::Sphere { centre, radius } => {
-                    format!("type=\"sphere\">\n        <point name=\"center\" value=\"{}\"/><float name=\"radius\" value=\"{radius}\"/>", v(centre))
+                    format!(
+                        "type=\"sphere\">\n        <point name=\"center\" value=\"{}\"/><float name=\"radius\" value=\"{radius}\"/>",
+                        v(centre)
+                    )
                 }
                 Shape::Cylinder { p0, p1, radius } => format!(
                     "type=\"cylinder\">\n        <point name=\"p0\" value=\"{}\"/><point name=\"p1\" value=\"{}\"/><float name=\"radius\" value=\"{radius}\"/>",
@@ -224,10 +259,14 @@ impl Recipe {
                 ),
             };
             let emitter = part.radiance.map_or(String::new(), |l| {
-                format!("\n        <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>", rgb(l))
+                format!(
+                    "\n        <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                    rgb(l)
+                )
             });
             let material = self.materials[part.material].0;
-            let _ = writeln!(x, "    <shape {shape}\n        <ref id=\"{material}\"/>{emitter}\n    </shape>");
+            let _ =
+                writeln!(x, "    <shape {shape}\n        <ref id=\"{material}\"/>{emitter}\n    </shape>");
         }
         for s in &self.spots {
             let _ = writeln!(

@@ -99,7 +99,8 @@ function drawPlot(s) {
 function onStatus(s) {
   status = s;
   const pass = $("pass");
-  pass.textContent = s.paused ? `${s.pass} (paused)` : s.pass;
+  const stage = s.pass_name ? `${s.pass}: pass ${s.pass_number} ${s.pass_name}` : s.pass;
+  pass.textContent = s.paused ? `${stage} (paused)` : stage;
   pass.dataset.pass = s.pass;
   $("pause").textContent = s.paused ? "Resume" : "Pause";
   $("interrupt").disabled = s.pass !== "radiosity";

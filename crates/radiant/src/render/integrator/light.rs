@@ -12,16 +12,16 @@
 //! seen by the camera only through a delta surface (a mirror's image of
 //! a light) are not found; the path tracer finds those.
 
+use super::Budget;
 use super::path_loop::{spawn, vertex, visible};
 use super::technique::{PassPlan, Technique};
-use super::Budget;
 use crate::accel::{Ray, RayCaster};
 use crate::geom::Vec3;
 use crate::material::{Material, Rgb};
+use crate::render::Camera;
 use crate::render::film::{FilmLayout, LayerKind, Term};
 use crate::render::geometry::RenderScene;
 use crate::render::sampler::Sampler;
-use crate::render::Camera;
 
 /// The layer light paths splat into.
 pub const LIGHT_LAYER: &str = "light";
@@ -65,7 +65,13 @@ pub(crate) struct LightTechnique<'a, C: RayCaster + ?Sized> {
 impl<C: RayCaster + ?Sized> LightTechnique<'_, C> {
     /// Splats what the camera sees of point `p` (normal `n`) sending
     /// radiance `radiance(ω_cam)` toward it.
-    fn connect(&self, p: Vec3, n: Vec3, radiance: impl Fn(Vec3) -> Rgb, splat: &mut dyn FnMut(f64, f64, Rgb)) {
+    fn connect(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        radiance: impl Fn(Vec3) -> Rgb,
+        splat: &mut dyn FnMut(f64, f64, Rgb),
+    ) {
         let camera: &Camera = self.scene.camera();
         let Some((x, y, importance)) = camera.project(p) else { return };
         let to_eye = camera.eye() - p;
@@ -86,11 +92,19 @@ impl<C: RayCaster + ?Sized> LightTechnique<'_, C> {
 
 impl<C: RayCaster + ?Sized> Technique for LightTechnique<'_, C> {
     fn layout(&self) -> FilmLayout {
-        FilmLayout { layers: vec![(LIGHT_LAYER.into(), LayerKind::Light)], develop: vec![Term::shown(LIGHT_LAYER)] }
+        FilmLayout {
+            layers: vec![(LIGHT_LAYER.into(), LayerKind::Light)],
+            develop: vec![Term::shown(LIGHT_LAYER)],
+        }
     }
 
     fn passes(&self) -> Vec<PassPlan> {
-        vec![PassPlan { name: "light tracing", camera_layers: vec![], light_layer: Some(LIGHT_LAYER), budget: self.budget }]
+        vec![PassPlan {
+            name: "light tracing",
+            camera_layers: vec![],
+            light_layer: Some(LIGHT_LAYER),
+            budget: self.budget,
+        }]
     }
 
     fn sample(&self, _pass: usize, _ray: Ray, _s: &mut Sampler, _out: &mut [Rgb]) {}

@@ -370,7 +370,8 @@ pub fn render_scene(
         Integrator::Light(tracer) => {
             let rs = RenderScene::new(scene);
             let bvh = Bvh::new(rs.triangles());
-            let mut technique = light::LightTechnique { tracer, scene: &rs, caster: &bvh, budget: options.budget };
+            let mut technique =
+                light::LightTechnique { tracer, scene: &rs, caster: &bvh, budget: options.budget };
             drive(&mut technique, scene.camera(), options, start, observer)
         }
         Integrator::Pmm(settings) => {

@@ -111,7 +111,10 @@ impl CausticMap {
     }
 
     fn pixel_of(&self, u: f64, v: f64) -> (usize, usize) {
-        (((u * self.n_u as f64) as usize).min(self.n_u - 1), ((v * self.n_v as f64) as usize).min(self.n_v - 1))
+        (
+            ((u * self.n_u as f64) as usize).min(self.n_u - 1),
+            ((v * self.n_v as f64) as usize).min(self.n_v - 1),
+        )
     }
 
     /// Reconstructs the irradiance from the photons with kernels grown to
@@ -159,7 +162,8 @@ impl CausticMap {
             let (x, y) = ((i as f64 + 0.5 - cu) / ru, (j as f64 + 0.5 - cv) / rv);
             (1.0 - (x * x + y * y).sqrt()).max(0.0)
         };
-        let total: f64 = (j0..j1).flat_map(|j| (i0..i1).map(move |i| (i, j))).map(|(i, j)| weight(i, j)).sum();
+        let total: f64 =
+            (j0..j1).flat_map(|j| (i0..i1).map(move |i| (i, j))).map(|(i, j)| weight(i, j)).sum();
         if total <= 0.0 {
             let (i, j) = self.pixel_of(cu / nu as f64, cv / nv as f64);
             self.irradiance[j * nu + i] += irradiance_sum;
@@ -188,7 +192,8 @@ impl CausticMap {
         for j in 0..nv {
             for i in 0..nu {
                 sat[(j + 1) * (nu + 1) + i + 1] =
-                    counts[j * nu + i] + sat[j * (nu + 1) + i + 1] + sat[(j + 1) * (nu + 1) + i] - sat[j * (nu + 1) + i];
+                    counts[j * nu + i] + sat[j * (nu + 1) + i + 1] + sat[(j + 1) * (nu + 1) + i]
+                        - sat[j * (nu + 1) + i];
             }
         }
         sat
@@ -209,7 +214,8 @@ impl CausticMap {
         let (i1, j1) = ((i + 1).min(self.n_u - 1), (j + 1).min(self.n_v - 1));
         let (fx, fy) = (x - i as f64, y - j as f64);
         let at = |i: usize, j: usize| self.irradiance[j * self.n_u + i];
-        (at(i, j) * (1.0 - fx) + at(i1, j) * fx) * (1.0 - fy) + (at(i, j1) * (1.0 - fx) + at(i1, j1) * fx) * fy
+        (at(i, j) * (1.0 - fx) + at(i1, j) * fx) * (1.0 - fy)
+            + (at(i, j1) * (1.0 - fx) + at(i1, j1) * fx) * fy
     }
 
     /// The integral of the reconstructed irradiance over the map (W).
@@ -300,7 +306,10 @@ mod tests {
                     let [a, b] = s.next_2d();
                     let r = sigma * (-2.0 * (1.0 - a).ln()).sqrt();
                     let phi = 2.0 * std::f64::consts::PI * b;
-                    map.deposit(Vec3::new(0.5 + r * phi.cos(), 0.5 + r * phi.sin(), 0.0), Rgb::splat(1.0 / n as f64));
+                    map.deposit(
+                        Vec3::new(0.5 + r * phi.cos(), 0.5 + r * phi.sin(), 0.0),
+                        Rgb::splat(1.0 / n as f64),
+                    );
                 }
                 map.reconstruct(k);
                 map.irradiance(Vec3::new(0.5, 0.5, 0.0)).g / peak
@@ -320,7 +329,10 @@ mod tests {
             .sum::<f64>()
             / (h * h / 6.0);
         let second_order = 1.0 - 0.15 * (h / sigma).powi(2);
-        assert!(cone < 0.97 && (cone - second_order).abs() < 0.01, "fixed-kernel bias {cone} vs {second_order}");
+        assert!(
+            cone < 0.97 && (cone - second_order).abs() < 0.01,
+            "fixed-kernel bias {cone} vs {second_order}"
+        );
         assert!((mean - 1.0).abs() < 0.25 * (1.0 - cone), "{mean} +- {sd}, fixed kernel {cone}");
     }
 }

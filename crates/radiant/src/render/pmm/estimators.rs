@@ -27,10 +27,10 @@
 //!   direct light did not cover: I_final - I_int for a reflector, its
 //!   reflected light for an emitter) (Fig. 5e).
 
+use super::photons::CausticLookup;
 use super::world::{interpolate, part_weights, strong_part, weak_part};
 use crate::accel::RayCaster;
 use crate::material::{Material, Rgb};
-use super::photons::CausticLookup;
 use crate::render::integrator::path::power_heuristic;
 use crate::render::integrator::path_loop::{Next, Vertex, VertexPolicy, Walk, spawn, visible};
 use crate::render::{LightSet, RenderScene, Sampler};
@@ -129,7 +129,15 @@ pub(crate) struct RadiosityView<'a> {
 impl VertexPolicy for RadiosityView<'_> {
     type Out = Rgb;
 
-    fn visit<C: RayCaster + ?Sized>(&self, scene: &RenderScene, caster: &C, v: &Vertex, walk: &Walk, s: &mut Sampler, out: &mut Rgb) -> Next {
+    fn visit<C: RayCaster + ?Sized>(
+        &self,
+        scene: &RenderScene,
+        caster: &C,
+        v: &Vertex,
+        walk: &Walk,
+        s: &mut Sampler,
+        out: &mut Rgb,
+    ) -> Next {
         if !v.faces_path() {
             return Next::Stop;
         }
@@ -235,7 +243,8 @@ impl VertexPolicy for LowFrequencyPass<'_> {
         match choose(v.material, walk.depth == 1, s.next_1d()) {
             Part::Weak(p) if !out.bounced => {
                 out.bounced = true;
-                weak_part(v.material).map_or(Next::Stop, |weak| Next::Scatter { material: weak, scale: 1.0 / p })
+                weak_part(v.material)
+                    .map_or(Next::Stop, |weak| Next::Scatter { material: weak, scale: 1.0 / p })
             }
             Part::Weak(p) => {
                 out.indirect += walk.beta / p * interpolate(self.lookup, v.triangle, v.uv);

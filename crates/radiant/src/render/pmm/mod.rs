@@ -114,7 +114,10 @@ impl Default for PmmSettings {
     fn default() -> Self {
         PmmSettings {
             radiosity: RadiositySettings {
-                hemicube: crate::formfactor::hemicube::HemicubeOptions { resolution: 100, ..Default::default() },
+                hemicube: crate::formfactor::hemicube::HemicubeOptions {
+                    resolution: 100,
+                    ..Default::default()
+                },
                 ..RadiositySettings::default()
             },
             prr_stop: PrrStop { unshot_fraction: 0.05, seconds: None },
@@ -245,13 +248,16 @@ impl<'a> Pmm<'a> {
         let shooter = self.shooter()?;
         let system = &self.world.system;
         let mut prr = ProgressiveRefinement::resume(system, &shooter, state);
-        let ended = prr::shoot(&mut prr, rule, &mut shot_total, &mut |report, state| {
-            match control(&Stage::Shot { report, system, state }) {
+        let ended =
+            prr::shoot(&mut prr, rule, &mut shot_total, &mut |report, state| match control(&Stage::Shot {
+                report,
+                system,
+                state,
+            }) {
                 StageFlow::Continue => (Flow::Continue, false),
                 StageFlow::EndStage => (Flow::Stop, false),
                 StageFlow::Stop => (Flow::Stop, true),
-            }
-        });
+            });
         let summary = format!(
             "radiosity ({}): {} patches, {} elements, {} shots, unshot {:.3e}",
             if pass == 0 { "I_int" } else { "I_final" },
@@ -280,7 +286,10 @@ impl<'a> Pmm<'a> {
     }
 
     /// Reclassification, negative light and caustic maps.
-    fn high_frequency_prepass(&mut self, control: &mut dyn FnMut(&Stage) -> StageFlow) -> Result<Prepared, RenderError> {
+    fn high_frequency_prepass(
+        &mut self,
+        control: &mut dyn FnMut(&Stage) -> StageFlow,
+    ) -> Result<Prepared, RenderError> {
         control(&Stage::Begin { pass: 1, name: "sources" });
         let shooter = self.shooter()?;
         let sources = Sources::new(
@@ -299,10 +308,11 @@ impl<'a> Pmm<'a> {
         let s = &self.settings;
         self.maps = photons::caustic_maps(&self.world, &sources.lights, s.photons, s.neighbours as usize);
         let summary = format!(
-            "sources: {} emitter and {} reflector patches, {} delta lights; {} caustic photons on {} maps",
+            "sources: {} emitter and {} reflector patches, {} delta lights (negative light excess {:.1e}); {} caustic photons on {} maps",
             sources.emitters,
             sources.reflectors,
             self.scene.emitters().iter().filter(|e| !matches!(e, crate::scene::Emitter::Area { .. })).count(),
+            sources.excess,
             self.maps.iter().flatten().map(CausticMap::photons).sum::<usize>(),
             self.maps.iter().flatten().filter(|m| m.photons() > 0).count()
         );
@@ -318,7 +328,8 @@ impl<'a> Pmm<'a> {
 
 impl Technique for Pmm<'_> {
     fn layout(&self) -> FilmLayout {
-        let names = [RADIOSITY, HIGH_FREQUENCY, EMISSION, DIRECT, CAUSTIC, DIRECT_PRR, INDIRECT_PRR, INDIRECT];
+        let names =
+            [RADIOSITY, HIGH_FREQUENCY, EMISSION, DIRECT, CAUSTIC, DIRECT_PRR, INDIRECT_PRR, INDIRECT];
         FilmLayout {
             layers: names.iter().map(|n| (n.to_string(), LayerKind::Camera)).collect(),
             develop: vec![
@@ -414,7 +425,8 @@ mod tests {
     fn negative_light_cancels_what_the_sources_delivered() {
         let scene = crate::scene::builtin_scene("pmm-room").unwrap();
         let side = scene.mesh().bounds().extent().length() / 5.0;
-        let mut settings = PmmSettings { specular_rays: 64, delta_rays: 2048, photons: 1000, ..PmmSettings::default() };
+        let mut settings =
+            PmmSettings { specular_rays: 64, delta_rays: 2048, photons: 1000, ..PmmSettings::default() };
         settings.radiosity.patches = Subdivision { factor: 1, max_area: Some(side * side) };
         settings.radiosity.hemicube.resolution = 48;
         let mut pmm = Pmm::new(&scene, settings).unwrap();

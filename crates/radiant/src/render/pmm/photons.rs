@@ -13,8 +13,8 @@ use super::caustic::{CausticMap, resolution};
 use super::prr::follow_specular;
 use super::world::World;
 use crate::accel::{Ray, RayCaster};
-use crate::material::Rgb;
 use crate::geom::Vec3;
+use crate::material::Rgb;
 use crate::render::integrator::path_loop::{spawn, vertex};
 use crate::render::{LightSet, Sampler};
 use rayon::prelude::*;
@@ -67,7 +67,12 @@ fn footprints(world: &World) -> Vec<Option<f64>> {
 /// The caustic maps of every scene polygon with a diffuse-like part,
 /// filled with `photons` photons from `sources` and reconstructed with
 /// `neighbours`-photon kernels. `None` for polygons without a map.
-pub(crate) fn caustic_maps(world: &World, sources: &LightSet, photons: u64, neighbours: usize) -> Vec<Option<CausticMap>> {
+pub(crate) fn caustic_maps(
+    world: &World,
+    sources: &LightSet,
+    photons: u64,
+    neighbours: usize,
+) -> Vec<Option<CausticMap>> {
     let seen = footprints(world);
     let mut maps: Vec<Option<CausticMap>> = world
         .polygons

@@ -28,7 +28,9 @@ use crate::formfactor::FormFactorRow;
 use crate::formfactor::hemicube::HemicubeOptions;
 use crate::material::{Frame, Rgb, cosine_hemisphere};
 use crate::progress::Flow;
-use crate::radiosity::{HemicubeShooter, HemicubeShooterWorkspace, ProgressiveState, RadiosityScene, Shooter};
+use crate::radiosity::{
+    HemicubeShooter, HemicubeShooterWorkspace, ProgressiveState, RadiosityScene, Shooter,
+};
 use crate::render::integrator::light::flux_scale;
 use crate::render::integrator::path_loop::{spawn, vertex};
 use crate::render::{LightSet, Sampler};
@@ -73,7 +75,9 @@ impl<'w> ExtendedShooter<'w> {
             let p = point_on(polygon.polygon.vertices(), s.next_2d());
             let d = frame.to_world(cosine_hemisphere(s.next_2d()));
             let ray = Ray::new((p + scene.epsilon() * polygon.normal).as_vec3(), d.as_vec3());
-            follow_specular(self.world, ray, 1.0 / self.rays as f64, &mut s, &mut |e, _, w| hits.push((e, w)));
+            follow_specular(self.world, ray, 1.0 / self.rays as f64, &mut s, &mut |e, _, w| {
+                hits.push((e, w))
+            });
         }
         hits
     }
@@ -164,8 +168,16 @@ pub(crate) fn delta_irradiance(world: &World, emitters: &[Emitter], rays: u32) -
                 let ls = lights.sample(x.centroid + world.scene.epsilon() * x.normal, [0.5, 0.5]);
                 let Some(ls) = ls else { return Rgb::BLACK };
                 let cos = ls.wi.dot(x.normal);
-                let from = Ray::new((x.centroid + world.scene.epsilon() * x.normal).as_vec3(), ls.wi.as_vec3());
-                if cos <= 0.0 || !crate::render::integrator::path_loop::visible(&world.scene, &world.bvh, &from, ls.point) {
+                let from =
+                    Ray::new((x.centroid + world.scene.epsilon() * x.normal).as_vec3(), ls.wi.as_vec3());
+                if cos <= 0.0
+                    || !crate::render::integrator::path_loop::visible(
+                        &world.scene,
+                        &world.bvh,
+                        &from,
+                        ls.point,
+                    )
+                {
                     return Rgb::BLACK;
                 }
                 ls.radiance * cos
@@ -209,8 +221,11 @@ pub(crate) fn add_delta_shot(system: &RadiosityScene, state: &mut ProgressiveSta
             state.unshot[owner * 3 + b] += delta * x.area / patches[owner].area;
         }
     }
-    state.initial_unshot_power =
-        patches.iter().enumerate().map(|(p, x)| x.area * state.unshot[p * 3..][..3].iter().sum::<f64>()).sum();
+    state.initial_unshot_power = patches
+        .iter()
+        .enumerate()
+        .map(|(p, x)| x.area * state.unshot[p * 3..][..3].iter().sum::<f64>())
+        .sum();
 }
 
 /// Why a shooting stage ended.
@@ -239,7 +254,8 @@ pub(crate) fn shoot<S: Shooter>(
             Some(n) if shots >= n => return Ended::Rule,
             Some(_) => {}
             None if shots >= floor
-                && (prr.unshot_fraction() <= stop || seconds.is_some_and(|t| start.elapsed().as_secs_f64() >= t)) =>
+                && (prr.unshot_fraction() <= stop
+                    || seconds.is_some_and(|t| start.elapsed().as_secs_f64() >= t)) =>
             {
                 return Ended::Rule;
             }

@@ -102,7 +102,8 @@ impl Sources {
         let largest = reflected.iter().copied().fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         let excess = reflected.iter().zip(&negative).map(|(r, n)| (n - r) / largest).fold(0.0, f64::max);
         let kept: Vec<f64> = reflected.iter().zip(&negative).map(|(r, n)| ((r - n).max(0.0)) / PI).collect();
-        let removed: Vec<f64> = reflected.iter().zip(&negative).map(|(r, n)| n.min(*r).max(0.0) / PI).collect();
+        let removed: Vec<f64> =
+            reflected.iter().zip(&negative).map(|(r, n)| n.min(*r).max(0.0) / PI).collect();
         let lights = source_lights(world, &nee_radiosity, emitters);
         let reflectors = (0..is_source.len()).filter(|&p| is_source[p] && !emits(p)).count();
         let emitters = (0..is_source.len()).filter(|&p| is_source[p] && emits(p)).count();
@@ -166,6 +167,7 @@ fn source_lights(world: &World, nee_radiosity: &[f64], emitters: &[Emitter]) -> 
             info.push(TriangleInfo { emission: l, ..*world.scene.triangle(k) });
         }
     }
-    let delta: Vec<Emitter> = emitters.iter().filter(|e| !matches!(e, Emitter::Area { .. })).cloned().collect();
+    let delta: Vec<Emitter> =
+        emitters.iter().filter(|e| !matches!(e, Emitter::Area { .. })).cloned().collect();
     LightSet::new(&corners, &info, &delta)
 }

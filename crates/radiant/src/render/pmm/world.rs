@@ -80,8 +80,13 @@ impl World {
     /// the welded vertices.
     pub fn corners(&self, values: &[f64]) -> Vec<[Rgb; 3]> {
         let points = self.cells.point_average(values, 3);
-        let at = |p: u32| Rgb::new(points[p as usize * 3], points[p as usize * 3 + 1], points[p as usize * 3 + 2]);
-        self.cells.cells.iter().flat_map(|c| (1..c.len().saturating_sub(1)).map(move |k| [at(c[0]), at(c[k]), at(c[k + 1])])).collect()
+        let at =
+            |p: u32| Rgb::new(points[p as usize * 3], points[p as usize * 3 + 1], points[p as usize * 3 + 2]);
+        self.cells
+            .cells
+            .iter()
+            .flat_map(|c| (1..c.len().saturating_sub(1)).map(move |k| [at(c[0]), at(c[k]), at(c[k + 1])]))
+            .collect()
     }
 }
 
@@ -122,8 +127,9 @@ pub(crate) fn part_weights(m: &Material) -> (f64, f64) {
 
 /// A uniform point on polygon `vertices` (a convex fan) from `u`.
 pub(crate) fn point_on(vertices: &[Vec3], u: [f64; 2]) -> Vec3 {
-    let fans: Vec<f64> =
-        (1..vertices.len() - 1).map(|k| 0.5 * (vertices[k] - vertices[0]).cross(vertices[k + 1] - vertices[0]).length()).collect();
+    let fans: Vec<f64> = (1..vertices.len() - 1)
+        .map(|k| 0.5 * (vertices[k] - vertices[0]).cross(vertices[k + 1] - vertices[0]).length())
+        .collect();
     let total: f64 = fans.iter().sum();
     let mut pick = u[0] * total;
     let mut k = 0;
