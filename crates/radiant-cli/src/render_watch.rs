@@ -30,6 +30,7 @@ pub struct Watch<'a> {
     pub stop_fraction: f64,
     pub write_error: Option<anyhow::Error>,
     bar: Option<Bar>,
+    started: Instant,
     stage_start: Instant,
     last_write: Instant,
     last_checkpoint: Instant,
@@ -54,6 +55,7 @@ impl<'a> Watch<'a> {
             stop_fraction: 0.0,
             write_error: None,
             bar: None,
+            started: now,
             stage_start: now,
             last_write: now,
             last_checkpoint: now,
@@ -160,7 +162,12 @@ impl Observer for Watch<'_> {
             p.begin_pass(pass, plan.name);
         }
         if !self.quiet && pass > 0 {
-            eprintln!("pass {}: {}", pass + 1, plan.name);
+            eprintln!(
+                "pass {}: {} (from {:.2} s)",
+                pass + 1,
+                plan.name,
+                self.started.elapsed().as_secs_f64()
+            );
         }
     }
 }
