@@ -14,7 +14,7 @@ the image of any --mask-quad (four world points), e.g. a mirror.
 
 Usage: pmm_error_time.py RADIANT OUT_DIR --builtin NAME --reference REF.exr
        [--mitsuba XML --mitsuba-reference REF.exr] [--budgets 2,8,30]
-       [--mask-quad x,y,z;x,y,z;x,y,z;x,y,z] [--pmm-args "..."]
+       [--mask-quad x,y,z;x,y,z;x,y,z;x,y,z] [--pmm-args "..."] [--mitsuba-variant scalar_rgb]
 Needs numpy and the mitsuba package (its Bitmap reads the EXRs).
 """
 
@@ -37,6 +37,7 @@ def parse_args():
     p.add_argument("--reference", required=True)
     p.add_argument("--mitsuba")
     p.add_argument("--mitsuba-reference")
+    p.add_argument("--mitsuba-variant", default="llvm_ad_rgb")
     p.add_argument("--budgets", default="2,8,30")
     p.add_argument("--mask-quad", action="append", default=[])
     p.add_argument("--pmm-args", default="")
@@ -137,7 +138,8 @@ def main():
     if args.mitsuba:
         mref = read_exr(mi, args.mitsuba_reference or args.reference)
         helper = os.path.join(os.path.dirname(__file__), "mitsuba_equal_time.py")
-        out = subprocess.run([sys.executable, helper, args.mitsuba, args.out_dir, "--budgets", args.budgets],
+        out = subprocess.run([sys.executable, helper, args.mitsuba, args.out_dir, "--budgets", args.budgets,
+                              "--variant", args.mitsuba_variant],
                              check=True, capture_output=True, text=True)
         for line in out.stdout.strip().splitlines():
             m = json.loads(line)

@@ -22,7 +22,8 @@
 //!   highlight paths, E s* L) are counted as emission, with light sampling
 //!   and MIS at glossy vertices.
 //! - Low frequency: at x one diffuse-like direction is sampled; at the
-//!   next diffuse-like choice y the trial is `I_prr(y)`: `B_final / π` for
+//!   next diffuse-like vertex y the trial is `I_prr(y)`, taken whole (the
+//!   specular-like part of y is followed by roulette): `B_final / π` for
 //!   a non-source, `(B_final - π L_nee) / π` for a source (its part the
 //!   direct light did not cover: I_final - I_int for a reflector, its
 //!   reflected light for an emitter) (Fig. 5e).
@@ -225,6 +226,32 @@ pub(crate) struct LowFrequencyPass<'a> {
     pub lookup: &'a [[Rgb; 3]],
 }
 
+impl LowFrequencyPass<'_> {
+    /// A vertex after the diffuse-like bounce: its whole diffuse-like
+    /// radiance is the lookup `I_prr`, taken at every trial, and only the
+    /// specular-like part is followed, with probability ρ_h,ave (eq. 11's
+    /// roulette restricted to the part that needs more rays). Choosing the
+    /// lookup with probability ρ_l,ave as well, as eq. 11 would, leaves the
+    /// mean unchanged but multiplies its variance by (1 - ρ_l) / ρ_l for
+    /// nothing: the lookup costs no ray.
+    fn look_up<C: RayCaster + ?Sized>(
+        &self,
+        scene: &RenderScene,
+        caster: &C,
+        v: &Vertex,
+        walk: &Walk,
+        s: &mut Sampler,
+        out: &mut LowFrequency,
+    ) -> Next {
+        out.indirect += walk.beta * interpolate(self.lookup, v.triangle, v.uv);
+        let p = part_weights(v.material).1.min(1.0);
+        match strong_part(v.material) {
+            Some(m) if s.next_1d() < p => strong_step(scene, caster, v, walk, m, p, s, None),
+            _ => Next::Stop,
+        }
+    }
+}
+
 impl VertexPolicy for LowFrequencyPass<'_> {
     type Out = LowFrequency;
 
@@ -240,15 +267,14 @@ impl VertexPolicy for LowFrequencyPass<'_> {
         if !v.faces_path() {
             return Next::Stop;
         }
+        if out.bounced {
+            return self.look_up(scene, caster, v, walk, s, out);
+        }
         match choose(v.material, walk.depth == 1, s.next_1d()) {
-            Part::Weak(p) if !out.bounced => {
+            Part::Weak(p) => {
                 out.bounced = true;
                 weak_part(v.material)
                     .map_or(Next::Stop, |weak| Next::Scatter { material: weak, scale: 1.0 / p })
-            }
-            Part::Weak(p) => {
-                out.indirect += walk.beta / p * interpolate(self.lookup, v.triangle, v.uv);
-                Next::Stop
             }
             Part::Strong(m, p) => strong_step(scene, caster, v, walk, m, p, s, None),
             Part::Null => Next::Stop,
