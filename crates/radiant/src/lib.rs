@@ -11,6 +11,7 @@ pub mod formfactor;
 pub mod geom;
 pub mod heat;
 pub mod io;
+pub mod limits;
 pub mod material;
 pub mod progress;
 pub mod radiosity;

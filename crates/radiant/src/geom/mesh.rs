@@ -162,6 +162,14 @@ impl Mesh {
         self.subdivided_with_parents(subdivision).0
     }
 
+    /// The number of patches [`Mesh::subdivided`] would make, without
+    /// making them (to refuse an absurd subdivision before allocating; see
+    /// [`crate::limits::Limits::patches`]).
+    pub fn subdivided_count(&self, subdivision: Subdivision) -> u128 {
+        let parts = |p: &Patch| u128::from(subdivision.factor_for(&p.polygon)).pow(2);
+        self.patches.iter().map(parts).sum()
+    }
+
     /// [`Mesh::subdivided`], also giving for each new patch the index of the
     /// patch of `self` it came from. The parts of one patch are contiguous.
     pub fn subdivided_with_parents(&self, subdivision: Subdivision) -> (Mesh, Vec<u32>) {
@@ -250,7 +258,12 @@ mod tests {
         assert_eq!(fine.patches().len(), 9 * 6);
         assert_relative_eq!(fine.surfaces()[1].area, m.surfaces()[1].area, max_relative = 1e-13);
         assert_eq!(fine.patch_counts(), vec![18, 36]);
+        assert_eq!(m.subdivided_count(Subdivision { factor: 3, max_area: None }), 9 * 6);
         let by_area = m.subdivided(Subdivision { factor: 1, max_area: Some(0.1) });
+        let count = m.subdivided_count(Subdivision { factor: 1, max_area: Some(0.1) });
+        assert_eq!(count, by_area.patches().len() as u128);
+        let absurd = m.subdivided_count(Subdivision { factor: 1, max_area: Some(1e-12) });
+        assert!(absurd > 1_000_000_000_000, "{absurd}");
         assert!(by_area.patches().iter().all(|p| p.area <= 0.1 + 1e-12));
     }
 

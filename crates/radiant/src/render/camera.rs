@@ -42,6 +42,8 @@ impl FovAxis {
 pub enum CameraError {
     #[error("the image size {0} x {1} is empty")]
     EmptyImage(u32, u32),
+    #[error("the image size {0} x {1} has more than {max} pixels", max = crate::limits::MAX_PIXELS)]
+    TooManyPixels(u32, u32),
     #[error("the field of view must be in (0, 180) degrees, got {0}")]
     FieldOfView(f64),
     #[error("the camera looks at its own position")]
@@ -85,6 +87,9 @@ impl Camera {
     ) -> Result<Camera, CameraError> {
         if width == 0 || height == 0 {
             return Err(CameraError::EmptyImage(width, height));
+        }
+        if u64::from(width) * u64::from(height) > crate::limits::MAX_PIXELS {
+            return Err(CameraError::TooManyPixels(width, height));
         }
         if !(fov_deg > 0.0 && fov_deg < 180.0) {
             return Err(CameraError::FieldOfView(fov_deg));
