@@ -123,11 +123,40 @@ struct RawSurface {
     heat_flux: Option<Spanned<f64>>,
 }
 
-#[derive(Deserialize)]
-#[serde(untagged)]
 enum RawEmissivity {
     Gray(f64),
     Banded(Vec<f64>),
+}
+
+/// A number or a list of numbers, with a message that says so (serde's
+/// untagged enums say only "did not match any variant of untagged enum").
+impl<'de> Deserialize<'de> for RawEmissivity {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = RawEmissivity;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an emissivity: a number in (0, 1], or a list of one number per band")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<RawEmissivity, E> {
+                Ok(RawEmissivity::Gray(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<RawEmissivity, E> {
+                Ok(RawEmissivity::Gray(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<RawEmissivity, E> {
+                Ok(RawEmissivity::Gray(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<RawEmissivity, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                Ok(RawEmissivity::Banded(values))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// Parsing state: the text (for byte offset -> line) and the file name.
@@ -164,7 +193,7 @@ impl Source<'_> {
 impl HeatCase {
     /// Reads and parses the case file at `file`.
     pub fn read(file: &Path) -> Result<HeatCase, CaseError> {
-        let text = std::fs::read_to_string(file)
+        let text = crate::io::input::read_to_string(file)
             .map_err(|source| CaseError::Read { file: file.to_path_buf(), source })?;
         HeatCase::parse(&text, file)
     }
@@ -173,6 +202,9 @@ impl HeatCase {
     /// relative mesh path.
     pub fn parse(text: &str, file: &Path) -> Result<HeatCase, CaseError> {
         let source = Source { file, text };
+        if let Some((offset, key, value)) = crate::scene::toml_finite::first_non_finite(text) {
+            return Err(source.error(source.line(offset), format!("{key} = {value}: give a finite number")));
+        }
         let raw: RawCase = toml::from_str(text).map_err(|e| {
             let line = e.span().map_or(1, |s| source.line(s.start));
             source.error(line, e.message().trim_end().to_string())

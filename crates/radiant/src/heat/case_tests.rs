@@ -80,8 +80,19 @@ fn errors_name_file_line_and_cause() {
         ),
         (GOOD.replace("emissivity = 1\n", "emissivity = 1.5\n"), "8: emissivity 1.5 is outside (0, 1]"),
         (GOOD.replace("emissivity = 0.8", "emissivity = 0"), "4: emissivity 0 is outside (0, 1]"),
-        (GOOD.replace("= 300.0", "= -4.0"), "12: temperature -4 K is not finite and >= 0"),
-        (GOOD.replace("= 300.0", "= nan"), "12: temperature NaN K is not finite and >= 0"),
+        (
+            GOOD.replace("= 300.0", "= -4.0"),
+            "12: temperature -4 K: give a finite temperature from 0 to 1e6 K",
+        ),
+        (
+            GOOD.replace("= 300.0", "= 1e100"),
+            "12: temperature 1e100 K: give a finite temperature from 0 to 1e6 K",
+        ),
+        (GOOD.replace("= 300.0", "= nan"), "12: surface.temperature = nan: give a finite number"),
+        (
+            GOOD.replace("emissivity = 1\n", "emissivity = \"high\"\n"),
+            "8: invalid type: string \"high\", expected an emissivity: a number in (0, 1], or a list of one number per band",
+        ),
         (
             GOOD.replace("temperature = 1000.0", "temperature = 1000.0\nheat_flux = 5"),
             "10: give either temperature or heat_flux, not both",

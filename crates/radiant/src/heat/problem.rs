@@ -85,8 +85,18 @@ pub(crate) fn check_emissivity(e: f64) -> Result<(), String> {
 
 /// Checks a temperature: finite and >= 0 K.
 pub(crate) fn check_temperature(t: f64) -> Result<(), String> {
-    if t.is_finite() && t >= 0.0 { Ok(()) } else { Err(format!("temperature {t} K is not finite and >= 0")) }
+    if (0.0..=MAX_TEMPERATURE).contains(&t) {
+        Ok(())
+    } else {
+        let t = if t.abs() >= 1e7 { format!("{t:e}") } else { format!("{t}") };
+        Err(format!("temperature {t} K: give a finite temperature from 0 to {MAX_TEMPERATURE:e} K"))
+    }
 }
+
+/// The highest temperature a case may give (K): σT⁴ is then 5.7e16
+/// W/m², far from overflowing the sums of the solvers (at T = 1e100 K
+/// σT⁴ is infinite and the results are NaN).
+pub const MAX_TEMPERATURE: f64 = 1e6;
 
 /// Checks a heat flux: finite.
 pub(crate) fn check_heat_flux(q: f64) -> Result<(), String> {

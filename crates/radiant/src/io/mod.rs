@@ -12,6 +12,7 @@
 pub mod atomic;
 mod csv;
 mod image;
+pub mod input;
 mod npy;
 mod npz;
 mod obj;
@@ -20,7 +21,7 @@ mod ply;
 mod text;
 mod vtu;
 
-pub use atomic::AtomicFile;
+pub use atomic::{AtomicFile, check_writable};
 pub use csv::CsvWriter;
 pub use image::{ImageWriteError, read_exr, srgb_encode, write_exr, write_png, write_png_rgb8};
 pub use npy::{NpyWriter, ReadError, read_npy_f64};

@@ -15,6 +15,7 @@ mod model;
 mod obj;
 mod obj_scene;
 mod surfaces;
+pub(crate) mod toml_finite;
 mod toml_scene;
 
 pub use builtin::{

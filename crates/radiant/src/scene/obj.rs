@@ -72,7 +72,7 @@ pub enum LoadErrorKind {
 pub fn load_obj(path: impl AsRef<Path>, mode: SurfaceMode) -> Result<Mesh, LoadError> {
     let path = path.as_ref();
     let error = |line, kind| LoadError { path: path.to_owned(), line, kind };
-    let bytes = std::fs::read(path).map_err(|e| error(None, LoadErrorKind::Read(e)))?;
+    let bytes = crate::io::input::read(path).map_err(|e| error(None, LoadErrorKind::Read(e)))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
@@ -150,7 +150,7 @@ fn scan(text: &str) -> Result<Vec<Statement>, (usize, LoadErrorKind)> {
                 let count = words.count();
                 if count < 3 {
                     let problem = format!("a face needs at least 3 vertex indices, got {count}");
-                    return Err((k + 1, LoadErrorKind::Syntax { problem, text: raw.trim().to_owned() }));
+                    return Err((k + 1, LoadErrorKind::Syntax { problem, text: excerpt(raw.trim()) }));
                 }
                 statements.push(Statement::Face {
                     line: k + 1,
@@ -227,9 +227,21 @@ fn locate_tobj_error(text: &str) -> (usize, LoadErrorKind) {
         Err(e) => describe(e),
         Ok(_) => "rejected by the OBJ parser".to_owned(),
     };
-    let line = text.lines().nth(rejected - 1).unwrap_or("").trim().to_owned();
+    let line = excerpt(text.lines().nth(rejected - 1).unwrap_or("").trim());
     (rejected, LoadErrorKind::Syntax { problem, text: line })
 }
+
+/// A line quoted in a message: at most [`EXCERPT_CHARS`] characters, so a
+/// malformed 10 MB line is not echoed whole.
+fn excerpt(line: &str) -> String {
+    match line.char_indices().nth(EXCERPT_CHARS) {
+        Some((end, _)) => format!("{}... ({} more bytes)", &line[..end], line.len() - end),
+        None => line.to_owned(),
+    }
+}
+
+/// Most characters of a line an error message quotes.
+const EXCERPT_CHARS: usize = 80;
 
 /// tobj's error in words a user can act on.
 fn describe(error: tobj::LoadError) -> String {

@@ -61,14 +61,14 @@ pub fn load_obj_scene(path: impl AsRef<Path>, camera: Option<Camera>) -> Result<
 /// The OBJ's surfaces (one per `usemtl` material, named after it) and its
 /// MTL materials by name, every `usemtl` checked against them.
 pub(super) fn load_obj_mtl(path: &Path) -> Result<(Mesh, HashMap<String, MtlMaterial>), ObjSceneError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| at(path, 1, format!("cannot read the file: {e}")))?;
+    let text = crate::io::input::read_to_string(path)
+        .map_err(|e| at(path, 1, format!("cannot read the file: {e}")))?;
     let mesh = parse_obj_by_material(&text, path)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
     let mut library = HashMap::new();
     for (line, file) in statements(&text, "mtllib") {
-        let mtl_path = dir.join(&file);
-        let mtl = std::fs::read_to_string(&mtl_path)
+        let mtl_path = crate::io::input::reference(path, Path::new(&file))
+            .map_err(|e| at(path, line, format!("mtllib {file}: {e}")))?;
+        let mtl = crate::io::input::read_to_string(&mtl_path)
             .map_err(|e| at(path, line, format!("mtllib {file}: cannot read {}: {e}", mtl_path.display())))?;
         library.extend(parse_mtl(&mtl, &mtl_path)?);
     }

@@ -176,14 +176,17 @@ impl Source<'_> {
 
 /// Loads a scene file; OBJ meshes are found relative to its directory.
 pub fn load_scene(path: &Path) -> Result<Scene, TomlSceneError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| TomlSceneError::Io { file: path.into(), source })?;
+    let text = crate::io::input::read_to_string(path)
+        .map_err(|source| TomlSceneError::Io { file: path.into(), source })?;
     parse_scene(&text, path)
 }
 
 /// Parses scene text; `file` names it in errors and anchors relative paths.
 pub fn parse_scene(text: &str, file: &Path) -> Result<Scene, TomlSceneError> {
     let src = Source { file, text };
+    if let Some((offset, key, value)) = super::toml_finite::first_non_finite(text) {
+        return Err(src.error(offset, format!("{key} = {value}: give a finite number")));
+    }
     let desc: SceneDesc = toml::from_str(text).map_err(|e| {
         let offset = e.span().map_or(0, |s| s.start);
         src.error(offset, e.message().to_string())
@@ -297,6 +300,12 @@ pub(super) fn box_polygons(min: Vec3, max: Vec3) -> Vec<Vec<Vec3>> {
     ]
 }
 
+/// The path of a file the scene refers to, checked against the sandbox
+/// ([`crate::io::input::resolve`]).
+fn referenced(dir: &Path, file: &str) -> Result<std::path::PathBuf, String> {
+    crate::io::input::resolve(dir, Path::new(file)).map_err(|e| format!("file {file:?}: {e}"))
+}
+
 /// A named part of a shape, its polygons (object space) and, for an OBJ
 /// with `materials = "mtl"`, its own material.
 type Part = (Option<String>, Vec<Vec<Vec3>>, Option<MtlMaterial>);
@@ -321,8 +330,8 @@ fn shape_polygons(s: &ShapeDesc, dir: &Path) -> Result<Vec<Part>, String> {
         }
         "box" => one(box_polygons(v3(need(s.min, "min", k)?), v3(need(s.max, "max", k)?))),
         "obj" => match s.materials.as_deref() {
-            None => load_obj(&dir.join(need(s.file.as_ref(), "file", k)?)),
-            Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?)),
+            None => load_obj(&referenced(dir, need(s.file.as_ref(), "file", k)?)?),
+            Some("mtl") => load_obj_mtl(&referenced(dir, need(s.file.as_ref(), "file", k)?)?),
             Some(other) => Err(format!("materials = {other:?}: the only choice is \"mtl\"")),
         },
         _ => Err(format!("unknown shape type {k:?} (polygons, rectangle, box, obj)")),

@@ -76,13 +76,16 @@ pub struct GltfScene {
 pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
     let path = path.as_ref();
     let file = |message: String| GltfError::File { path: path.to_owned(), message };
-    let bytes = std::fs::read(path).map_err(|e| file(format!("cannot read the file: {e}")))?;
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice(&bytes).map_err(|e| file(format!("not a valid glTF 2.0 file: {e}")))?;
-    let base = path.parent().unwrap_or(Path::new("."));
+    let bytes = crate::io::input::read(path).map_err(|e| file(format!("cannot read the file: {e}")))?;
+    let invalid = |e: gltf::Error| file(format!("not a valid glTF 2.0 file: {e}"));
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
+    // The gltf crate's validation indexes the accessors of POSITION without
+    // a bounds check: check the indices first, then validate.
+    check_accessor_indices(document.as_json()).map_err(file)?;
+    let document = gltf::Document::from_json(document.into_json()).map_err(invalid)?;
     let at = |(element, message): ElementError| GltfError::At { path: path.to_owned(), element, message };
-    let buffers = read_buffers(&document, base, blob).map_err(at)?;
-    let textures = read_textures(&document, base, &buffers).map_err(at)?;
+    let buffers = read_buffers(&document, path, blob).map_err(at)?;
+    let textures = read_textures(&document, path, &buffers).map_err(at)?;
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -97,12 +100,53 @@ pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
 /// An error's glTF element and message.
 type ElementError = (String, String);
 
-/// A relative URI is percent-decoded by the `gltf` crate, which panics
-/// when the result is not UTF-8: refuse such URIs first.
-fn check_uri(uri: &str) -> Result<(), String> {
-    if uri.contains(':') {
-        return Ok(());
+/// Refuses a primitive whose attributes or indices name an accessor the
+/// file does not have.
+fn check_accessor_indices(root: &gltf::json::Root) -> Result<(), String> {
+    let n = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (k, primitive) in mesh.primitives.iter().enumerate() {
+            let label = |name: &gltf::json::validation::Checked<gltf::json::mesh::Semantic>| match name {
+                gltf::json::validation::Checked::Valid(semantic) => semantic.to_string(),
+                gltf::json::validation::Checked::Invalid => "an attribute".to_string(),
+            };
+            let attributes = primitive.attributes.iter().map(|(name, i)| (label(name), i.value()));
+            let indices = primitive.indices.iter().map(|i| ("indices".to_string(), i.value()));
+            if let Some((name, i)) = attributes.chain(indices).find(|(_, i)| *i >= n) {
+                return Err(format!(
+                    "mesh {m} primitive {k}: {name} refers to accessor {i}, but the file has {n} accessors"
+                ));
+            }
+        }
     }
+    Ok(())
+}
+
+/// The bytes a URI names: a `data:` URI decoded, anything else read as a
+/// file (percent-decoded, relative to the glTF file unless a `file:` URI)
+/// through [`crate::io::input`], so the read is bounded and the sandbox
+/// holds. Other schemes (http, ...) are refused.
+fn read_uri(uri: &str, gltf_file: &Path) -> Result<Vec<u8>, String> {
+    if uri.starts_with("data:") {
+        let data = gltf::buffer::Data::from_source(gltf::buffer::Source::Uri(uri), None)
+            .map_err(|e| format!("cannot decode the data uri: {e}"))?;
+        return Ok(data.0);
+    }
+    let path = match uri.strip_prefix("file://").or_else(|| uri.strip_prefix("file:")) {
+        Some(path) => path,
+        None if uri.contains(':') => {
+            return Err(format!("uri {uri:?}: only relative, file: and data: URIs are read"));
+        }
+        None => uri,
+    };
+    let decoded = percent_decode(path)?;
+    let path = crate::io::input::reference(gltf_file, Path::new(&decoded))
+        .map_err(|e| format!("uri {uri:?}: {e}"))?;
+    crate::io::input::read(&path).map_err(|e| format!("cannot read {uri:?}: {e}"))
+}
+
+/// A percent-decoded URI path; it must decode to UTF-8.
+fn percent_decode(uri: &str) -> Result<String, String> {
     let (bytes, mut decoded, mut k) = (uri.as_bytes(), Vec::with_capacity(uri.len()), 0);
     while k < bytes.len() {
         let hex = bytes.get(k + 1..k + 3).and_then(|h| std::str::from_utf8(h).ok());
@@ -111,24 +155,26 @@ fn check_uri(uri: &str) -> Result<(), String> {
             (byte, _) => (decoded.push(byte), k += 1),
         };
     }
-    String::from_utf8(decoded).map(drop).map_err(|_| format!("uri {uri:?} does not decode to UTF-8"))
+    String::from_utf8(decoded).map_err(|_| format!("uri {uri:?} does not decode to UTF-8"))
 }
 
 /// Every buffer's bytes, checked to be at least its declared length.
 fn read_buffers(
     document: &gltf::Document,
-    base: &Path,
+    file: &Path,
     mut blob: Option<Vec<u8>>,
 ) -> Result<Vec<gltf::buffer::Data>, ElementError> {
     document
         .buffers()
         .map(|buffer| {
             let element = || format!("buffer {}", buffer.index());
-            if let gltf::buffer::Source::Uri(uri) = buffer.source() {
-                check_uri(uri).map_err(|e| (element(), e))?;
-            }
-            let data = gltf::buffer::Data::from_source_and_blob(buffer.source(), Some(base), &mut blob)
-                .map_err(|e| (element(), format!("cannot read the buffer: {e}")))?;
+            let data = match buffer.source() {
+                gltf::buffer::Source::Uri(uri) => {
+                    gltf::buffer::Data(read_uri(uri, file).map_err(|e| (element(), e))?)
+                }
+                source => gltf::buffer::Data::from_source_and_blob(source, None, &mut blob)
+                    .map_err(|e| (element(), format!("cannot read the buffer: {e}")))?,
+            };
             if data.len() < buffer.length() {
                 let message = format!("{} bytes, but the file declares {}", data.len(), buffer.length());
                 return Err((element(), message));
@@ -142,7 +188,7 @@ fn read_buffers(
 /// index (other images, e.g. normal maps, are never decoded).
 fn read_textures(
     document: &gltf::Document,
-    base: &Path,
+    file: &Path,
     buffers: &[gltf::buffer::Data],
 ) -> Result<HashMap<usize, Texture>, ElementError> {
     let mut textures = HashMap::new();
@@ -151,7 +197,7 @@ fn read_textures(
         for image in infos.into_iter().flatten().map(|info| info.texture().source()) {
             if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(image.index()) {
                 let element = format!("image {}", image.index());
-                let bytes = image_bytes(&image, base, buffers).map_err(|e| (element.clone(), e))?;
+                let bytes = image_bytes(&image, file, buffers).map_err(|e| (element.clone(), e))?;
                 slot.insert(Texture::decode(&bytes).map_err(|e| (element, e))?);
             }
         }
@@ -160,20 +206,14 @@ fn read_textures(
 }
 
 /// The encoded bytes of an image, from its buffer view or its URI.
-fn image_bytes(image: &gltf::Image, base: &Path, buffers: &[gltf::buffer::Data]) -> Result<Vec<u8>, String> {
+fn image_bytes(image: &gltf::Image, file: &Path, buffers: &[gltf::buffer::Data]) -> Result<Vec<u8>, String> {
     match image.source() {
         gltf::image::Source::View { view, .. } => buffers
             .get(view.buffer().index())
             .and_then(|b| b.0.get(view.offset()..view.offset() + view.length()))
             .map(<[u8]>::to_vec)
             .ok_or_else(|| format!("buffer view {} lies outside its buffer", view.index())),
-        gltf::image::Source::Uri { uri, .. } => {
-            check_uri(uri)?;
-            let source = gltf::buffer::Source::Uri(uri);
-            let data = gltf::buffer::Data::from_source(source, Some(base))
-                .map_err(|e| format!("cannot read {uri:?}: {e}"))?;
-            Ok(data.0)
-        }
+        gltf::image::Source::Uri { uri, .. } => read_uri(uri, file),
     }
 }
 

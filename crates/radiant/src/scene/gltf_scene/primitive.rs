@@ -55,6 +55,31 @@ impl Lookup<'_> {
     }
 }
 
+/// Refuses POSITION and index accessors of a type the glTF 2.0
+/// specification does not allow for them (3.7.2.1: POSITION is VEC3 of
+/// FLOAT; indices are SCALAR of unsigned byte, short or int), which the
+/// reader would otherwise reinterpret.
+fn check_accessor_types(primitive: &gltf::Primitive) -> Result<(), String> {
+    use gltf::accessor::{DataType, Dimensions};
+    if let Some(a) = primitive.get(&gltf::Semantic::Positions) {
+        if (a.dimensions(), a.data_type()) != (Dimensions::Vec3, DataType::F32) {
+            let found = format!("{:?} of {:?}", a.dimensions(), a.data_type());
+            return Err(format!("POSITION accessor {} is {found}; glTF requires Vec3 of F32", a.index()));
+        }
+    }
+    if let Some(a) = primitive.indices() {
+        let unsigned = matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32);
+        if a.dimensions() != Dimensions::Scalar || !unsigned {
+            let found = format!("{:?} of {:?}", a.dimensions(), a.data_type());
+            return Err(format!(
+                "indices accessor {} is {found}; glTF requires an unsigned Scalar",
+                a.index()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Reads `primitive` and places it with `world_from_mesh`.
 pub(super) fn read_triangles(
     primitive: &gltf::Primitive,
@@ -64,6 +89,7 @@ pub(super) fn read_triangles(
     if primitive.mode() != Mode::Triangles {
         return Err(format!("mode {:?} is not supported (only Triangles)", primitive.mode()));
     }
+    check_accessor_types(primitive)?;
     let reader = primitive.reader(|b| data.buffers.get(b.index()).map(|d| d.0.as_slice()));
     let positions: Vec<[f32; 3]> = reader
         .read_positions()

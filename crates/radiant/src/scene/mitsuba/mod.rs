@@ -53,8 +53,8 @@ const TOP_LEVEL: &str = "default, integrator, sensor, bsdf, shape, emitter";
 
 /// Loads a Mitsuba 3 scene file; mesh files are found relative to it.
 pub fn load_mitsuba(path: &Path) -> Result<MitsubaScene, MitsubaError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| MitsubaError::Io { file: path.into(), source })?;
+    let text = crate::io::input::read_to_string(path)
+        .map_err(|source| MitsubaError::Io { file: path.into(), source })?;
     parse_mitsuba(&text, path)
 }
 
@@ -70,11 +70,22 @@ pub fn parse_mitsuba(text: &str, file: &Path) -> Result<MitsubaScene, MitsubaErr
     if root.tag_name().name() != "scene" {
         return Err(reader.error(root, "the root element must be <scene>"));
     }
+    if let Some(version) = root.attribute("version").filter(|v| !is_version(v)) {
+        return Err(
+            reader.error(root, format!("version {version:?}: give MAJOR.MINOR.PATCH, e.g. \"3.0.0\""))
+        );
+    }
     for d in root.children().filter(|c| c.tag_name().name() == "default") {
         let (name, value) = (reader.need(d, "name")?, reader.need(d, "value")?);
         reader.defaults.entry(name).or_insert(value);
     }
     Builder::new(&reader).build(root)
+}
+
+/// A scene version as Mitsuba writes it: three dot-separated numbers.
+fn is_version(text: &str) -> bool {
+    let parts: Vec<&str> = text.split('.').collect();
+    parts.len() == 3 && parts.iter().all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// Assembles the scene from the top-level elements.

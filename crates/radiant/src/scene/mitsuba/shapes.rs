@@ -94,7 +94,9 @@ impl Reader<'_> {
                 let name = self
                     .string(node, "filename")?
                     .ok_or_else(|| self.error(node, "obj shape needs `filename`"))?;
-                let mesh = crate::scene::load_obj(dir.join(&name), crate::scene::SurfaceMode::Groups)
+                let path = crate::io::input::resolve(dir, std::path::Path::new(&name))
+                    .map_err(|e| self.error(node, format!("mesh file {name:?}: {e}")))?;
+                let mesh = crate::scene::load_obj(path, crate::scene::SurfaceMode::Groups)
                     .map_err(|e| self.error(node, format!("mesh file {e}")))?;
                 let polygons = mesh.patches().iter().map(|p| p.polygon.vertices().to_vec()).collect();
                 Ok(ShapePolygons { polygons, analytic: false })
