@@ -5,7 +5,9 @@
 //! target is untouched (an older version stays as it was), and a writer
 //! dropped before its commit (an error mid-way, a panic) removes its
 //! temporary file. The temporary file is in the target's directory so the
-//! final rename stays on one file system.
+//! final rename stays on one file system. A process killed outright (kill
+//! -9, a power cut) cannot remove its temporary file: the next writer of
+//! the same target removes those of processes that no longer run.
 
 use super::WriteError;
 use std::fs::{File, OpenOptions};
@@ -34,6 +36,7 @@ impl AtomicFile {
         if target.is_dir() {
             return Err(io_error(io::Error::other("is a directory")));
         }
+        remove_stale_temporaries(target);
         let mut temp_name = std::ffi::OsString::from(".");
         temp_name.push(file_name);
         temp_name.push(format!(".{}.{}.tmp", std::process::id(), NEXT_TEMP.fetch_add(1, Ordering::Relaxed)));
@@ -60,6 +63,44 @@ impl AtomicFile {
 
     fn writer(&mut self) -> io::Result<&mut BufWriter<File>> {
         self.writer.as_mut().ok_or_else(|| io::Error::other("the file was already committed"))
+    }
+}
+
+/// Checks that `target` can be written (its directory exists and takes a
+/// new file) by creating and removing a temporary file beside it, so a
+/// long computation does not find out only at its end.
+pub fn check_writable(target: &Path) -> Result<(), WriteError> {
+    AtomicFile::create(target).map(drop)
+}
+
+/// The process id in a temporary name `.{name}.{pid}.{n}.tmp` made for
+/// the target file `name`.
+fn temporary_owner(temp: &str, name: &str) -> Option<u32> {
+    let rest = temp.strip_prefix('.')?.strip_prefix(name)?.strip_prefix('.')?.strip_suffix(".tmp")?;
+    let (pid, n) = rest.split_once('.')?;
+    n.parse::<u64>().ok()?;
+    pid.parse().ok()
+}
+
+/// Removes the temporary files that writers of `target` in processes no
+/// longer running left behind. Only where `/proc` tells which processes
+/// run (Linux); failures are ignored (the files are only clutter).
+fn remove_stale_temporaries(target: &Path) {
+    let proc = Path::new("/proc");
+    let (Some(name), Some(dir)) = (target.file_name().and_then(|n| n.to_str()), target.parent()) else {
+        return;
+    };
+    if !proc.join("self").exists() {
+        return;
+    }
+    let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let owner = file.to_str().and_then(|f| temporary_owner(f, name));
+        if owner.is_some_and(|pid| pid != std::process::id() && !proc.join(pid.to_string()).exists()) {
+            let _ = std::fs::remove_file(entry.path());
+        }
     }
 }
 
@@ -130,6 +171,38 @@ mod tests {
         f.write_all(&[0; 100_000]).unwrap();
         drop(f);
         assert!(entries(&d).is_empty());
+    }
+
+    /// Row 8 of issue 13: a writer killed outright leaves its temporary
+    /// file; the next writer of the target removes it, but not one of a
+    /// running process (this one) or of another target.
+    #[test]
+    fn regression_row08_stale_temporaries_are_removed() {
+        let d = dir("stale");
+        let dead = u32::MAX - 7; // above Linux's pid_max: never a running process
+        let stale = d.join(format!(".run.ckpt.{dead}.0.tmp"));
+        let live = d.join(format!(".run.ckpt.{}.999.tmp", std::process::id()));
+        let other = d.join(format!(".other.ckpt.{dead}.0.tmp"));
+        for f in [&stale, &live, &other] {
+            std::fs::write(f, [0u8; 64]).unwrap();
+        }
+        let mut f = AtomicFile::create(&d.join("run.ckpt")).unwrap();
+        f.write_all(b"state").unwrap();
+        f.commit().unwrap();
+        if Path::new("/proc/self").exists() {
+            assert!(!stale.exists(), "the dead writer's file stays");
+        }
+        assert!(live.exists() && other.exists());
+        assert_eq!(temporary_owner(&format!(".a.b.{dead}.3.tmp"), "a.b"), Some(dead));
+        assert_eq!(temporary_owner(".a.b.12.tmp", "a.b"), None);
+    }
+
+    #[test]
+    fn check_writable_leaves_nothing() {
+        let d = dir("probe");
+        check_writable(&d.join("out.csv")).unwrap();
+        assert!(entries(&d).is_empty());
+        assert!(check_writable(&d.join("no/such/out.csv")).is_err());
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! directory, then renamed over the target, so a reader (a viewer watching
 //! progress images) never sees a half-written file.
 
+use super::AtomicFile;
 use crate::render::Image;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -27,36 +28,32 @@ pub fn srgb_encode(linear: f64) -> f64 {
     if linear <= 0.0031308 { 12.92 * linear } else { 1.055 * linear.powf(1.0 / 2.4) - 0.055 }
 }
 
-/// A sibling temporary path that keeps the extension (encoders may look
-/// at it).
-fn temporary_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+/// Writes the bytes `write` produces to `path` through an [`AtomicFile`]
+/// (one temporary file per writer, removed on failure, stale ones of
+/// killed runs cleaned up).
+fn atomically(
+    path: &Path,
+    write: impl FnOnce(&mut AtomicFile) -> Result<(), String>,
+) -> Result<(), ImageWriteError> {
+    let encode = |message: String| ImageWriteError::Encode { path: path.into(), message };
+    let mut file = AtomicFile::create(path).map_err(|e| encode(e.to_string()))?;
+    write(&mut file).map_err(encode)?;
+    file.commit().map_err(|e| encode(e.to_string()))
 }
 
-/// Runs `write` on a temporary path and renames the result to `path`.
-fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageWriteError> {
-    let tmp = temporary_path(path);
-    if let Err(message) = write(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(ImageWriteError::Encode { path: path.into(), message });
-    }
-    std::fs::rename(&tmp, path).map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        ImageWriteError::Io { path: path.into(), source }
-    })
-}
-
-/// Writes linear RGB as 32-bit float OpenEXR.
+/// Writes linear RGB as 32-bit float OpenEXR (RLE in 64 x 64 tiles). The
+/// tiles are compressed in parallel but written in increasing order, so
+/// the bytes do not depend on which thread finished first.
 pub fn write_exr(path: &Path, image: &Image) -> Result<(), ImageWriteError> {
+    use exr::prelude::*;
     let w = image.width as usize;
-    atomically(path, |tmp| {
-        exr::prelude::write_rgb_file(tmp, w, image.height as usize, |x, y| {
-            let p = image.pixels[y * w + x];
-            (p.r as f32, p.g as f32, p.b as f32)
-        })
-        .map_err(|e| e.to_string())
-    })
+    let encoding = Encoding { line_order: LineOrder::Increasing, ..Encoding::FAST_LOSSLESS };
+    let channels = SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+        let p: crate::material::Rgb = image.pixels[y * w + x];
+        (p.r as f32, p.g as f32, p.b as f32)
+    });
+    let exr = exr::prelude::Image::from_encoded_channels((w, image.height as usize), encoding, channels);
+    atomically(path, |file| exr.write().to_buffered(file).map_err(|e| e.to_string()))
 }
 
 /// Reads the RGB channels of an OpenEXR file (for comparisons with
@@ -93,10 +90,10 @@ pub fn write_png(path: &Path, image: &Image, exposure_stops: f64) -> Result<(), 
 /// Writes 8-bit sRGB bytes (row-major, RGB interleaved, top row first) as
 /// PNG, atomically.
 pub fn write_png_rgb8(path: &Path, width: u32, height: u32, bytes: Vec<u8>) -> Result<(), ImageWriteError> {
-    atomically(path, |tmp| {
+    atomically(path, |file| {
         let buffer = ::image::RgbImage::from_raw(width, height, bytes)
             .ok_or_else(|| "pixel count does not match the image size".to_string())?;
-        buffer.save_with_format(tmp, ::image::ImageFormat::Png).map_err(|e| e.to_string())
+        buffer.write_to(file, ::image::ImageFormat::Png).map_err(|e| e.to_string())
     })
 }
 
@@ -137,6 +134,27 @@ mod tests {
             .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".tmp"))
             .count();
         assert_eq!(leftovers, 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Row 11 of issue 13: the tiles of an EXR were written in the order
+    /// the threads finished them, so one image gave different files.
+    #[test]
+    fn regression_row11_exr_bytes_do_not_depend_on_threads() {
+        let dir = scratch_dir("exr-order");
+        let (width, height) = (300, 200);
+        let pixels =
+            (0..width * height).map(|k| Rgb::new((k % 97) as f64, (k % 13) as f64 * 0.1, 0.5)).collect();
+        let image = Image { width, height, pixels };
+        let write = |threads: usize, name: &str| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| write_exr(&dir.join(name), &image)).unwrap();
+            std::fs::read(dir.join(name)).unwrap()
+        };
+        let first = write(1, "1.exr");
+        for k in 0..6 {
+            assert!(write(4, &format!("4-{k}.exr")) == first, "run {k} on 4 threads differs");
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
