@@ -30,6 +30,10 @@ pub enum CheckpointError {
     Version(String),
     #[error("the checkpoint is truncated or corrupt (size or checksum mismatch)")]
     Corrupt,
+    /// A value that cannot come from a run (NaN or infinity) under a
+    /// valid checksum: resuming would never converge.
+    #[error("the checkpoint holds a value that is not finite (NaN or infinity); it cannot be resumed")]
+    NonFinite,
     #[error("the checkpoint belongs to a different scene (geometry or optics fingerprint mismatch)")]
     OtherScene,
     #[error(
@@ -109,6 +113,9 @@ impl ProgressiveState {
         let unshot = r.floats(scene.patches().patches().len() * bands)?;
         if r.at != body.len() {
             return Err(CheckpointError::Corrupt);
+        }
+        if !radiosity.iter().chain(&unshot).chain([&initial_unshot_power]).all(|x| x.is_finite()) {
+            return Err(CheckpointError::NonFinite);
         }
         let state = ProgressiveState { shots, radiosity, unshot, initial_unshot_power, fingerprint, options };
         Ok((scene, state))
@@ -203,5 +210,22 @@ mod tests {
         assert_eq!(err, Some(CheckpointError::Version("01".into())));
         assert!(state.check_options(&state.options).is_ok());
         assert!(matches!(state.check_options("hemicube R=10"), Err(CheckpointError::OtherOptions { .. })));
+    }
+
+    /// Row 20 of issue 13: a checkpoint whose checksum is valid but that
+    /// holds an unshot value of infinity resumed and never converged; it
+    /// is refused.
+    #[test]
+    fn regression_row20_non_finite_checkpoint_refused() {
+        let scene = cube_scene([0.5, 0.25], 2);
+        let shooter = DenseShooter::exact_cube(&scene);
+        let mut prr = ProgressiveRefinement::new(&scene, &shooter);
+        prr.run(&StopRule { max_shots: Some(2), ..StopRule::default() }, |_, _| Flow::Continue);
+        for poison in [f64::INFINITY, f64::NAN] {
+            let mut state = prr.state().clone();
+            state.unshot[1] = poison;
+            let bytes = state.to_bytes(&scene);
+            assert_eq!(ProgressiveState::from_bytes(&bytes, &scene).err(), Some(CheckpointError::NonFinite));
+        }
     }
 }

@@ -34,6 +34,10 @@ pub enum CheckpointError {
     Version(String),
     #[error("the checkpoint is truncated or corrupt (size or checksum mismatch)")]
     Corrupt,
+    /// A value that cannot come from a run (NaN or infinity) under a
+    /// valid checksum: resuming would never converge.
+    #[error("the checkpoint holds a value that is not finite (NaN or infinity); it cannot be resumed")]
+    NonFinite,
     #[error("the checkpoint belongs to a different scene or camera (fingerprint mismatch)")]
     OtherScene,
     #[error(
@@ -223,6 +227,10 @@ impl<'b> Reader<'b> {
                 let count = self.u32()?;
                 let (mean, m2, sum) = (self.rgb()?, self.rgb()?, self.rgb()?);
                 let weight = f64::from_bits(self.u64()?);
+                let values = [mean, m2, sum].into_iter().flat_map(|c| c.to_array()).chain([weight]);
+                if !values.into_iter().all(f64::is_finite) {
+                    return Err(CheckpointError::NonFinite);
+                }
                 data.push((PixelStats::from_parts(count, mean, m2), Splat { sum, weight }));
             }
             layers.push((name, data));
@@ -327,5 +335,18 @@ pub(crate) mod tests {
         assert!(matches!(read.check(fp, &reseeded), Err(CheckpointError::OtherOptions { .. })));
         let wider = scene_fingerprint(&small_box(9, 6));
         assert_eq!(read.check(wider, &key).err(), Some(CheckpointError::OtherScene));
+    }
+
+    /// Row 20 of issue 13 (render side): a value that is not finite under
+    /// a valid checksum is refused, not resumed.
+    #[test]
+    fn regression_row20_non_finite_checkpoint_refused() {
+        let scene = small_box(4, 3);
+        let opts = options(2);
+        let mut state = run(&scene, &opts, 1, Start::default(), 0);
+        let layer = state.film.layer_mut(crate::render::FINAL_LAYER).unwrap();
+        layer.splats_mut()[5].sum.g = f64::INFINITY;
+        let bytes = Checkpoint::encode(1, "k", &state.film, state.position);
+        assert_eq!(Checkpoint::decode(&bytes).err(), Some(CheckpointError::NonFinite));
     }
 }
