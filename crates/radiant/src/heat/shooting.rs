@@ -5,8 +5,10 @@
 //! irradiance ΔH_j = ΔJ_i A_i F_ij / A_j (= ΔJ_i F_ji by reciprocity) and
 //! reflects ρ_j ΔH_j, which joins its radiosity and its unshot radiosity
 //! (Cohen, Chen, Wallace & Greenberg 1988; seed's progressive refinement).
-//! Shooters are taken in order of largest |unshot power|, a block of one
-//! per thread at a time so their rows are computed in parallel. The
+//! Shooters are taken in order of largest |unshot power|, a block of
+//! [`SHOOTERS_PER_BLOCK`] at a time so their rows are computed in parallel;
+//! the block does not depend on the thread count, so neither do the
+//! results (bit for bit). The
 //! residual is max_i |ΔJ_i| / max_i |J_i|, which bounds the Gauss-Seidel
 //! residual when the factors are reciprocal.
 //!
@@ -18,6 +20,9 @@ use super::factors::NodeFactors;
 use super::gray::{GrayOutcome, GrayState, GraySystem, Observe, max_abs, relative};
 use super::result::Termination;
 use crate::formfactor::FormFactorEngine;
+
+/// Shooters chosen at once (their rows computed in parallel).
+const SHOOTERS_PER_BLOCK: usize = 8;
 
 /// Shoots until the residual is at most `tolerance` or `max_shots` are
 /// done; `observe` is called after every shot.
@@ -33,7 +38,7 @@ pub(crate) fn shoot<E: FormFactorEngine>(
     let mut unshot = radiosity.clone();
     let mut state = GrayState { radiosity, irradiance: system.ambient.clone() };
     let areas = factors.areas();
-    let block = rayon::current_num_threads().clamp(1, n.max(1));
+    let block = SHOOTERS_PER_BLOCK.clamp(1, n.max(1));
     let mut slots: Vec<_> = (0..block).map(|_| factors.slot()).collect();
     let mut shots = 0;
     while shots < max_shots {

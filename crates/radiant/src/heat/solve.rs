@@ -170,11 +170,23 @@ pub fn solve<E: FormFactorEngine>(
     }
     let open: Vec<f64> = factors.row_sums().iter().map(|s| (1.0 - s).max(0.0)).collect();
     let has_temperature = problem.surfaces.iter().any(|s| matches!(s.boundary, Boundary::Temperature(_)));
-    if !has_temperature && open.iter().zip(factors.areas()).all(|(o, a)| o * a <= 1e-12 * a) {
+    // Openings below the closure tolerance are the factors' closure error,
+    // not a way out: an all-flux enclosure is then closed, and ill-posed.
+    let closed = match problem.openings {
+        Openings::RequireClosed { tolerance } => tolerance,
+        _ => crate::heat::DEFAULT_CLOSURE_TOLERANCE,
+    };
+    if !has_temperature && open.iter().all(|o| *o <= closed) {
         return Err(SolveError::Undetermined);
     }
     let setup = NodeSetup { problem, surface_of: factors.surface_of().to_vec(), open };
     let mut solution = Banded { setup: &setup, factors: &factors, options }.run(observer)?;
+    let finite = |r: &crate::heat::NodeResult| {
+        [r.temperature, r.heat_flux, r.heat_rate, r.radiosity, r.irradiance].iter().all(|x| x.is_finite())
+    };
+    if let Some(bad) = solution.node_results.iter().find(|r| !finite(r)) {
+        return Err(SolveError::NotFinite(solution.surface_names[bad.surface as usize].clone()));
+    }
     solution.elapsed = start.elapsed();
     Ok(solution)
 }
