@@ -12,10 +12,26 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
 
 static STOP: AtomicBool = AtomicBool::new(false);
+/// Set once the computation asked whether to stop (it polls).
+static POLLED: AtomicBool = AtomicBool::new(false);
+/// Set once the computation saw the stop (it winds down and saves).
+static SEEN: AtomicBool = AtomicBool::new(false);
 static HANDLER: OnceLock<()> = OnceLock::new();
 
+/// How long a Ctrl-C waits for a computation that has never asked whether
+/// to stop (loading, building, a factor pass): it has nothing to save.
+const GRACE_BEFORE_POLLING: Duration = Duration::from_millis(500);
+
+/// How long a Ctrl-C waits for a computation that polls (every wave,
+/// shot, sweep or row, about every 0.25 s) to see the stop before the
+/// program exits without it.
+const GRACE_WHILE_POLLING: Duration = Duration::from_secs(2);
+
 /// Installs the Ctrl-C handler once: the first Ctrl-C asks the running
-/// computation to stop at a consistent point, a second one exits at once.
+/// computation to stop at a consistent point (it then writes what it has
+/// and exits with code 130); one that does not see the request in time
+/// ([`GRACE_BEFORE_POLLING`], [`GRACE_WHILE_POLLING`]) is ended at once,
+/// also with 130, as is the program at a second Ctrl-C.
 pub fn install_interrupt_handler() {
     HANDLER.get_or_init(|| {
         let _ = ctrlc::set_handler(|| {
@@ -24,13 +40,30 @@ pub fn install_interrupt_handler() {
                 std::process::exit(130);
             }
             eprintln!("\ninterrupt: stopping at the next consistent point (Ctrl-C again to exit now)");
+            let grace =
+                if POLLED.load(Ordering::SeqCst) { GRACE_WHILE_POLLING } else { GRACE_BEFORE_POLLING };
+            let start = std::time::Instant::now();
+            while start.elapsed() < grace {
+                if SEEN.load(Ordering::SeqCst) {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            eprintln!("radiant: interrupted before a point where the work can be saved: exiting; nothing more was written");
+            std::process::exit(130);
         });
     });
 }
 
-/// True once the user asked to stop.
+/// True once the user asked to stop (and the computation, asking, has
+/// now seen it).
 pub fn stop_requested() -> bool {
-    STOP.load(Ordering::SeqCst)
+    POLLED.store(true, Ordering::SeqCst);
+    let stop = STOP.load(Ordering::SeqCst);
+    if stop {
+        SEEN.store(true, Ordering::SeqCst);
+    }
+    stop
 }
 
 /// A progress bar that stops the computation on Ctrl-C.

@@ -6,7 +6,8 @@
 //!
 //! F_IJ = Σ_{i∈I} (A_i / A_I) Σ_{j∈J} F_ij.
 //!
-//! Rows are computed in blocks; inside a block in parallel, and the block is
+//! Rows are computed in blocks; inside a block in parallel (asking the
+//! progress sink before each row whether to stop), and the block is
 //! added to the surface matrix in patch order, so the result does not depend
 //! on the number of threads. Memory: one patch row and one surface row per
 //! thread, one block of sparse surface rows, and the S x S output.
@@ -14,6 +15,7 @@
 use super::{FormFactorEngine, FormFactorRow};
 use crate::progress::{Flow, Progress};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Patch rows computed in parallel between two progress reports, per thread.
 const ROWS_PER_THREAD_PER_BLOCK: usize = 16;
@@ -103,6 +105,10 @@ pub fn surface_matrix<E: FormFactorEngine>(
     let (n, s) = (patches.len(), surfaces.len());
     let mut values = vec![0.0; s * s];
     let block = ROWS_PER_THREAD_PER_BLOCK * rayon::current_num_threads();
+    // Asked before every row (rows can take a second each), so a stop is
+    // seen within one row; the rest of the block is skipped.
+    let stopped = AtomicBool::new(false);
+    let stop = |done| stopped.load(Ordering::Relaxed) || progress.advance(done, n) == Flow::Stop;
     let mut start = 0;
     while start < n {
         let end = (start + block).min(n);
@@ -111,12 +117,19 @@ pub fn surface_matrix<E: FormFactorEngine>(
             .map_init(
                 || (engine.workspace(), FormFactorRow::new(n), SurfaceRow::new(s)),
                 |(workspace, row, surface_row), i| {
+                    if stop(start) {
+                        stopped.store(true, Ordering::Relaxed);
+                        return Vec::new();
+                    }
                     engine.row(i, workspace, row);
                     let weight = patches[i].area / surfaces[patches[i].surface as usize].area;
                     surface_row.aggregate(row, |j| patches[j].surface, weight)
                 },
             )
             .collect();
+        if stopped.load(Ordering::Relaxed) {
+            return Err(Interrupted { rows_done: start, rows_total: n });
+        }
         for (i, entries) in (start..end).zip(rows) {
             let target = &mut values[patches[i].surface as usize * s..][..s];
             for (j, f) in entries {
