@@ -8,7 +8,7 @@ use radiant::render::{Adaptive, Budget, Film, Flow, RenderOptions, RenderScene, 
 use radiant::scene::{Scene, cornell_box_mitsuba, load_mitsuba};
 use std::path::Path;
 
-/// `mean_rgb` of shared/reference/cornell-box-mitsuba/ref_meta.json (its
+/// `mean_rgb` of data/reference/cornell-box-mitsuba/ref_meta.json (its
 /// own error, ~1.8e-3 per pixel over 65,536 pixels, is negligible here).
 const MITSUBA_MEAN: [f64; 3] = [0.24443970798582468, 0.14145052211844655, 0.06001417041100255];
 
@@ -30,7 +30,7 @@ fn render_mean(scene: &Scene, seed: u64, budget: Budget) -> (Rgb, Rgb) {
 #[test]
 fn imported_cornell_box_renders_like_the_builtin_and_mitsuba() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/cornell-box-mitsuba/cornell_box_mitsuba.xml");
+        .join("../../data/reference/cornell-box-mitsuba/cornell_box_mitsuba.xml");
     let imported = load_mitsuba(&path).unwrap();
     let (a, ea) = render_mean(&imported.scene, 11, Budget::Samples(4));
     let (b, eb) = render_mean(&cornell_box_mitsuba(), 12, Budget::Samples(4));

@@ -11,11 +11,11 @@ fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
 }
 
-/// The reference mesh, beside the repository (CI lays shared/ there): the
+/// The reference mesh (data/reference/viewfactors, in the repository): the
 /// test fails if it is missing.
 fn reference_mesh() -> PathBuf {
     let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/viewfactors/geometry2_n4.obj");
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/viewfactors/geometry2_n4.obj");
     assert!(path.is_file(), "reference mesh missing: {}", path.display());
     path
 }

@@ -153,9 +153,9 @@ fn enclosure_with_blocker_closes_and_is_reciprocal() {
 }
 
 #[test]
-#[ignore = "reads shared/reference/viewfactors; several seconds"]
+#[ignore = "several seconds"]
 fn geometry2_meets_view3d_accuracy() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/viewfactors");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/viewfactors");
     let mesh =
         radiant::scene::load_obj(dir.join("geometry2_n4.obj"), radiant::scene::SurfaceMode::Faces).unwrap();
     let (_, reference) = radiant::io::read_npy_f64(&dir.join("geometry2_n4.view3d_tight.npy")).unwrap();

@@ -1,5 +1,5 @@
-//! Accuracy against time for every method on the seed's geometry 2, against
-//! View3D 4.0's matrices (shared/reference/viewfactors/README.md): View3D
+//! Accuracy against time for every method on the hemi-cube paper's test
+//! geometry 2, against View3D 4.0's matrix (data/reference/README.md): View3D
 //! took 5.19 CPU-seconds at its defaults, and its default matrix is
 //! 1.3e-4 (area-weighted mean row L1) and 2.2e-4 (max entry) from its
 //! tight-tolerance matrix, which is the reference here.
@@ -23,7 +23,7 @@ const VIEW3D: (f64, f64, f64) = (5.19, 1.3e-4, 2.2e-4);
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Folder with geometry2_n4.obj and the View3D .npy matrices (default:
-    /// shared/reference/viewfactors found beside or above the working directory).
+    /// the repository's data/reference/viewfactors).
     #[arg(long)]
     pub reference: Option<PathBuf>,
     /// Threads for each timing (1 compares with View3D's CPU seconds).
@@ -47,12 +47,10 @@ struct Point {
     meets_view3d_accuracy: bool,
 }
 
-/// Finds shared/reference/viewfactors above the working directory.
+/// The repository's copy of the View3D reference (data/reference/viewfactors).
 fn find_reference() -> Option<PathBuf> {
-    let cwd = std::env::current_dir().ok()?;
-    cwd.ancestors()
-        .flat_map(|a| [a.join("shared/reference/viewfactors"), a.join("../shared/reference/viewfactors")])
-        .find(|p| p.join("geometry2_n4.obj").is_file())
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/viewfactors");
+    dir.join("geometry2_n4.obj").is_file().then_some(dir)
 }
 
 fn configurations(quick: bool) -> Vec<(Method, u32, u32, u32, u32)> {
@@ -98,7 +96,7 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
         .reference
         .clone()
         .or_else(find_reference)
-        .ok_or_else(|| bad_input_msg("no shared/reference/viewfactors found: give --reference DIR"))?;
+        .ok_or_else(|| bad_input_msg("no data/reference/viewfactors found: give --reference DIR"))?;
     let (mesh, reference) = load(&dir)?;
     let mut points = Vec::new();
     for (method, resolution, subdivide, emitter_subdivide, samples) in configurations(args.quick) {

@@ -30,12 +30,12 @@ pub const LIGHT_LUMINANCE: f64 = 1.0;
 pub const HALO_PX: i64 = 3;
 
 fn shared(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/cornell-box-mitsuba").join(path)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/cornell-box-mitsuba").join(path)
 }
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Mitsuba 3 scene (default: shared/reference/cornell-box-mitsuba).
+    /// Mitsuba 3 scene (default: data/reference/cornell-box-mitsuba).
     #[arg(long)]
     pub scene: Option<PathBuf>,
     /// Reference EXR the errors are measured against.

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 fn reference_xml() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/cornell-box-mitsuba/cornell_box_mitsuba.xml")
+        .join("../../data/reference/cornell-box-mitsuba/cornell_box_mitsuba.xml")
 }
 
 fn parse(text: &str) -> Result<MitsubaScene, MitsubaError> {
