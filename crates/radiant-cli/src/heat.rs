@@ -147,14 +147,21 @@ fn output_format(path: &Path) -> Result<Format> {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    crate::preflight::writable(args.output.iter().chain(&args.picture.image).map(|p| p.as_path()))?;
     let case = HeatCase::read(&args.case).input()?;
-    let mesh = scene::load_obj(&case.mesh.value, SurfaceMode::Groups)
-        .map_err(|e| bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line)))?;
+    let mesh_error = |e: &dyn std::fmt::Display| {
+        bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line))
+    };
+    let mesh_path =
+        radiant::io::input::resolve(Path::new(""), &case.mesh.value).map_err(|e| mesh_error(&e))?;
+    let mesh = scene::load_obj(&mesh_path, SurfaceMode::Groups).map_err(|e| mesh_error(&e))?;
     let mut problem = case.problem(&mesh).input()?;
     if args.require_closed {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };
     }
-    let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: None });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: None };
+    crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide")?;
+    let patches = mesh.subdivided(subdivision);
     if args.picture.image.is_some() {
         args.picture.camera(&patches)?;
     }
@@ -265,6 +272,7 @@ fn solve_generic<E: FormFactorEngine>(
         | SolveError::TooLargeForDirect { .. }
         | SolveError::NotClosed { .. }
         | SolveError::Undetermined
+        | SolveError::NotFinite(_)
         | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
         other => anyhow::Error::new(other),
     })?;

@@ -1,12 +1,30 @@
 //! The `radiant` command-line program: turns flags into validated options,
 //! runs the library, reports errors as one clear message with exit code 2
-//! for bad input, 1 for other failures and 130 when interrupted.
+//! for bad input or an output that cannot be written, 1 for other
+//! failures and 130 when interrupted (see [`failure`] and the README's
+//! table).
+
+/// `println!` that does not panic when stdout cannot be written (a full
+/// disk, a closed pipe): the failure is remembered and the program exits
+/// with code 2 at the end ([`failure::stdout_failure`]).
+macro_rules! println {
+    () => { $crate::failure::print_stdout(format_args!("")) };
+    ($($arg:tt)*) => { $crate::failure::print_stdout(format_args!($($arg)*)) };
+}
+
+/// `eprintln!` that does not panic when stderr cannot be written: there is
+/// nowhere left to report it, so the message is dropped.
+macro_rules! eprintln {
+    () => { $crate::failure::print_stderr(format_args!("")) };
+    ($($arg:tt)*) => { $crate::failure::print_stderr(format_args!($($arg)*)) };
+}
 
 mod bench;
 mod camera;
 mod engines;
 mod failure;
 mod heat;
+mod preflight;
 mod progress;
 mod radiosity;
 mod render;
@@ -56,6 +74,12 @@ pub struct Common {
     /// Prints a one-line JSON summary on stdout.
     #[arg(long, global = true)]
     pub json: bool,
+    /// Refuses files a scene or case refers to (meshes, material
+    /// libraries, glTF buffers and images) that lie outside DIR, through
+    /// `..`, absolute paths or links. Default: off; with --serve, the
+    /// scene file's directory.
+    #[arg(long, global = true, value_name = "DIR")]
+    pub sandbox: Option<std::path::PathBuf>,
 }
 
 impl Common {
@@ -71,16 +95,51 @@ impl Common {
     }
 }
 
-fn main() {
-    let cli = Cli::parse();
-    progress::install_interrupt_handler();
-    let result = match cli.command {
+/// The command line, every argument allowed to take a negative number
+/// (so `--time -1` is refused by the command's own check, with a message
+/// about the value, not as "unexpected argument").
+fn command_line() -> Cli {
+    use clap::{CommandFactory, FromArgMatches};
+    fn negatives(command: clap::Command) -> clap::Command {
+        command.mut_args(|a| a.allow_negative_numbers(true)).mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
+/// The directory scene references must stay in: --sandbox, else for a
+/// served run the scene file's directory (the working directory for a
+/// built-in scene).
+fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
+    let (common, served, scene) = match command {
+        Command::Render(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
+        Command::Radiosity(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
+        Command::Viewfactors(a) => (&a.common, false, None),
+        Command::Heat(a) => (&a.common, false, None),
+        Command::Bench(a) => (&a.common, false, None),
+    };
+    let scene_dir = || scene.and_then(|s| s.parent()).filter(|d| !d.as_os_str().is_empty());
+    common.sandbox.clone().or_else(|| served.then(|| scene_dir().unwrap_or(std::path::Path::new(".")).into()))
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    if let Some(dir) = sandbox(&command) {
+        radiant::io::input::set_sandbox(Some(&dir))
+            .map_err(|e| failure::bad_input_msg(format!("--sandbox {}: {e}", dir.display())))?;
+    }
+    match command {
         Command::Viewfactors(args) => viewfactors::run(*args),
         Command::Heat(args) => heat::run(*args),
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
         Command::Bench(args) => bench::run(args),
-    };
+    }
+}
+
+fn main() {
+    let cli = command_line();
+    progress::install_interrupt_handler();
+    let result = run(cli.command).and_then(|()| failure::stdout_failure());
     if let Err(error) = result {
         eprintln!("radiant: error: {}", failure::describe(&error));
         std::process::exit(failure::exit_code(&error));

@@ -201,9 +201,22 @@ fn load(args: &Args) -> Result<Scene> {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    let svg = args.log.as_ref().map(|p| p.with_extension("svg"));
+    let outputs = args.output.iter().chain(&args.log).chain(&svg).chain(&args.checkpoint);
+    crate::preflight::writable(outputs.map(|p| p.as_path()))?;
     let scene = load(&args)?;
+    if args.output.iter().any(|p| output::is_image(p)) {
+        crate::preflight::image(scene.camera().width(), scene.camera().height(), 1)?;
+    }
     let DiffuseOptics { reflectance, emission, warnings } = DiffuseOptics::of(&scene);
-    let patches = scene.mesh().subdivided(Subdivision { factor: args.subdivide, max_area: args.patch_area });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: args.patch_area };
+    crate::preflight::subdivision(
+        scene.mesh(),
+        subdivision,
+        args.elements,
+        "--subdivide/--patch-area/--elements",
+    )?;
+    let patches = scene.mesh().subdivided(subdivision);
     let elements = Subdivision { factor: args.elements, max_area: None };
     let system = RadiosityScene::new(patches, elements, &reflectance, &emission).input()?;
     if !args.common.quiet {
@@ -299,8 +312,8 @@ impl Solver<'_> {
 
 /// Reads and checks a checkpoint; any problem is bad input naming the file.
 fn read_checkpoint(path: &Path, base: &RadiosityScene) -> Result<(RadiosityScene, ProgressiveState)> {
-    let bytes =
-        std::fs::read(path).map_err(|e| bad_input_msg(format!("{}: cannot read: {e}", path.display())))?;
+    let bytes = radiant::io::input::read(path)
+        .map_err(|e| bad_input_msg(format!("{}: cannot read: {e}", path.display())))?;
     ProgressiveState::from_bytes(&bytes, base).map_err(|e| bad_input_msg(format!("{}: {e}", path.display())))
 }
 
@@ -341,7 +354,6 @@ fn solve(
     }];
     let start = Instant::now();
     let mut last_checkpoint = Instant::now();
-    let mut checkpoint_error = None;
     if let Some(p) = preview {
         p.begin_radiosity(*scene.camera(), radiant::render::Filter::default());
     }
@@ -352,9 +364,10 @@ fn solve(
         if let Some(path) = &args.checkpoint
             && last_checkpoint.elapsed().as_secs_f64() >= args.checkpoint_every
         {
+            // A checkpoint that cannot be written (a full disk) does not
+            // end the run: it goes on, and its outputs are still written.
             if let Err(e) = write_checkpoint(path, state, system, base) {
-                checkpoint_error = Some(e);
-                return Flow::Stop;
+                crate::render_checkpoint::warn_unsaved(&e);
             }
             last_checkpoint = Instant::now();
         }
@@ -363,9 +376,6 @@ fn solve(
     });
     bar.finish();
     let reason = reason?;
-    if let Some(e) = checkpoint_error {
-        return Err(e);
-    }
     let seconds = start.elapsed().as_secs_f64();
     let (system, state) = (prr.scene(), prr.state());
     if let Some(p) = preview {
@@ -377,9 +387,10 @@ fn solve(
         (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
         (None, false) => None,
     };
-    if let Some(path) = &checkpoint {
-        write_checkpoint(path, state, system, base)?;
-    }
+    let checkpoint = checkpoint.filter(|path| {
+        let written = write_checkpoint(path, state, system, base);
+        written.as_ref().inspect_err(|e| crate::render_checkpoint::warn_unsaved(e)).is_ok()
+    });
     let display = output::Display::new(
         CellMesh::welded(system.elements()),
         system.bands(),
@@ -396,12 +407,12 @@ fn solve(
     summary.print(args.common.json, args.common.quiet)?;
     preview.iter().for_each(|p| p.finish());
     if interrupted {
-        let ckpt = checkpoint.as_deref().unwrap_or(Path::new(DEFAULT_CHECKPOINT)).display().to_string();
-        return Err(Stopped(format!(
-            "interrupted after {} shots; outputs and the checkpoint {ckpt} were written; resume with the same options and --resume {ckpt}",
-            state.shots
-        ))
-        .into());
+        let resume =
+            checkpoint.as_deref().map_or(" were written, but no checkpoint could be".to_string(), |c| {
+                let c = c.display();
+                format!(" and the checkpoint {c} were written; resume with the same options and --resume {c}")
+            });
+        return Err(Stopped(format!("interrupted after {} shots; outputs{resume}", state.shots)).into());
     }
     Ok(())
 }

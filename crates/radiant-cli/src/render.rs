@@ -222,12 +222,7 @@ fn extension(path: &Path) -> Option<String> {
 /// Fails early (exit 2) when a file could not be created in `path`'s
 /// directory, rather than after a long render.
 fn writable_dir(path: &Path) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if dir.is_dir() {
-        Ok(())
-    } else {
-        Err(bad_input_msg(format!("{}: the directory {} does not exist", path.display(), dir.display())))
-    }
+    crate::preflight::writable([path])
 }
 
 /// Positive finite seconds.
@@ -335,6 +330,7 @@ fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
 
 fn plan(args: &Args) -> Result<Plan> {
     let (scene, hints) = load_scene(args)?;
+    crate::preflight::image(scene.camera().width(), scene.camera().height(), 1)?;
     let budget = budget(args, &hints)?;
     let max_depth = args.max_depth.or(hints.max_depth).unwrap_or(65);
     if max_depth == 0 {
@@ -378,9 +374,11 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
         return Err(bad_input_msg(format!("--elements {}: give a number from 1 to 1000", args.elements)));
     }
     let side = args.patch_size * scene.mesh().bounds().extent().length();
+    let patches = Subdivision { factor: 1, max_area: Some(side * side) };
+    crate::preflight::subdivision(scene.mesh(), patches, args.elements, "--patch-size/--elements")?;
     let defaults = RadiositySettings::default();
     Ok(RadiositySettings {
-        patches: Subdivision { factor: 1, max_area: Some(side * side) },
+        patches,
         elements: Subdivision { factor: args.elements, max_area: None },
         stop: StopRule { unshot_fraction: args.stop, ..defaults.stop },
         ..defaults
@@ -475,9 +473,10 @@ pub fn run(args: Args) -> Result<()> {
             && last_checkpoint.elapsed() >= plan.checkpoint_every
         {
             last_checkpoint = Instant::now();
+            // A checkpoint that cannot be written (a full disk) does not
+            // end the render: it goes on and still writes its image.
             if let Err(e) = key.write(path, film, p.position) {
-                write_error = Some(e);
-                return Flow::Stop;
+                crate::render_checkpoint::warn_unsaved(&e);
             }
         }
         if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
@@ -493,7 +492,7 @@ pub fn run(args: Args) -> Result<()> {
     bar.finish();
     let output = result.input()?;
     if let Some(e) = write_error {
-        return Err(e.context("writing a progress image or checkpoint"));
+        return Err(e.context("writing a progress image"));
     }
     plan.outputs.write(&output.film, args.exposure)?;
     let interrupted = output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user);
@@ -502,9 +501,10 @@ pub fn run(args: Args) -> Result<()> {
         (None, true) => key.as_ref().map(|_| PathBuf::from(DEFAULT_CHECKPOINT)),
         (None, false) => None,
     };
-    if let (Some(path), Some(key)) = (&checkpoint, &key) {
-        key.write(path, &output.film, output.position)?;
-    }
+    let checkpoint = checkpoint.filter(|path| {
+        let written = key.as_ref().map(|key| key.write(path, &output.film, output.position));
+        written.is_some_and(|w| w.inspect_err(crate::render_checkpoint::warn_unsaved).is_ok())
+    });
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
     preview.iter().for_each(Preview::finish);

@@ -12,6 +12,12 @@ use std::path::Path;
 /// Checkpoint written on an interrupt when no --checkpoint was given.
 pub const DEFAULT_CHECKPOINT: &str = "render.ckpt";
 
+/// Says that a checkpoint could not be written and that the run goes on
+/// (render and radiosity alike: a full disk must not cost the run).
+pub fn warn_unsaved(error: &anyhow::Error) {
+    eprintln!("radiant: warning: {}; the run goes on without it", crate::failure::describe(error));
+}
+
 /// What ties a checkpoint to a render: the scene's fingerprint and the
 /// options key.
 pub struct Key {
@@ -27,7 +33,7 @@ impl Key {
     /// Reads the state in `path`, refusing one of another render.
     pub fn read(&self, path: &Path) -> Result<RenderState> {
         let bad = |e: &dyn std::fmt::Display| bad_input_msg(format!("{}: {e}", path.display()));
-        let bytes = std::fs::read(path).map_err(|e| bad(&format!("cannot read: {e}")))?;
+        let bytes = radiant::io::input::read(path).map_err(|e| bad(&format!("cannot read: {e}")))?;
         let checkpoint = Checkpoint::decode(&bytes).map_err(|e| bad(&e))?;
         checkpoint.check(self.scene, &self.options).map_err(|e| bad(&e))?;
         Ok(checkpoint.state)

@@ -155,15 +155,21 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    if let Some(path) = &args.output {
+        MatrixFormat::from_path(path).input()?;
+    }
+    crate::preflight::writable(
+        args.output.iter().chain(&args.plot).chain(&args.write_mesh).map(|p| p.as_path()),
+    )?;
     let mesh = load_mesh(args.mesh.as_ref(), args.builtin.as_deref(), args.surfaces)?;
     mesh.validate().input()?;
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;
     }
-    if let Some(path) = &args.output {
-        MatrixFormat::from_path(path).input()?;
-    }
-    let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: args.max_area });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: args.max_area };
+    crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide/--max-area")?;
+    crate::preflight::dense_matrix(mesh.surfaces().len())?;
+    let patches = mesh.subdivided(subdivision);
     let engine = AnyEngine::new(&patches, &args.method_options())?;
     let start = Instant::now();
     let bar = Bar::new(patches.patches().len(), "patch rows", args.common.quiet);

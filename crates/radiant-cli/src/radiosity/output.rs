@@ -54,6 +54,12 @@ pub fn known_extension(path: &Path) -> bool {
     matches!(ext.as_deref(), Some("vtu" | "ply" | "exr" | "png"))
 }
 
+/// True for the outputs drawn as pictures at the camera's size.
+pub fn is_image(path: &Path) -> bool {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    matches!(ext.as_deref(), Some("exr" | "png"))
+}
+
 fn write_vtu_file(path: &Path, d: &Display) -> Result<()> {
     let cell = [
         DataArray { name: "radiosity", components: d.bands, values: &d.radiosity },
