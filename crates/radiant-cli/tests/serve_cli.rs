@@ -187,8 +187,7 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     );
     assert_eq!(foreign_host(&addr), 403, "another host name: DNS rebinding");
     let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
-    assert!(streams[..15].iter().all(Result::is_ok), "16 streams are allowed");
-    assert_eq!(streams[15].as_ref().err(), Some(&429), "the 17th is refused");
+    assert!(streams.iter().all(Result::is_ok), "a new stream takes the oldest one's slot");
     drop(streams);
     let later = events.frame_after(second);
     assert!(child.try_wait().unwrap().is_none(), "the render goes on");
@@ -296,4 +295,118 @@ fn a_non_loopback_address_needs_serve_public() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--serve-public"));
     assert!(!dir.join("radiant.exr").exists(), "nothing rendered");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Raw bytes to the server; the status of the reply (0 when the server
+/// closed the connection without one).
+fn raw(addr: &str, bytes: &[u8]) -> u16 {
+    let mut stream = TcpStream::connect(addr).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    stream.write_all(bytes).unwrap();
+    let mut reply = Vec::new();
+    let _ = stream.read_to_end(&mut reply);
+    let reply = String::from_utf8_lossy(&reply);
+    reply.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or(0)
+}
+
+fn render_preview(name: &str) -> (PathBuf, Child, String) {
+    let dir = scratch(name);
+    let args =
+        ["render", "--serve", "127.0.0.1:0", "--width", "16", "--height", "16", "--time", "120", "-o", "p"];
+    let (child, addr) = start(&dir, &args);
+    (dir, child, addr)
+}
+
+fn end(dir: PathBuf, mut child: Child, addr: &str) {
+    assert_eq!(control(addr, "stop", b""), 204);
+    assert_eq!(wait(&mut child), Some(0));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// RFC 9110 7.2 / RFC 9112 3.2: a request with two Host headers, or one
+/// that disagrees with an absolute target, is 400 (it was 200 when the
+/// first was ours).
+#[test]
+fn regression_row12_duplicate_or_conflicting_host_is_400() {
+    let (dir, child, addr) = render_preview("row12");
+    let two = format!("GET / HTTP/1.1\r\nHost: {addr}\r\nHost: evil.example\r\nConnection: close\r\n\r\n");
+    assert_eq!(raw(&addr, two.as_bytes()), 400);
+    let same_twice = format!("GET / HTTP/1.1\r\nHost: {addr}\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    assert_eq!(raw(&addr, same_twice.as_bytes()), 400);
+    let target = format!("GET http://evil.example/ HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    assert_eq!(raw(&addr, target.as_bytes()), 400);
+    let absolute = format!("GET http://{addr}/ HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n");
+    assert_eq!(raw(&addr, absolute.as_bytes()), 200);
+    end(dir, child, &addr);
+}
+
+/// A page of another origin cannot open streams, fetch frames or send
+/// controls; clients holding every stream slot cannot lock the page out
+/// (the newest stream takes the oldest's slot).
+#[test]
+fn regression_row13_origin_checked_and_streams_not_exhausted() {
+    let (dir, child, addr) = render_preview("row13");
+    let foreign = "Origin: http://evil.example\r\n";
+    let own = format!("Origin: http://{addr}\r\n");
+    assert_eq!(request_with(&addr, "GET", "/events", foreign, b"").0, 403);
+    assert_eq!(request_with(&addr, "GET", "/status", foreign, b"").0, 403);
+    assert_eq!(request_with(&addr, "GET", "/status", "Origin: null\r\n", b"").0, 403);
+    let header = format!("{foreign}x-radiant-control: 1\r\n");
+    assert_eq!(request_with(&addr, "POST", "/control/stop", &header, b"").0, 403);
+    assert_eq!(request_with(&addr, "GET", "/status", &own, b"").0, 200);
+    // Another local client holds all 16 slots; the page still gets a
+    // stream, and the oldest of the others is ended.
+    let mut held: Vec<Events> = (0..16).map(|_| Events::open(&addr).unwrap()).collect();
+    let mut page = Events::open(&addr).expect("the page's own stream");
+    assert!(page.next()["pass"].is_string());
+    let oldest = &mut held[0];
+    let mut line = String::new();
+    let closed = loop {
+        line.clear();
+        match oldest.reader.read_line(&mut line) {
+            Ok(0) | Err(_) => break true,
+            Ok(_) if line.trim() == "0" => break true, // the chunked body's end
+            Ok(_) => continue,
+        }
+    };
+    assert!(closed, "the oldest stream was not ended");
+    end(dir, child, &addr);
+}
+
+/// Every route limits its body (GET / with 1 MB was 200), a huge
+/// Content-Length is refused at once rather than waited for, and slow or
+/// idle connections are closed after the header timeout, so 50 of them do
+/// not keep the page from being served.
+#[test]
+fn regression_row14_request_limits_and_timeouts() {
+    let (dir, child, addr) = render_preview("row14");
+    assert_eq!(request(&addr, "GET", "/", &vec![b'x'; 1 << 20]).0, 413);
+    assert_eq!(request(&addr, "GET", "/status", &[b'x'; 2048]).0, 413);
+    let huge = format!("GET / HTTP/1.1\r\nHost: {addr}\r\nContent-Length: 99999999999\r\n\r\n");
+    let start = Instant::now();
+    assert_eq!(raw(&addr, huge.as_bytes()), 413);
+    assert!(start.elapsed() < Duration::from_secs(10), "waited for the body");
+    // A body that never comes: 408 after the body timeout.
+    let slow_body = format!(
+        "POST /control/pause HTTP/1.1\r\nHost: {addr}\r\nx-radiant-control: 1\r\nContent-Length: 10\r\n\r\nab"
+    );
+    assert_eq!(raw(&addr, slow_body.as_bytes()), 408);
+    // 50 slowloris connections: the page is served meanwhile, and they are
+    // closed once the head timeout passes.
+    let slow: Vec<TcpStream> = (0..50)
+        .map(|_| {
+            let mut s = TcpStream::connect(&addr).unwrap();
+            write!(s, "GET / HTTP/1.1\r\nHost: {addr}\r\nX-Slow: ").unwrap();
+            s
+        })
+        .collect();
+    assert_eq!(request(&addr, "GET", "/", b"").0, 200);
+    let start = Instant::now();
+    for mut s in slow {
+        s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+        let mut buf = [0u8; 256];
+        while matches!(s.read(&mut buf), Ok(n) if n > 0) {}
+    }
+    assert!(start.elapsed() < Duration::from_secs(25), "slow connections were kept {:?}", start.elapsed());
+    end(dir, child, &addr);
 }

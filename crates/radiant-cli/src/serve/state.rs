@@ -10,7 +10,7 @@
 //! for.
 
 use super::frame::{Frame, Source};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError, RwLock};
 use std::time::{Duration, Instant};
 use tokio::sync::watch;
@@ -116,6 +116,8 @@ pub struct Shared {
     pub version: watch::Sender<u64>,
     /// Open event streams.
     pub clients: AtomicUsize,
+    /// The eviction flags of the open event streams, oldest first.
+    streams: Mutex<std::collections::VecDeque<Arc<AtomicBool>>>,
     /// When the current pass began.
     pub pass_start: Mutex<Instant>,
 }
@@ -131,6 +133,7 @@ impl Shared {
             frame: RwLock::new(None),
             version: watch::Sender::new(0),
             clients: AtomicUsize::new(0),
+            streams: Mutex::new(std::collections::VecDeque::new()),
             pass_start: Mutex::new(Instant::now()),
         }
     }
@@ -201,19 +204,40 @@ impl Shared {
     }
 
     /// An event-stream slot, or `None` when `max` streams are open.
-    pub fn join(self: &Arc<Self>, max: usize) -> Option<ClientGuard> {
-        let taken =
-            self.clients.fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| (n < max).then_some(n + 1));
-        taken.ok().map(|_| ClientGuard(self.clone()))
+    /// Takes one of `max` event-stream slots; when all are taken, the
+    /// oldest stream is told to end ([`ClientGuard::evicted`]), so clients
+    /// holding streams open cannot lock the page out: the newest wins.
+    pub fn join(self: &Arc<Self>, max: usize) -> ClientGuard {
+        let evicted = Arc::new(AtomicBool::new(false));
+        let mut streams = lock(&self.streams);
+        while streams.len() >= max.max(1) {
+            if let Some(oldest) = streams.pop_front() {
+                oldest.store(true, Ordering::SeqCst);
+            }
+        }
+        streams.push_back(evicted.clone());
+        self.clients.fetch_add(1, Ordering::SeqCst);
+        ClientGuard { shared: self.clone(), evicted }
     }
 }
 
 /// Holds one of the capped event-stream slots until dropped.
-pub struct ClientGuard(Arc<Shared>);
+pub struct ClientGuard {
+    shared: Arc<Shared>,
+    evicted: Arc<AtomicBool>,
+}
+
+impl ClientGuard {
+    /// True once a newer stream took this one's slot.
+    pub fn evicted(&self) -> bool {
+        self.evicted.load(Ordering::SeqCst)
+    }
+}
 
 impl Drop for ClientGuard {
     fn drop(&mut self) {
-        self.0.clients.fetch_sub(1, Ordering::SeqCst);
+        lock(&self.shared.streams).retain(|s| !Arc::ptr_eq(s, &self.evicted));
+        self.shared.clients.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
