@@ -188,8 +188,8 @@ fn render_preview_serves_frames_refuses_bad_requests_and_stops_on_request() {
     assert_eq!(foreign_host(&addr), 403, "another host name: DNS rebinding");
     let streams: Vec<Result<Events, u16>> = (0..16).map(|_| Events::open(&addr)).collect();
     assert!(streams.iter().all(Result::is_ok), "a new stream takes the oldest one's slot");
-    drop(streams);
-    let later = events.frame_after(second);
+    drop((streams, events));
+    let later = Events::open(&addr).unwrap().frame_after(second);
     assert!(child.try_wait().unwrap().is_none(), "the render goes on");
 
     // Stop and save: exit 0 with the image written.
