@@ -161,3 +161,15 @@ fn toml_obj_shape_takes_its_mtl_materials_and_emitters() {
     let e = radiant::scene::load_scene(&toml_with_obj("toml-bad", "materials = \"usd\"")).expect_err("bad");
     assert!(e.to_string().contains(":13:") && e.to_string().contains("\"mtl\""), "{e}");
 }
+
+/// Found by `tests/fuzz_readers.rs`: tobj 4.0 panicked on a colour line
+/// with fewer than three numbers; it is an error naming the MTL line.
+#[test]
+fn fuzz_found_short_colour_is_an_error_not_a_panic() {
+    let obj = format!("mtllib m.mtl\n{QUAD}usemtl a\nf 1 2 3 4\n");
+    for short in ["Kd", "Kd 0.5", "Ke 1 1"] {
+        let path = write_pair("short-colour", &obj, Some(&format!("newmtl a\n{short}\n")));
+        let e = error(&path);
+        assert!(e.contains(&format!("{}:2:", path.with_file_name("m.mtl").display())), "{short}: {e}");
+    }
+}

@@ -134,6 +134,9 @@ fn statements(text: &str, keyword: &str) -> Vec<(usize, String)> {
 /// Parses MTL text (tobj) and maps every material; `path` names the file
 /// in errors.
 fn parse_mtl(text: &str, path: &Path) -> Result<HashMap<String, MtlMaterial>, ObjSceneError> {
+    if let Some(line) = short_colour(text) {
+        return Err(at(path, line, "a colour (Ka, Kd, Ks, Ke) needs three numbers"));
+    }
     let (parsed, _) = tobj::load_mtl_buf(&mut text.as_bytes())
         .map_err(|e| at(path, first_bad_line(text), format!("cannot parse the material library: {e}")))?;
     let lines: HashMap<String, usize> = statements(text, "newmtl").into_iter().map(|(l, n)| (n, l)).collect();
@@ -157,6 +160,17 @@ fn first_bad_line(text: &str) -> usize {
             words.next().is_some_and(|w| numeric.contains(&w)) && words.any(|x| x.parse::<f64>().is_err())
         })
         .map_or(1, |k| k + 1)
+}
+
+/// The first line with a colour statement of fewer than three values:
+/// tobj 4.0 panics on those (found by the fuzz test of the MTL reader).
+fn short_colour(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|line| {
+            let mut words = line.split_whitespace();
+            words.next().is_some_and(|w| ["Ka", "Kd", "Ks", "Ke"].contains(&w)) && words.count() < 3
+        })
+        .map(|k| k + 1)
 }
 
 fn rgb(c: Option<[f64; 3]>, default: f64) -> Rgb {
