@@ -441,3 +441,94 @@ fn regression_row19_messages_are_short_and_name_the_value() {
     fails(&dir, &["radiosity", "--builtin", "cornell-box", "--stop", "-0.5", "-q"], 2, "--stop -0.5");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Identical inputs give identical bytes whatever the thread count, in
+/// every output format of every command (the convergence log, which
+/// records seconds, is the one exception).
+#[test]
+fn every_output_format_same_bytes_on_1_and_2_threads() {
+    let dir = scratch("formats");
+    heat_box(&dir);
+    let runs: &[(&[&str], &[&str])] = &[
+        (
+            &[
+                "viewfactors",
+                "--builtin",
+                "geometry1",
+                "--method",
+                "hemicube",
+                "-r",
+                "30",
+                "-o",
+                "F.csv",
+                "--plot",
+                "F.png",
+            ],
+            &["F.csv", "F.png"],
+        ),
+        (
+            &["viewfactors", "--builtin", "geometry1", "--method", "hemicube", "-r", "30", "-o", "F.npy"],
+            &["F.npy", "F.names.txt"],
+        ),
+        (
+            &["viewfactors", "--builtin", "geometry1", "--method", "hemicube", "-r", "30", "-o", "F.txt"],
+            &["F.txt"],
+        ),
+        (
+            &["viewfactors", "--builtin", "geometry1", "--method", "hemicube", "-r", "30", "-o", "F.npz"],
+            &["F.npz"],
+        ),
+        (&["heat", "box.toml", "--subdivide", "3", "-o", "T.vtu", "--image", "T.png"], &["T.vtu", "T.png"]),
+        (&["heat", "box.toml", "--subdivide", "3", "-o", "T.csv"], &["T.csv"]),
+        (
+            &[
+                "radiosity",
+                "--builtin",
+                "cornell-box",
+                "--subdivide",
+                "2",
+                "-o",
+                "r.vtu",
+                "-o",
+                "r.ply",
+                "-o",
+                "r.exr",
+                "-o",
+                "r.png",
+            ],
+            &["r.vtu", "r.ply", "r.exr", "r.png"],
+        ),
+        (
+            &["render", "--width", "40", "--height", "30", "--spp", "4", "-o", "i", "--stddev", "sd.exr"],
+            &["i.exr", "i.png", "sd.exr"],
+        ),
+        (
+            &[
+                "render",
+                "--integrator",
+                "radiosity",
+                "--width",
+                "40",
+                "--height",
+                "30",
+                "--spp",
+                "2",
+                "-o",
+                "ri.exr",
+            ],
+            &["ri.exr"],
+        ),
+    ];
+    for (args, files) in runs {
+        let mut bytes = Vec::new();
+        for threads in ["1", "2"] {
+            let out = radiant(&dir, &with(args, &["--threads", threads, "-q"]));
+            assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+            bytes.push(files.iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect::<Vec<_>>());
+        }
+        for (k, f) in files.iter().enumerate() {
+            assert!(bytes[0][k] == bytes[1][k], "{f} of {args:?} differs between 1 and 2 threads");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
