@@ -34,7 +34,7 @@ pub enum Table {
     /// pixel, both, with per-face culling), geometries 1 and 2.
     Table1(table1::Args),
     /// Accuracy against time for each method on geometry 2, against the
-    /// View3D reference matrix in shared/reference/viewfactors.
+    /// View3D reference matrix in data/reference/viewfactors.
     Accuracy(accuracy::Args),
     /// Time and peak memory against the number of patches.
     Scaling(scaling::Args),

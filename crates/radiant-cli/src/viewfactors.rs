@@ -52,7 +52,7 @@ pub struct Args {
     pub no_face_culling: bool,
     /// K: with --method exact, the emitter is split into K x K cells for
     /// the occluded part's quadrature (4 reaches View3D's accuracy on the
-    /// seed's geometry 2); with --method hybrid, rows with partly occluded
+    /// hemi-cube paper's geometry 2); with --method hybrid, rows with partly occluded
     /// pairs re-estimate visibility from K x K sub-emitters (1 = never).
     #[arg(long, default_value_t = 2)]
     pub emitter_subdivide: u32,

@@ -33,7 +33,7 @@ const BATCH_ROWS: u32 = 16;
 /// batch is one shooter (still reduced on the GPU, rows read back alone).
 const BATCH_ROWS_SOFTWARE: u32 = 1;
 
-/// Which variant of the GPU hemi-cube (seed Table 1's HW columns, and ours).
+/// Which variant of the GPU hemi-cube (Rushmeier, Baum & Hall 1991, Table 1's HW columns, and ours).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GpuMode {
     /// HW: every polygon sent to every face, item buffers read back, delta

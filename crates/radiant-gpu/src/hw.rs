@@ -1,6 +1,6 @@
 //! The paper's HW method, one row per submission: draw the five faces,
 //! copy the item buffer into a mapped buffer, read it back and sum delta
-//! form factors on the host (seed lines 380-470, 1130-1170). With spatial
+//! form factors on the host (Rushmeier, Baum & Hall 1991, the hardware method). With spatial
 //! coherence the host first picks, per face, the patches in front of the
 //! shooter and not wholly outside one of the face's frustum planes, and
 //! sends only their triangles (an index buffer per row).

@@ -1,5 +1,5 @@
-//! The hemi-cube on graphics hardware, with wgpu (seed lines 380-470 and
-//! 1130-1170, SEED-MAP S1: the paper's "HW" variant).
+//! The hemi-cube on graphics hardware, with wgpu (Rushmeier, Baum & Hall 1991:
+//! the paper's "HW" variant).
 //!
 //! The paper draws every polygon with its integer id as colour into a
 //! depth-tested frame buffer, one hemi-cube face at a time, reads the item

@@ -1,5 +1,5 @@
 //! [`GpuShooter`]: progressive radiosity's source-side shooting (Cohen,
-//! Chen, Wallace & Greenberg 1988; seed lines 1412-1440) with the
+//! Chen, Wallace & Greenberg 1988) with the
 //! hemi-cube drawn on the GPU.
 //!
 //! It is radiant's CPU `HemicubeShooter` with only the factor row taken

@@ -1,5 +1,5 @@
-//! The host-side sums of the paper's HW method (seed lines ~340-345 and
-//! ~690-700): delta form factors over an item buffer read back from the
+//! The host-side sums of the paper's HW method (Rushmeier, Baum & Hall 1991: the
+//! delta form factor sums, and pixel coherence): delta form factors over an item buffer read back from the
 //! GPU, per pixel or by runs of equal ids.
 
 use radiant::formfactor::FormFactorRow;

@@ -4,8 +4,8 @@
 //! the meshing error").
 //!
 //! Both solve the same equation: for Lambertian surfaces the rendering
-//! equation (seed eq. 4) reduces to the radiosity equation B = E + ρ F B
-//! with L = B / π (seed lines 1412-1440; Cohen & Greenberg 1985). The path
+//! equation (Chen, Rushmeier, Miller & Turner 1991, eq. 4) reduces to the radiosity equation B = E + ρ F B
+//! with L = B / π (Cohen, Chen, Wallace & Greenberg 1988; Cohen & Greenberg 1985). The path
 //! tracer is unbiased, so its region means differ from the truth by its
 //! standard error only; the radiosity image differs by its discretisation
 //! error (constant elements, Gouraud display, hemi-cube aliasing, shooting

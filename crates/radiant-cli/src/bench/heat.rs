@@ -1,5 +1,6 @@
 //! Radiation heat transfer with the row-at-a-time Gauss-Seidel solver
-//! (seed lines 650-690) on patch nodes: time per sweep, sweeps to converge
+//! (Rushmeier, Baum & Hall 1991: one row of factors at a time) on patch nodes: time per sweep,
+//! sweeps to converge
 //! (or done within a budget) and peak memory, which must stay O(N) plus one
 //! factor row per thread. Sizes too large to sweep in the time at hand can
 //! be timed on a sample of rows instead (`--sample-from`): the seconds per

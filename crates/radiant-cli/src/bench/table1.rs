@@ -1,4 +1,4 @@
-//! The hemi-cube paper's Table 1 (seed lines 440-470): form-factor time for
+//! The hemi-cube paper's Table 1 (Rushmeier, Baum & Hall 1991): form-factor time for
 //! geometries 1 and 2 at two hemi-cube resolutions, per acceleration;
 //! with `--engine gpu` also the paper's HW columns (HW, HW+SC, HW+SC+PC)
 //! and the batched GPU mode, drawn with wgpu on the first adapter.
@@ -63,7 +63,7 @@ const VARIANTS: [Variant; 6] = [
     Variant { label: "SC+PC+FC", coherence: Coherence::Both, face_culling: true },
 ];
 
-/// The paper's seconds on an SGI Personal Iris (seed Table 1):
+/// The paper's seconds on an SGI Personal Iris (Rushmeier, Baum & Hall 1991, Table 1):
 /// (geometry, R, [SW, HW, HWSC, HWSCPC]).
 const PAPER: [(&str, u32, [f64; 4]); 4] = [
     ("geometry1", 50, [118.0, 72.0, 60.0, 54.0]),

@@ -1,8 +1,9 @@
 //! `--serve`: a live preview of a running computation in the browser.
 //!
-//! The seed's point is a user who watches the image evolve and interrupts
-//! the radiosity pass when it is good enough (seed lines 1772-1830,
-//! 2960-2975). A [`Preview`] is the sink the solver loops call after each
+//! The point of the progressive methods is a user who watches the image
+//! evolve and interrupts the radiosity pass when it is good enough
+//! (Chen, Rushmeier, Miller & Turner 1991; Rushmeier, Patterson & Veerasamy 1993). A [`Preview`]
+//! is the sink the solver loops call after each
 //! shot or wave: it records the progress, publishes the current solution
 //! into a latest-value slot at most every [`FRAME_INTERVAL`] (a cheap copy;
 //! frames are made and encoded on the server's threads) and answers with
@@ -32,7 +33,7 @@ use std::time::{Duration, Instant};
 const FRAME_INTERVAL: Duration = Duration::from_millis(250);
 
 /// Relative standard error of a converged pixel when the run sets none
-/// (the seed's 5 %, lines ~2990-3010).
+/// (Rushmeier, Patterson & Veerasamy 1993: trials until the ratio is below 5 %).
 const DEFAULT_ACCURACY: f64 = 0.05;
 
 /// The default preview address.

@@ -32,7 +32,8 @@ pub enum Pass {
     /// Before the first pass starts.
     #[default]
     Starting,
-    /// Progressive refinement radiosity shooting (seed lines 1772-1830).
+    /// Progressive refinement radiosity shooting (Chen, Rushmeier, Miller & Turner 1991: the
+    /// interruptible radiosity pass).
     Radiosity,
     /// Camera samples (Monte Carlo or the radiosity solution's lookup).
     Camera,

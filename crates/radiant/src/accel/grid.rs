@@ -1,6 +1,6 @@
 //! Uniform spatial subdivision: the scene box split into `nx * ny * nz`
 //! equal cells, each listing the triangles whose bounds overlap it. GSII
-//! cast all its rays through a 12x12x12 grid (seed line ~3000); rays walk
+//! cast all its rays through a 12x12x12 grid (Rushmeier, Patterson & Veerasamy 1993); rays walk
 //! the cells they pierce in order with the 3D-DDA of Amanatides & Woo
 //! (1987, "A Fast Voxel Traversal Algorithm for Ray Tracing").
 //!
@@ -13,7 +13,7 @@ use super::aabb::{Aabb3f, SlabRay};
 use super::triangle::WatertightRay;
 use super::{Hit, Ray, RayCaster, Vec3f};
 
-/// GSII's resolution (seed line ~3000).
+/// GSII's resolution (Rushmeier, Patterson & Veerasamy 1993).
 pub const GSII_RESOLUTION: [u32; 3] = [12, 12, 12];
 
 /// Triangles binned into a uniform grid of cells.

@@ -1,5 +1,5 @@
 //! Distances between two view-factor matrices of the same mesh, as used to
-//! compare with View3D (shared/reference/viewfactors/README.md): the
+//! compare with View3D (data/reference/README.md): the
 //! area-weighted mean over rows of Σ_J |F_IJ - F_IJ(ref)|, and the largest
 //! entry error.
 

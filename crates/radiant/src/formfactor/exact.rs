@@ -15,7 +15,7 @@
 //! r_i − r_j a lower bound on the distance between the patches: the
 //! integrand is analytic in a ball of radius about δ around each point of
 //! i, so the rule's error falls like ρ^{2n}. The table below was measured
-//! on the 39,000 pairs of the seed's geometry 2 against the adaptive
+//! on the 39,000 pairs of the hemi-cube paper's geometry 2 against the adaptive
 //! [`polygon_to_polygon`] at 1e-10: every pair within 3e-7. Pairs that
 //! touch or nearly do (δ ≤ 0, or ρ beyond the table) use the adaptive
 //! cubature at [`ExactOptions::tolerance`].

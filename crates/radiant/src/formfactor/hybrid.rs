@@ -1,6 +1,6 @@
 //! The hybrid engine: the hemi-cube decides visibility, the contour integral
-//! gives the factor (the seed's remedy for the hemi-cube's inaccuracy for
-//! near surfaces, lines ~1475: once the visible surface is known, its form
+//! gives the factor (the remedy of Hall & Rushmeier 1993 for the hemi-cube's
+//! inaccuracy for near surfaces: once the visible surface is known, its form
 //! factor may be computed analytically; Baum, Rushmeier & Winget 1989).
 //!
 //! For shooter i and each patch j the hemi-cube sees, it gives the visible

@@ -1,13 +1,13 @@
 //! Radiation form factors between the patches of a mesh.
 //!
 //! F_ij is the fraction of the energy leaving patch i diffusely that arrives
-//! at patch j (seed line ~190):
+//! at patch j (Rushmeier, Baum & Hall 1991):
 //!
 //! F_ij = (1 / A_i) ∫_{A_i} ∫_{A_j} cos θ_i cos θ_j / (π r²) V dA_j dA_i,
 //!
 //! with V the visibility between the two points. Every engine fills one row
 //! F_i* at a time, so a full matrix costs O(N) memory per thread and rows can
-//! be streamed, used in Gauss-Seidel sweeps or shot from (seed lines 650-690).
+//! be streamed, used in Gauss-Seidel sweeps or shot from (Rushmeier, Baum & Hall 1991).
 
 pub mod analytic;
 pub mod closed_form;

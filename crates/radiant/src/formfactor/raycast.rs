@@ -6,7 +6,7 @@
 //! the unit disk lifted to the hemisphere). A ray leaving dA_i in direction
 //! ω with pdf cos θ / π carries the fraction (cos θ / π) dω of the diffuse
 //! energy leaving i, so the probability that it first hits the front side of
-//! patch j is exactly F_ij (seed line ~190, with visibility). Hence
+//! patch j is exactly F_ij (Rushmeier, Baum & Hall 1991, with visibility). Hence
 //!
 //! F_ij ≈ n_j / N,
 //!

@@ -1,6 +1,6 @@
 //! Planar, convex, one-sided polygons of three or four vertices.
 //!
-//! These are the surfaces of the hemi-cube method (seed lines 280-290: "all
+//! These are the surfaces of the hemi-cube method (Rushmeier, Baum & Hall 1991: "all
 //! surfaces in the enclosure be planar polygons. Each surface is visible
 //! from only one side"). Larger convex polygons are split into triangles by
 //! the mesh builder.

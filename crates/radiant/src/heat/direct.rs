@@ -1,7 +1,7 @@
 //! Dense direct solve of the net-radiation system by LU factorisation.
 //!
 //! (I - diag(ρ) F) J = e + ρ h, then H = F J + h: O(N³) time and O(N²)
-//! memory (the conventional method of seed lines 650-690), for small N and
+//! memory (the conventional method Rushmeier, Baum & Hall 1991 contrast with), for small N and
 //! as the reference the iterative solvers are tested against.
 
 use super::factors::NodeFactors;

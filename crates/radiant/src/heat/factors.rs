@@ -7,7 +7,7 @@
 //!
 //! computed in one pass over the patch rows and kept (S² doubles). Patch
 //! factors are never stored: every solver asks the engine for the rows it
-//! needs, one per thread (seed lines 650-690: O(N) memory).
+//! needs, one per thread (Rushmeier, Baum & Hall 1991: O(N) memory).
 
 use super::result::Closure;
 use crate::formfactor::{FormFactorEngine, FormFactorRow};

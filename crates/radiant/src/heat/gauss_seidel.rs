@@ -1,6 +1,6 @@
 //! Gauss-Seidel gathering with factor rows recomputed in every sweep.
 //!
-//! The seed's method (lines 650-690): rather than storing N² factors and
+//! The method of Rushmeier, Baum & Hall 1991: rather than storing N² factors and
 //! inverting, compute the factors of one node at a time and use them at
 //! once in a Gauss-Seidel update,
 //!

@@ -1,8 +1,8 @@
 //! Radiation heat transfer in enclosures of diffuse surfaces: the
 //! net-radiation (radiosity) method.
 //!
-//! The seed's second use of fast form factors (lines 20-31, 650-690,
-//! 930-955): solve for radiosities with Gauss-Seidel while the factor rows
+//! The second use of fast form factors in the research report (Rushmeier, Baum & Hall 1991): solve
+//! for radiosities with Gauss-Seidel while the factor rows
 //! are recomputed, so memory stays O(N), and show the solution while it
 //! converges. Data flow:
 //!

@@ -36,7 +36,7 @@ impl Closure {
 pub enum Method {
     /// LU factorisation of the dense N x N system (nalgebra).
     Direct,
-    /// Gauss-Seidel sweeps with rows recomputed every sweep (seed 650-690).
+    /// Gauss-Seidel sweeps with rows recomputed every sweep (Rushmeier, Baum & Hall 1991).
     #[default]
     GaussSeidel,
     /// Progressive shooting of the largest unshot power (Southwell).

@@ -4,7 +4,7 @@
 //! from node i sends its unshot power ΔJ_i A_i along its row: node j gets
 //! irradiance ΔH_j = ΔJ_i A_i F_ij / A_j (= ΔJ_i F_ji by reciprocity) and
 //! reflects ρ_j ΔH_j, which joins its radiosity and its unshot radiosity
-//! (Cohen, Chen, Wallace & Greenberg 1988; seed's progressive refinement).
+//! (Cohen, Chen, Wallace & Greenberg 1988).
 //! Shooters are taken in order of largest |unshot power|, a block of
 //! [`SHOOTERS_PER_BLOCK`] at a time so their rows are computed in parallel;
 //! the block does not depend on the thread count, so neither do the

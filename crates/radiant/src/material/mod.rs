@@ -8,14 +8,14 @@
 //! unit vectors in the local frame of [`Frame`] (`z` = the surface's front
 //! normal), both pointing away from the surface.
 //!
-//! Opaque models are one-sided like the seed's surfaces ("each surface is
-//! visible from only one side", seed lines 280-290): they reflect nothing
+//! Opaque models are one-sided like the hemi-cube paper's surfaces ("each
+//! surface is visible from only one side", Rushmeier, Baum & Hall 1991): they reflect nothing
 //! when `w_o` is below the surface. The dielectric is two-sided.
 //!
-//! [`Material::split`] reports the seed's decomposition of a reflectance
+//! [`Material::split`] reports the decomposition of a reflectance
 //! into a weakly directional ("diffuse-like", `rho_l`) and a strongly
 //! directional ("specular-like", `rho_h`) part, `rho_bd = rho_l + rho_h`
-//! (seed eq. 5, lines ~1975-1990), which the progressive multi-pass method
+//! (Chen, Rushmeier, Miller & Turner 1991, eq. 5), which the progressive multi-pass method
 //! uses to route paths to radiosity or to Monte Carlo.
 
 mod dielectric;
@@ -68,7 +68,7 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
-/// The seed's split `rho_bd = rho_l + rho_h` (eq. 5) as the hemispherical
+/// The split `rho_bd = rho_l + rho_h` (Chen, Rushmeier, Miller & Turner 1991, eq. 5) as the hemispherical
 /// reflectance (normal incidence) of each part.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DirectionalSplit {
@@ -152,7 +152,8 @@ impl Material {
         matches!(self, Material::Dielectric(_))
     }
 
-    /// The seed's `rho_l + rho_h` decomposition. Diffuse lobes are weakly
+    /// The `rho_l + rho_h` decomposition of Chen, Rushmeier, Miller & Turner 1991 (eq. 5). Diffuse
+    /// lobes are weakly
     /// directional; glossy lobes (Phong, Ward), mirrors and dielectrics are
     /// strongly directional.
     pub fn split(&self) -> DirectionalSplit {

@@ -1,6 +1,6 @@
 //! Gathering solutions of the patch-level system B = E + ρ F B: Jacobi and
 //! Gauss-Seidel sweeps with every row of factors recomputed from the engine
-//! in every sweep (O(N) memory; seed lines 650-690), and a dense direct
+//! in every sweep (O(N) memory; Rushmeier, Baum & Hall 1991), and a dense direct
 //! solve for small N, the reference the iterative methods are tested
 //! against.
 

@@ -1,7 +1,8 @@
 //! Radiosity: the diffuse energy balance B = E + ρ F B on a mesh of
 //! patches (shooters) and elements (receivers), solved by progressive
-//! refinement (seed lines 1412-1440, 2309-2325, 2950-2960; Cohen, Chen,
-//! Wallace & Greenberg 1988) and, for checking, by gathering.
+//! refinement (Cohen, Chen, Wallace & Greenberg 1988; as used by Hall & Rushmeier 1993,
+//! Chen, Rushmeier, Miller & Turner 1991 and Rushmeier, Patterson & Veerasamy 1993) and, for
+//! checking, by gathering.
 //!
 //! Radiosity B and emission E are in W/m² per band (any number of bands,
 //! e.g. RGB); reflectances ρ are per band and in [0, 1).

@@ -1,7 +1,7 @@
 //! Progressive refinement radiosity (PRR): the patch with the most unshot
 //! power shoots it to every element through its hemi-cube, until the unshot
-//! power falls below a fraction of the initial (seed lines 1412-1418,
-//! 2950-2960; Cohen, Chen, Wallace & Greenberg 1988).
+//! power falls below a fraction of the initial
+//! (Cohen, Chen, Wallace & Greenberg 1988).
 //!
 //! Each patch p keeps its unshot radiosity ΔB_p per band and each element e
 //! its total radiosity B_e. A shot from p adds, for every element e,

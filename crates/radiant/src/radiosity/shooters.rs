@@ -1,7 +1,7 @@
 //! The two ways a patch shoots to the elements: from the source side
 //! through a hemi-cube at the patch (Cohen, Chen, Wallace & Greenberg 1988)
 //! and from the receiver side with an analytic factor at each element
-//! (seed ~line 1475; Wallace, Elmquist & Haines 1989; Baum et al. 1989).
+//! (Hall & Rushmeier 1993; Wallace, Elmquist & Haines 1989; Baum et al. 1989).
 //!
 //! The hemi-cube gives F_{p→e} from the patch centroid; the factor an
 //! element receives with is its reciprocal F_{e→p} = F_{p→e} A_p / A_e.

@@ -6,9 +6,8 @@
 //! (Welford 1962; Knuth TAOCP vol. 2, 4.2.2), so the pixel value (the mean)
 //! and its uncertainty (the standard error of the mean) are available at
 //! any time. Layers hold components of the displayed image: "final" for a
-//! plain path tracer, and e.g. "approx" and "true" for the seed's
-//! progressive multi-pass method (`I_disp = I_approx + I_true`, seed lines
-//! ~2400).
+//! plain path tracer, and e.g. "approx" and "true" for the
+//! progressive multi-pass method (`I_disp = I_approx + I_true`, Chen, Rushmeier, Miller & Turner 1991).
 
 use crate::material::Rgb;
 

@@ -1,9 +1,9 @@
 //! Built-in geometries: the source document's two hemi-cube test
 //! geometries and small enclosures with closed-form view factors.
 //!
-//! Test geometry 1 and 2 are those of seed lines 470-490 (Figures 4a and 4b,
-//! Table 1; SEED-MAP S1). Geometry 2 is built exactly as the reference mesh
-//! `shared/reference/viewfactors/geometry2_n4.obj` (same vertices, faces and
+//! Test geometry 1 and 2 are those of Rushmeier, Baum & Hall 1991 (Figures 4a and 4b,
+//! Table 1). Geometry 2 is built exactly as the reference mesh
+//! `data/reference/viewfactors/geometry2_n4.obj` (same vertices, faces and
 //! face order), so results can be compared face by face with View3D's.
 //! All lengths are in metres; every enclosure wall faces into the enclosure.
 
@@ -23,11 +23,11 @@ pub struct Builtin {
 pub const BUILTINS: &[Builtin] = &[
     Builtin {
         name: "geometry1",
-        description: "unit cube enclosure and a 4 x 4 x 4 array of cubes of side 0.1 (seed test geometry 1, 390 polygons)",
+        description: "unit cube enclosure and a 4 x 4 x 4 array of cubes of side 0.1 (the hemi-cube paper's test geometry 1, 390 polygons)",
     },
     Builtin {
         name: "geometry2",
-        description: "unit cube enclosure and two tilted cylinders of 140 polygons each (seed test geometry 2, 286 polygons)",
+        description: "unit cube enclosure and two tilted cylinders of 140 polygons each (the hemi-cube paper's test geometry 2, 286 polygons)",
     },
     Builtin {
         name: "geometry2-n<K>",
@@ -137,7 +137,7 @@ pub fn cube(mode: SurfaceMode) -> Mesh {
     finish(b)
 }
 
-/// Seed test geometry 1 (Fig. 4a: "Sixty-four cubes evenly distributed in a
+/// Test geometry 1 of Rushmeier, Baum & Hall 1991 (Fig. 4a: "Sixty-four cubes evenly distributed in a
 /// cubical enclosure"): the unit enclosure (one polygon per wall, inward)
 /// and a 4 x 4 x 4 array of cubes of side 0.1 centred at 0.125 + 0.25 i,
 /// faces outward; cube faces are surfaces `cube_<i>_<j>_<k>_<x|y|z><m|p>`
@@ -219,7 +219,7 @@ impl Cylinder {
     }
 }
 
-/// Seed test geometry 2 (Fig. 4b: "Two cylinders of different size and
+/// Test geometry 2 of Rushmeier, Baum & Hall 1991 (Fig. 4b: "Two cylinders of different size and
 /// orientation in a cubical enclosure"): the unit enclosure with each wall
 /// split `walls x walls` (inward), a cylinder of radius 0.1 and height 0.3
 /// centred at (0.7, 0.5, 0.5) tilted 20 degrees about x, and one of radius

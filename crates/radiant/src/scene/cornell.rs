@@ -15,7 +15,7 @@
 //! `cornell-box-mitsuba` is rebuilt from the world-space triangles,
 //! reflectances, emitter radiance and camera that Mitsuba 3.9.1's
 //! `mitsuba.cornell_box()` produced (reference images beside it in
-//! `shared/reference/cornell-box-mitsuba/`).
+//! `data/reference/cornell-box-mitsuba/`).
 
 use super::model::{Emitter, NamedMaterial, Scene, SceneError};
 use crate::geom::{Mesh, MeshError, Polygon, PolygonError, SurfaceId, Vec3};

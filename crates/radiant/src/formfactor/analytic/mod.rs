@@ -6,8 +6,8 @@
 //!   the former, to a requested absolute tolerance.
 //! - [`AnalyticEngine`]: a [`FormFactorEngine`](super::FormFactorEngine)
 //!   over a mesh built on them, **exact only for scenes without
-//!   occluders**; the independent check of the hemi-cube (the seed's note
-//!   at lines ~1475: once the visible surface is known, its form factor may
+//!   occluders**; the independent check of the hemi-cube (the note of
+//!   Hall & Rushmeier 1993: once the visible surface is known, its form factor may
 //!   be computed analytically instead).
 
 mod contour;

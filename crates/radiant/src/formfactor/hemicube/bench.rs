@@ -1,4 +1,4 @@
-//! Timing of the coherence variants on test geometry 1 (seed Table 1),
+//! Timing of the coherence variants on test geometry 1 (Rushmeier, Baum & Hall 1991, Table 1),
 //! single thread: `cargo test -p radiant --release hemicube_timing --
 //! --ignored --nocapture`. `None` and `Spatial` fill the depth buffer
 //! (O(pixels) per face); `Pixel` and `Both` build span lists (O(spans)),

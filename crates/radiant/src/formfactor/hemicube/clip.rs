@@ -1,5 +1,5 @@
 //! Sutherland-Hodgman clipping of a convex polygon to a face's frustum
-//! (seed lines ~318-323).
+//! (Rushmeier, Baum & Hall 1991).
 //!
 //! In face coordinates (a, b, d) the frustum is d ± a >= 0, d - b >= 0 and
 //! d + b >= 0 (top) or b >= 0 (side), plus a near plane d >= near. The near

@@ -1,5 +1,5 @@
 //! Delta form factors: the form factor from the hemi-cube's base point to
-//! each of its pixels (seed lines ~330-345: "The form factor associated
+//! each of its pixels (Rushmeier, Baum & Hall 1991: "The form factor associated
 //! with each pixel is generally referred to as a delta-form factor").
 //!
 //! Each pixel's factor is computed *exactly*, as the factor from a
@@ -104,7 +104,7 @@ impl DeltaFormFactors {
     }
 
     /// Cumulative factors of one face: entry q is the sum of the face's
-    /// delta factors 0..=q in scan order (seed lines ~690-700).
+    /// delta factors 0..=q in scan order (Rushmeier, Baum & Hall 1991).
     pub fn cumulative(&self, face: Face) -> &[f64] {
         &self.factors(face).cumulative
     }

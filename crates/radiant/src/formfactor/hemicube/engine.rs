@@ -322,7 +322,7 @@ impl<'m> HemicubeEngine<'m> {
     }
 
     /// Patch j in the row's frame if the eye is in front of j's plane (the
-    /// back-face test, seed line ~310), with the frustum half-spaces its
+    /// back-face test, Rushmeier, Baum & Hall 1991), with the frustum half-spaces its
     /// vertices all miss. A convex polygon with every vertex outside one
     /// of a face's frustum planes misses the face, and the clipper would
     /// drop it; the tolerance (the engine's, plus 1e-12 of the vertex's

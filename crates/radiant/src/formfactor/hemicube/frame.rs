@@ -1,6 +1,6 @@
 //! The hemi-cube frame placed on a patch and its five faces as views.
 //!
-//! Seed lines ~300-305: "the process begins by transforming the coordinates
+//! Rushmeier, Baum & Hall 1991: "the process begins by transforming the coordinates
 //! of all surfaces to a coordinate system centered on A_i with the positive
 //! z axis perpendicular to one of the screens". The frame's local
 //! coordinates (x, y, z) have z along the patch normal; each face then

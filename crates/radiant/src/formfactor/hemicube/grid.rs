@@ -1,10 +1,10 @@
-//! The uniform spatial grid of the spatial-coherence variant (seed lines
+//! The uniform spatial grid of the spatial-coherence variant (Rushmeier, Baum & Hall 1991
 //! ~560-640): polygons are sorted into a fixed grid over the enclosure's
 //! bounds by their bounding boxes; for a shooter only polygons in cells at
 //! least partly in front of its plane are sent to the hemi-cube ("If any
 //! of the dot products is positive, the grid volume is at least partially
 //! in front of the surface"). Per-face culling (the paper's proposal at
-//! seed lines ~590-600, not built there) is done by the engine per polygon
+//! Rushmeier, Baum & Hall 1991, not built there) is done by the engine per polygon
 //! of this list, against each face's frustum planes.
 //!
 //! Per row a cell is in front when its corner farthest along the normal

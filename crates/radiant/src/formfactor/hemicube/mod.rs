@@ -1,5 +1,5 @@
-//! The hemi-cube form-factor engine (Cohen & Greenberg 1985; seed lines
-//! 110-730, SEED-MAP S1), in software, with the paper's two accelerations.
+//! The hemi-cube form-factor engine (Cohen & Greenberg 1985;
+//! Rushmeier, Baum & Hall 1991), in software, with the paper's two accelerations.
 //!
 //! For a shooter i a hemi-cube is set on its centroid ([`HemicubeFrame`]);
 //! every polygon facing the eye is clipped to each of the five face
@@ -7,14 +7,14 @@
 //! an item buffer ([`raster`]); F_ij is then the sum of the exact delta
 //! form factors ([`DeltaFormFactors`]) of the pixels through which j is
 //! seen. This approximates the patch-to-patch factor by the factor from
-//! the centroid's differential area (seed line ~200), accurate when
+//! the centroid's differential area (Rushmeier, Baum & Hall 1991), accurate when
 //! patches are small against their distances (Baum et al. 1989).
 //!
 //! [`Coherence`] picks the accelerations: *spatial* coherence sends only
 //! polygons in grid cells in front of the shooter ([`grid`]), and with
 //! face culling only those not wholly outside one of a face's frustum
 //! planes; *pixel* coherence adds factors only where the item id changes
-//! (seed lines ~690-700), taken to its conclusion: instead of a depth and
+//! (Rushmeier, Baum & Hall 1991), taken to its conclusion: instead of a depth and
 //! an item buffer it keeps per scan line a sorted list of visible segments
 //! ([`spans`]), built from each polygon's span of pixel centres (the
 //! raster's fill rule and edge arithmetic) by splitting segments where the
@@ -57,7 +57,7 @@ pub use raster::{ItemBuffer, NONE};
 
 use thiserror::Error;
 
-/// Which of the paper's accelerations to use (seed Table 1: SC, PC).
+/// Which of the paper's accelerations to use (Rushmeier, Baum & Hall 1991, Table 1: SC, PC).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Coherence {
     /// Every polygon to every face; every pixel's factor added on its own.
@@ -99,7 +99,7 @@ pub struct HemicubeOptions {
     pub grid_cells: Option<u32>,
     /// With spatial coherence, also skip for each face the polygons with
     /// every vertex outside one of its frustum planes (the proposal at seed
-    /// lines ~590-600, per polygon rather than per cell).
+    /// per polygon rather than per cell).
     pub face_culling: bool,
 }
 

@@ -1,4 +1,4 @@
-//! Scan conversion into the depth buffer and the item buffer (seed lines
+//! Scan conversion into the depth buffer and the item buffer (Rushmeier, Baum & Hall 1991
 //! ~325-345: "a depth buffer which holds a depth (or z) value for each
 //! pixel, and an item buffer which holds a surface identifier").
 //!

@@ -1,5 +1,5 @@
-//! Span-buffer visibility for the pixel-coherent variants: the seed's
-//! "additions only where the item id changes" (lines ~690-700) taken to
+//! Span-buffer visibility for the pixel-coherent variants: the
+//! "additions only where the item id changes" of Rushmeier, Baum & Hall 1991 taken to
 //! its conclusion, so that no per-pixel work is left.
 //!
 //! Every scan line of a face holds a sorted list of [`Segment`]s that tile

@@ -1,4 +1,4 @@
-//! Summing delta form factors over an item buffer (seed lines ~340-345 and
+//! Summing delta form factors over an item buffer (Rushmeier, Baum & Hall 1991;
 //! the pixel-coherence pseudocode at ~690-700).
 
 use super::Face;

@@ -45,8 +45,9 @@ pub const FINAL_LAYER: &str = "final";
 /// Image rows per parallel work item.
 pub const BAND_ROWS: usize = 2;
 
-/// The seed's per-pixel trials (seed lines ~2990-3010, GSII; the PMM uses
-/// the same rule): sample a pixel until the standard error of its mean,
+/// Per-pixel trials (Rushmeier, Patterson & Veerasamy 1993; the progressive multi-pass method of
+/// Chen, Rushmeier, Miller & Turner 1991 uses the same rule): sample a pixel until the standard
+/// error of its mean,
 /// relative to its luminance, is below `accuracy`, with at least
 /// `min_samples` and at most `max_samples` (paper: 5 %, 10, 30).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,13 +1,13 @@
 //! Unidirectional path tracing (Kajiya 1986) with next-event estimation and
 //! multiple importance sampling.
 //!
-//! Estimates the rendering equation (seed eq. 4, lines ~1965):
+//! Estimates the rendering equation (Chen, Rushmeier, Miller & Turner 1991, eq. 4):
 //! `L_o = L_e + integral f_r L_i cos(theta_i) dw_i`. At each non-delta
 //! vertex one light is sampled (area, point or spot) and one BSDF direction
 //! is drawn; for area lights the two are combined with Veach's power
 //! heuristic `w = p_a^2 / (p_a^2 + p_b^2)` (Veach & Guibas 1995). Paths are
 //! ended by Russian roulette after `rr_depth` vertices with survival
-//! probability `min(max(beta), 0.95)` (as Mitsuba 3; the seed's eq. 11
+//! probability `min(max(beta), 0.95)` (as Mitsuba 3; Chen, Rushmeier, Miller & Turner 1991, eq. 11,
 //! plays the same role) and by `max_depth`.
 //!
 //! Depth counts path segments as Mitsuba's `max_depth` does: 1 sees emitters

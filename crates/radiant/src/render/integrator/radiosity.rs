@@ -11,8 +11,8 @@
 //!
 //! [`solve_radiosity`] prepares such a solution from a render [`Scene`]:
 //! the diffuse part of each material as reflectance ([`DiffuseOptics`]),
-//! progressive refinement with hemi-cube shooters (seed lines 1412-1418;
-//! Cohen, Chen, Wallace & Greenberg 1988), and the display radiosity with
+//! progressive refinement with hemi-cube shooters
+//! (Cohen, Chen, Wallace & Greenberg 1988), and the display radiosity with
 //! the ambient term for the power not yet shot.
 
 use super::{Flow, Progress, RenderError, RenderOptions, RenderOutput, drive};

@@ -1,6 +1,6 @@
 //! The radiosity image by scan conversion: a perspective z-buffer
 //! rasteriser of the element mesh through a [`Camera`], with Gouraud
-//! shading (seed issue 3: "an image from a camera (Gouraud-shaded
+//! shading (issue 3: "an image from a camera (Gouraud-shaded
 //! radiosity, using the same rasteriser)").
 //!
 //! Each element's vertex radiosities are the area-weighted means of the
