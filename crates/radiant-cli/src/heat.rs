@@ -17,10 +17,8 @@ use radiant::heat::{
     SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
-use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
 use std::io::Write;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 pub const EXAMPLES: &str = "Examples:
@@ -260,10 +258,7 @@ fn solve_generic<E: FormFactorEngine>(
 ) -> Result<HeatSolution> {
     let bar = Bar::heat(engine.mesh().patches().len(), args.common.quiet);
     let counted = CountedRows::new(engine, &bar);
-    let mut observer = |p: &heat::Progress<'_>| match bar.iteration(p.iteration, p.residual) {
-        Flow::Stop => ControlFlow::Break(()),
-        Flow::Continue => ControlFlow::Continue(()),
-    };
+    let mut observer = |p: &heat::Progress<'_>| bar.iteration(p.iteration, p.residual);
     let solution = heat::solve(problem, &counted, &args.solve_options(), &mut observer);
     bar.finish();
     let solution = solution.map_err(|e| match e {

@@ -8,7 +8,7 @@ use crate::Common;
 use crate::engines::gpu_error;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::serve::{Gate, Preview, ServeArgs};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::geom::Subdivision;
 use radiant::io::CellMesh;
@@ -326,16 +326,11 @@ fn write_checkpoint(
     scene: &RadiosityScene,
     base: &RadiosityScene,
 ) -> Result<()> {
-    use std::io::Write;
-    let bytes = state.to_bytes(scene);
-    let same = ProgressiveState::from_bytes(&bytes, base)
-        .is_ok_and(|(s, decoded)| &decoded == state && s.elements() == scene.elements());
-    if !same {
-        anyhow::bail!("{}: the checkpoint did not verify; the old file was kept", path.display());
-    }
-    let mut file = radiant::io::AtomicFile::create(path)?;
-    file.write_all(&bytes).with_context(|| format!("writing {}", path.display()))?;
-    Ok(file.commit()?)
+    let same = |bytes: &[u8]| {
+        ProgressiveState::from_bytes(bytes, base)
+            .is_ok_and(|(s, decoded)| &decoded == state && s.elements() == scene.elements())
+    };
+    Ok(radiant::io::write_verified(path, &state.to_bytes(scene), same)?)
 }
 
 fn solve(

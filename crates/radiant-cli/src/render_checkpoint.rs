@@ -4,7 +4,7 @@
 //! a checkpoint is verified by reading it back before it replaces a file.
 
 use crate::failure::bad_input_msg;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use radiant::render::checkpoint::{Checkpoint, options_key, scene_fingerprint};
 use radiant::render::{Film, Position, RenderOptions, RenderScene, RenderState};
 use std::path::Path;
@@ -43,15 +43,10 @@ impl Key {
     /// that the bytes decode to the same state, so a good file is never
     /// replaced by a broken one.
     pub fn write(&self, path: &Path, film: &Film, position: Position) -> Result<()> {
-        use std::io::Write;
         let bytes = Checkpoint::encode(self.scene, &self.options, film, position);
-        let same =
-            Checkpoint::decode(&bytes).is_ok_and(|c| c.state.position == position && c.state.film == *film);
-        if !same {
-            anyhow::bail!("{}: the checkpoint did not verify; the old file was kept", path.display());
-        }
-        let mut file = radiant::io::AtomicFile::create(path)?;
-        file.write_all(&bytes).with_context(|| format!("writing {}", path.display()))?;
-        Ok(file.commit()?)
+        let same = |bytes: &[u8]| {
+            Checkpoint::decode(bytes).is_ok_and(|c| c.state.position == position && c.state.film == *film)
+        };
+        Ok(radiant::io::write_verified(path, &bytes, same)?)
     }
 }

@@ -296,3 +296,22 @@ fn spot_cone_beyond_ninety_degrees_names_the_light() {
     let message = error_of(&write_gltf(&dir, &json, true));
     assert!(message.contains("light 1 (node 7): cone angle must be in (0, 90] degrees"), "{message}");
 }
+
+/// Found by `tests/fuzz_readers.rs` (20,000 cases): the gltf crate panics
+/// on a material's texture image with neither a uri nor a bufferView; it
+/// is an error naming the image.
+#[test]
+fn fuzz_found_image_without_source_is_an_error_not_a_panic() {
+    let mut doc: Value =
+        serde_json::from_slice(&std::fs::read(fixture("scene_embedded.gltf")).unwrap()).unwrap();
+    doc["images"] = serde_json::json!([{}]);
+    doc["textures"] = serde_json::json!([{"source": 0}]);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({"index": 0});
+    let dir = std::env::temp_dir().join(format!("radiant-gltf-nosource-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("nosource.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let err = load_gltf(&path).unwrap_err().to_string();
+    assert!(err.contains("image 0 has neither a uri nor a bufferView"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

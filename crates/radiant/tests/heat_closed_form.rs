@@ -18,8 +18,8 @@ use radiant::heat::{
     Bands, Boundary, Emissivity, HeatCase, HeatProblem, HeatSolution, Method, Nodes, Openings,
     STEFAN_BOLTZMANN, SolveError, SolveOptions, Termination, solve,
 };
+use radiant::progress::Flow;
 use rand::{RngExt, SeedableRng};
-use std::ops::ControlFlow;
 use std::path::Path;
 
 const METHODS: [Method; 3] = [Method::Direct, Method::GaussSeidel, Method::Shooting];
@@ -29,8 +29,7 @@ fn options(method: Method, nodes: Nodes) -> SolveOptions {
 }
 
 fn run(problem: &HeatProblem, engine: &DenseEngine, method: Method, nodes: Nodes) -> HeatSolution {
-    let solution =
-        solve(problem, engine, &options(method, nodes), &mut |_| ControlFlow::Continue(())).unwrap();
+    let solution = solve(problem, engine, &options(method, nodes), &mut |_| Flow::Continue).unwrap();
     assert_eq!(solution.termination, Termination::Converged, "{method:?}");
     solution
 }
@@ -278,31 +277,28 @@ fn require_closed_refuses_with_the_measured_error() {
     let mesh = area_mesh(&[("inner", &[0.25]), ("outer", &[1.0])]);
     let leaky = DenseEngine::new(mesh, vec![0.0, 0.999, 0.25, 0.75]).unwrap();
     problem.openings = Openings::RequireClosed { tolerance: 1e-4 };
-    let err =
-        solve(&problem, &leaky, &SolveOptions::default(), &mut |_| ControlFlow::Continue(())).unwrap_err();
+    let err = solve(&problem, &leaky, &SolveOptions::default(), &mut |_| Flow::Continue).unwrap_err();
     assert_eq!(err, SolveError::NotClosed { patch: 0, deviation: 1.0 - 0.999, tolerance: 1e-4 });
     assert!(err.to_string().contains("1.000e-3"), "{err}");
     problem.openings = Openings::RequireClosed { tolerance: 2e-3 };
-    assert!(solve(&problem, &leaky, &SolveOptions::default(), &mut |_| ControlFlow::Continue(())).is_ok());
+    assert!(solve(&problem, &leaky, &SolveOptions::default(), &mut |_| Flow::Continue).is_ok());
 }
 
 #[test]
 fn refusals_and_impossible_inputs() {
     let (problem, engine) = two_surface(0.25, 0.5, 0.5);
     let tiny = SolveOptions { method: Method::Direct, max_direct_nodes: 1, ..SolveOptions::default() };
-    let err = solve(&problem, &engine, &tiny, &mut |_| ControlFlow::Continue(())).unwrap_err();
+    let err = solve(&problem, &engine, &tiny, &mut |_| Flow::Continue).unwrap_err();
     assert!(matches!(err, SolveError::TooLargeForDirect { nodes: 2, limit: 1, bytes: 64 }), "{err}");
     let mut all_flux = problem.clone();
     all_flux.surfaces.iter_mut().for_each(|s| s.boundary = Boundary::HeatFlux(0.0));
-    let err =
-        solve(&all_flux, &engine, &SolveOptions::default(), &mut |_| ControlFlow::Continue(())).unwrap_err();
+    let err = solve(&all_flux, &engine, &SolveOptions::default(), &mut |_| Flow::Continue).unwrap_err();
     assert_eq!(err, SolveError::Undetermined);
     // The inner sphere cannot absorb 1 MW/m²: the 300 K shell sends it far
     // less, so no temperature satisfies the flux.
     let mut sink = problem.clone();
     sink.surfaces[0].boundary = Boundary::HeatFlux(-1.0e6);
-    let err =
-        solve(&sink, &engine, &SolveOptions::default(), &mut |_| ControlFlow::Continue(())).unwrap_err();
+    let err = solve(&sink, &engine, &SolveOptions::default(), &mut |_| Flow::Continue).unwrap_err();
     assert!(matches!(err, SolveError::Unphysical { ref surface, .. } if surface == "inner"), "{err}");
 }
 
@@ -314,7 +310,7 @@ fn callbacks_see_progress_and_can_stop() {
         let mut stop_after_five = |p: &radiant::heat::Progress| {
             residuals.push(p.residual);
             assert_eq!(p.radiosity.len(), 16);
-            if residuals.len() == 5 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+            if residuals.len() == 5 { Flow::Stop } else { Flow::Continue }
         };
         let s =
             solve(&mixed_problem(), &engine, &options(method, Nodes::Patches), &mut stop_after_five).unwrap();

@@ -18,7 +18,7 @@ use radiant::formfactor::hemicube::{Coherence, HemicubeEngine, HemicubeOptions};
 use radiant::geom::{Mesh, Subdivision, Vec3};
 use radiant::heat::validation::{closed_problem, gray, two_surface_heat_flux};
 use radiant::heat::{Boundary, HeatProblem, Method, Nodes, STEFAN_BOLTZMANN, SolveOptions, solve};
-use std::ops::ControlFlow;
+use radiant::progress::Flow;
 
 const CORNER: [[usize; 4]; 6] =
     [[1, 3, 2, 0], [6, 7, 5, 4], [4, 5, 1, 0], [3, 7, 6, 2], [2, 6, 4, 0], [5, 7, 3, 1]];
@@ -50,7 +50,7 @@ fn flux(patches: &Mesh, problem: &HeatProblem, resolution: u32, name: &str) -> f
     let engine = HemicubeEngine::new(patches, options).unwrap();
     let solve_options =
         SolveOptions { method: Method::Direct, nodes: Nodes::Surfaces, ..SolveOptions::default() };
-    let s = solve(problem, &engine, &solve_options, &mut |_| ControlFlow::Continue(())).unwrap();
+    let s = solve(problem, &engine, &solve_options, &mut |_| Flow::Continue).unwrap();
     s.surface(name).unwrap().heat_flux
 }
 

@@ -16,10 +16,10 @@ use radiant::formfactor::{FormFactorEngine, FormFactorRow};
 use radiant::heat::{
     Boundary, Emissivity, HeatProblem, Method, Nodes, Openings, SolveOptions, SurfaceCondition, solve,
 };
+use radiant::progress::Flow;
 use radiant::scene::SurfaceMode;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::ops::ControlFlow;
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
@@ -101,11 +101,7 @@ fn run_size(target: usize, args: &Args) -> Result<Point> {
     let solution = solve(&problem(&mesh), &engine, &solve_options, &mut |p| {
         sweep_ends.push(start.elapsed().as_secs_f64());
         residual = p.residual;
-        if start.elapsed().as_secs_f64() > args.budget {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
+        if start.elapsed().as_secs_f64() > args.budget { Flow::Stop } else { Flow::Continue }
     })?;
     let sweeps = sweep_ends.len();
     // Consecutive sweep ends give the sweep time; with one sweep, half of

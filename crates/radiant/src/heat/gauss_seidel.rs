@@ -18,6 +18,7 @@ use super::factors::NodeFactors;
 use super::gray::{GrayOutcome, GrayState, GraySystem, Observe, max_abs, relative};
 use super::result::Termination;
 use crate::formfactor::FormFactorEngine;
+use crate::progress::Flow;
 
 /// Sweeps until the residual is at most `tolerance` or `max_sweeps` pass.
 pub(crate) fn gauss_seidel<E: FormFactorEngine>(
@@ -41,7 +42,7 @@ pub(crate) fn gauss_seidel<E: FormFactorEngine>(
             }
         }
         let residual = relative(change, max_abs(&state.radiosity));
-        if observe(sweep, residual, &state).is_break() {
+        if observe(sweep, residual, &state) == Flow::Stop {
             return GrayOutcome { state, iterations: sweep, termination: Termination::Stopped };
         }
         if residual <= tolerance {

@@ -14,7 +14,7 @@
 //!
 //! In a band b the same holds with E_i the band's emissive power.
 
-use std::ops::ControlFlow;
+use crate::progress::Flow;
 
 use super::result::Termination;
 
@@ -56,7 +56,7 @@ pub(crate) struct GrayOutcome {
 
 /// The callback the solvers call after each sweep or shot: iteration
 /// count, relative residual, current state.
-pub(crate) type Observe<'o> = dyn FnMut(usize, f64, &GrayState) -> ControlFlow<()> + 'o;
+pub(crate) type Observe<'o> = dyn FnMut(usize, f64, &GrayState) -> Flow + 'o;
 
 /// max |x_i| (0 for an empty slice).
 pub(crate) fn max_abs(x: &[f64]) -> f64 {

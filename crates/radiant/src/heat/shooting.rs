@@ -20,8 +20,12 @@ use super::factors::NodeFactors;
 use super::gray::{GrayOutcome, GrayState, GraySystem, Observe, max_abs, relative};
 use super::result::Termination;
 use crate::formfactor::FormFactorEngine;
+use crate::progress::Flow;
 
-/// Shooters chosen at once (their rows computed in parallel).
+/// Most shooters chosen at once (their rows computed in parallel); a
+/// block is also at most 1/16 of the nodes, so that its shooters are all
+/// among the largest unshot powers (a small enclosure shoots one at a
+/// time, as Southwell's relaxation does).
 const SHOOTERS_PER_BLOCK: usize = 8;
 
 /// Shoots until the residual is at most `tolerance` or `max_shots` are
@@ -38,7 +42,7 @@ pub(crate) fn shoot<E: FormFactorEngine>(
     let mut unshot = radiosity.clone();
     let mut state = GrayState { radiosity, irradiance: system.ambient.clone() };
     let areas = factors.areas();
-    let block = SHOOTERS_PER_BLOCK.clamp(1, n.max(1));
+    let block = (n / 16).clamp(1, SHOOTERS_PER_BLOCK);
     let mut slots: Vec<_> = (0..block).map(|_| factors.slot()).collect();
     let mut shots = 0;
     while shots < max_shots {
@@ -57,7 +61,7 @@ pub(crate) fn shoot<E: FormFactorEngine>(
             }
             shots += 1;
             let residual = relative(max_abs(&unshot), max_abs(&state.radiosity));
-            if observe(shots, residual, &state).is_break() {
+            if observe(shots, residual, &state) == Flow::Stop {
                 return GrayOutcome { state, iterations: shots, termination: Termination::Stopped };
             }
         }

@@ -17,7 +17,7 @@ use super::result::{HeatSolution, Method, NodeResult, Termination};
 use super::shooting::shoot;
 use super::temperature::{FluxSplit, flux_temperature};
 use crate::formfactor::FormFactorEngine;
-use std::ops::ControlFlow;
+use crate::progress::Flow;
 use std::time::Instant;
 use thiserror::Error;
 
@@ -146,13 +146,13 @@ impl NodeSetup<'_> {
 }
 
 /// Solves `problem` with the rows of `engine`, calling `observer` after
-/// every sweep or shot; the observer returns `ControlFlow::Break(())` to
+/// every sweep or shot; the observer returns `Flow::Stop` to
 /// stop early (the solution then says [`Termination::Stopped`]).
 pub fn solve<E: FormFactorEngine>(
     problem: &HeatProblem,
     engine: &E,
     options: &SolveOptions,
-    observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+    observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
 ) -> Result<HeatSolution, SolveError> {
     let start = Instant::now();
     problem.validate(engine.mesh())?;
@@ -232,10 +232,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         self.setup.problem.band_count()
     }
 
-    fn run(
-        &self,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
-    ) -> Result<HeatSolution, SolveError> {
+    fn run(&self, observer: &mut dyn FnMut(&Progress<'_>) -> Flow) -> Result<HeatSolution, SolveError> {
         let mut split = FluxSplit::initial(self.setup);
         let mut temperatures = self.setup_temperatures(&split);
         let mut iterations = 0;
@@ -278,7 +275,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         &self,
         split: &FluxSplit,
         outer: usize,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+        observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
     ) -> Result<BandSums, SolveError> {
         let n = self.setup.surface_of.len();
         let mut sums = BandSums {
@@ -308,7 +305,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         system: &GraySystem,
         band: usize,
         outer: usize,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+        observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
     ) -> Result<GrayOutcome, SolveError> {
         let (method, band_count) = (self.options.method, self.band_count());
         let mut observe = |iteration: usize, residual: f64, state: &GrayState| {

@@ -66,6 +66,23 @@ impl AtomicFile {
     }
 }
 
+/// Writes `bytes` to `target` atomically after `verify` accepted them (a
+/// checkpoint decoded back to the state it encodes), so a good file is
+/// never replaced by a broken one: the one checkpoint writer of `render`
+/// and `radiosity`.
+pub fn write_verified(
+    target: &Path,
+    bytes: &[u8],
+    verify: impl FnOnce(&[u8]) -> bool,
+) -> Result<(), WriteError> {
+    if !verify(bytes) {
+        return Err(WriteError::Unverified { path: target.to_owned() });
+    }
+    let mut file = AtomicFile::create(target)?;
+    file.write_all(bytes).map_err(|source| WriteError::Io { path: target.to_owned(), source })?;
+    file.commit()
+}
+
 /// Checks that `target` can be written (its directory exists and takes a
 /// new file) by creating and removing a temporary file beside it, so a
 /// long computation does not find out only at its end.

@@ -21,7 +21,7 @@ mod ply;
 mod text;
 mod vtu;
 
-pub use atomic::{AtomicFile, check_writable};
+pub use atomic::{AtomicFile, check_writable, write_verified};
 pub use csv::CsvWriter;
 pub use image::{ImageWriteError, read_exr, srgb_encode, write_exr, write_png, write_png_rgb8};
 pub use npy::{NpyWriter, ReadError, read_npy_f64};
@@ -52,6 +52,8 @@ pub enum WriteError {
     RowCount { path: PathBuf, got: usize, expected: usize },
     #[error("{}: unknown matrix format; the supported extensions are {MATRIX_EXTENSIONS}", path.display())]
     UnsupportedFormat { path: PathBuf },
+    #[error("{}: the checkpoint did not verify; the old file was kept", path.display())]
+    Unverified { path: PathBuf },
     #[error("{}: cannot write the surface name {name:?}: {why}", path.display())]
     Name { path: PathBuf, name: String, why: &'static str },
 }

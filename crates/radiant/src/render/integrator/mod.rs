@@ -94,12 +94,9 @@ impl Default for RenderOptions {
     }
 }
 
-/// Whether a long computation should go on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Flow {
-    Continue,
-    Stop,
-}
+/// Whether a long computation should go on: the one flow type of every
+/// solver ([`crate::progress::Flow`]).
+pub use crate::progress::Flow;
 
 /// State reported to the progress callback after each wave.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -100,9 +100,19 @@ pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
 /// An error's glTF element and message.
 type ElementError = (String, String);
 
-/// Refuses a primitive whose attributes or indices name an accessor the
-/// file does not have.
+/// Refuses what the gltf crate would panic on: a primitive whose
+/// attributes or indices name an accessor the file does not have, and an
+/// image with neither a URI nor a buffer view (with its MIME type).
 fn check_accessor_indices(root: &gltf::json::Root) -> Result<(), String> {
+    for (k, image) in root.images.iter().enumerate() {
+        match (&image.buffer_view, &image.uri, &image.mime_type) {
+            (Some(_), _, None) => {
+                return Err(format!("image {k}: an image in a buffer view needs a mimeType"));
+            }
+            (None, None, _) => return Err(format!("image {k} has neither a uri nor a bufferView")),
+            _ => {}
+        }
+    }
     let n = root.accessors.len();
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (k, primitive) in mesh.primitives.iter().enumerate() {
