@@ -248,9 +248,10 @@ fn solve_with(problem: &HeatProblem, engine: &AnyEngine, args: &Args) -> Result<
     engine.visit(Solve(problem, args))
 }
 
-/// Runs the solver. Ctrl-C stops it after the current sweep or shot (the
-/// factor pass before the first sweep, and the dense cache matrix, run to
-/// their end first); the caller writes that iterate as a partial result.
+/// Runs the solver. Ctrl-C stops it after the current sweep or shot; the
+/// caller writes that iterate as a partial result (during the factor pass
+/// before the first sweep, or the dense cache matrix, which do not ask,
+/// Ctrl-C ends the program with nothing written: `progress`).
 fn solve_generic<E: FormFactorEngine>(
     problem: &HeatProblem,
     engine: &E,
