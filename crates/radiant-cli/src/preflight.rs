@@ -12,6 +12,11 @@ use std::path::Path;
 /// a temporary file is created beside each and removed.
 pub fn writable<'a>(paths: impl IntoIterator<Item = &'a Path>) -> Result<()> {
     for path in paths {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            let why = format!("{}: the directory {} does not exist", path.display(), dir.display());
+            return Err(bad_input_msg(why));
+        }
         radiant::io::check_writable(path).map_err(bad_input)?;
     }
     Ok(())

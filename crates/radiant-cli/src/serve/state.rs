@@ -258,12 +258,15 @@ mod tests {
     }
 
     #[test]
-    fn event_streams_are_capped_and_released() {
+    fn event_streams_are_capped_the_oldest_evicted_and_released() {
         let shared = Arc::new(Shared::new());
-        let guards: Vec<_> = (0..3).filter_map(|_| shared.join(2)).collect();
-        assert_eq!(guards.len(), 2);
+        let guards: Vec<_> = (0..3).map(|_| shared.join(2)).collect();
+        let evicted: Vec<bool> = guards.iter().map(ClientGuard::evicted).collect();
+        assert_eq!(evicted, [true, false, false], "the third stream takes the oldest's slot");
+        assert_eq!(lock(&shared.streams).len(), 2);
         drop(guards);
-        assert!(shared.join(2).is_some(), "a dropped stream frees its slot");
+        assert_eq!((lock(&shared.streams).len(), shared.clients.load(Ordering::SeqCst)), (0, 0));
+        assert!(!shared.join(2).evicted(), "a dropped stream frees its slot");
     }
 
     #[test]
