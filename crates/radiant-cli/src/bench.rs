@@ -12,7 +12,8 @@ use crate::Common;
 use anyhow::Result;
 
 pub const EXAMPLES: &str = "Examples:
-  radiant bench table1                       # the paper's Table 1 (hemi-cube coherence variants)
+  radiant bench table1                       # the paper's Table 1 (hemi-cube variants)
+  radiant bench table1 --variants sc,sc+pc   # chosen variants (SW always runs)
   radiant bench table1 --resolutions 50      # a quicker run
   radiant bench accuracy                     # accuracy vs time against View3D on geometry 2
   radiant bench scaling --sizes 1000,4000    # time and memory against N
@@ -30,8 +31,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand, Debug)]
 pub enum Table {
-    /// Table 1 of the hemi-cube paper: time per variant (none, spatial,
-    /// pixel, both, with per-face culling), geometries 1 and 2.
+    /// Table 1 of the hemi-cube paper: time per variant (the paper's SW,
+    /// SC, PC, SC+PC; radiant's FC and SB), geometries 1 and 2.
     Table1(table1::Args),
     /// Accuracy against time for each method on geometry 2, against the
     /// View3D reference matrix in shared/reference/viewfactors.

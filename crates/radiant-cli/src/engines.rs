@@ -4,7 +4,7 @@ use crate::failure::bad_input;
 use anyhow::Result;
 use radiant::formfactor::analytic::AnalyticEngine;
 use radiant::formfactor::exact::{ExactEngine, ExactOptions};
-use radiant::formfactor::hemicube::{Coherence, HemicubeEngine, HemicubeOptions};
+use radiant::formfactor::hemicube::{HemicubeEngine, HemicubeOptions};
 use radiant::formfactor::hybrid::{HybridEngine, HybridOptions};
 use radiant::formfactor::raycast::RayCastEngine;
 use radiant::formfactor::{self, FormFactorEngine, Interrupted, SurfaceMatrix};
@@ -151,24 +151,4 @@ pub fn gpu_error(e: GpuError) -> anyhow::Error {
 pub trait EngineVisitor {
     type Output;
     fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output;
-}
-
-/// The coherence flag's values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum CoherenceArg {
-    None,
-    Spatial,
-    Pixel,
-    Both,
-}
-
-impl From<CoherenceArg> for Coherence {
-    fn from(c: CoherenceArg) -> Coherence {
-        match c {
-            CoherenceArg::None => Coherence::None,
-            CoherenceArg::Spatial => Coherence::Spatial,
-            CoherenceArg::Pixel => Coherence::Pixel,
-            CoherenceArg::Both => Coherence::Both,
-        }
-    }
 }

@@ -5,11 +5,11 @@ mod cache;
 mod image;
 
 use crate::Common;
-use crate::engines::{AnyEngine, CoherenceArg, EngineVisitor, Method as FfMethod, MethodOptions};
+use crate::engines::{AnyEngine, EngineVisitor, Method as FfMethod, MethodOptions};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::{Bar, CountedRows};
 use anyhow::Result;
-use radiant::formfactor::hemicube::HemicubeOptions;
+use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::heat::{
@@ -59,8 +59,9 @@ pub struct Args {
     /// Hemi-cube resolution R.
     #[arg(long, short = 'r', default_value_t = 150)]
     pub resolution: u32,
-    #[arg(long, value_enum, default_value_t = CoherenceArg::Both)]
-    pub coherence: CoherenceArg,
+    /// Hemi-cube variant (see `radiant viewfactors --help`).
+    #[arg(long, default_value_t = Coherence::default())]
+    pub coherence: Coherence,
     /// Shooter subdivision for rows with partly occluded pairs (hybrid).
     #[arg(long, default_value_t = 2)]
     pub emitter_subdivide: u32,
@@ -93,9 +94,8 @@ impl Args {
             method: self.ff_method,
             hemicube: HemicubeOptions {
                 resolution: self.resolution,
-                coherence: self.coherence.into(),
+                coherence: self.coherence,
                 grid_cells: None,
-                face_culling: true,
             },
             emitter_subdivision: self.emitter_subdivide,
             samples: self.samples,

@@ -209,12 +209,8 @@ pub fn run(args: Args) -> Result<()> {
     if !args.common.quiet {
         warnings.iter().for_each(|w| eprintln!("warning: {w}"));
     }
-    let hemicube = HemicubeOptions {
-        resolution: args.resolution,
-        coherence: Coherence::Both,
-        grid_cells: None,
-        face_culling: true,
-    };
+    let hemicube =
+        HemicubeOptions { resolution: args.resolution, coherence: Coherence::default(), grid_cells: None };
     let preview = || Preview::start(&args.serve, None);
     if shooter(&args) == ShooterArg::Gpu {
         let gpu = GpuOptions { resolution: args.resolution, mode: GpuMode::Batched, batch: None };

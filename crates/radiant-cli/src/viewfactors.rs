@@ -1,12 +1,12 @@
 //! `radiant viewfactors`: the view-factor matrix of a mesh.
 
 use crate::Common;
-use crate::engines::{AnyEngine, CoherenceArg, Method, MethodOptions};
+use crate::engines::{AnyEngine, Method, MethodOptions};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::Bar;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
-use radiant::formfactor::hemicube::HemicubeOptions;
+use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::formfactor::{self, MatrixStats};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::io::{MatrixFormat, MatrixOptions, plot};
@@ -42,14 +42,14 @@ pub struct Args {
     /// Hemi-cube resolution R: top face R x R pixels, side faces R x R/2.
     #[arg(long, short = 'r', default_value_t = 150)]
     pub resolution: u32,
-    #[arg(long, value_enum, default_value_t = CoherenceArg::Both)]
-    pub coherence: CoherenceArg,
+    /// Hemi-cube variant: sw, or any of sc, pc (the paper's spatial and
+    /// pixel coherence), fc, sb (radiant's face culling and span buffer)
+    /// joined by + (all give the same factors to rounding).
+    #[arg(long, default_value_t = Coherence::default())]
+    pub coherence: Coherence,
     /// Spatial grid cells per axis (default: chosen from the patch count).
     #[arg(long)]
     pub grid: Option<u32>,
-    /// Skip the per-face frustum culling of grid cells.
-    #[arg(long)]
-    pub no_face_culling: bool,
     /// K: with --method exact, the emitter is split into K x K cells for
     /// the occluded part's quadrature (4 reaches View3D's accuracy on the
     /// seed's geometry 2); with --method hybrid, rows with partly occluded
@@ -141,9 +141,8 @@ impl Args {
             method: self.method,
             hemicube: HemicubeOptions {
                 resolution: self.resolution,
-                coherence: self.coherence.into(),
+                coherence: self.coherence,
                 grid_cells: self.grid,
-                face_culling: !self.no_face_culling,
             },
             emitter_subdivision: self.emitter_subdivide,
             samples: self.samples,

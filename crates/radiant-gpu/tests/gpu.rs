@@ -22,8 +22,7 @@ fn mesh(name: &str, factor: u32) -> Mesh {
 }
 
 fn cpu_engine(mesh: &Mesh, resolution: u32) -> HemicubeEngine<'_> {
-    let options =
-        HemicubeOptions { resolution, coherence: Coherence::None, grid_cells: None, face_culling: false };
+    let options = HemicubeOptions { resolution, coherence: Coherence::SW, grid_cells: None };
     HemicubeEngine::new(mesh, options).unwrap()
 }
 

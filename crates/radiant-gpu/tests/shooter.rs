@@ -26,8 +26,7 @@ fn cornell() -> RadiosityScene {
 
 /// The CLI's hemi-cube options at resolution R.
 fn cpu_shooter(scene: &RadiosityScene) -> HemicubeShooter<'_> {
-    let options =
-        HemicubeOptions { resolution: R, coherence: Coherence::Both, grid_cells: None, face_culling: true };
+    let options = HemicubeOptions { resolution: R, coherence: Coherence::ALL_ON, grid_cells: None };
     HemicubeShooter::new(scene, options).unwrap()
 }
 

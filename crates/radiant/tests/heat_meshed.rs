@@ -45,8 +45,7 @@ fn add_cube(mesh: &mut Mesh, names: [&str; 6], s: f64, inward: bool) {
 /// Heat flux of surface `name` with the hemi-cube at `resolution` on
 /// `patches`.
 fn flux(patches: &Mesh, problem: &HeatProblem, resolution: u32, name: &str) -> f64 {
-    let options =
-        HemicubeOptions { resolution, coherence: Coherence::Both, grid_cells: None, face_culling: true };
+    let options = HemicubeOptions { resolution, coherence: Coherence::ALL_ON, grid_cells: None };
     let engine = HemicubeEngine::new(patches, options).unwrap();
     let solve_options =
         SolveOptions { method: Method::Direct, nodes: Nodes::Surfaces, ..SolveOptions::default() };

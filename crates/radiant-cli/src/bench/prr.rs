@@ -71,12 +71,8 @@ fn run_case(name: &'static str, target: usize, args: &Args) -> Result<Case> {
     let patches = subdivide_to(&mesh, target.div_ceil((k * k) as usize));
     let system =
         RadiosityScene::new(patches, Subdivision { factor: k, max_area: None }, &reflectance, &emission)?;
-    let hemicube = HemicubeOptions {
-        resolution: args.resolution,
-        coherence: Coherence::Both,
-        grid_cells: None,
-        face_culling: true,
-    };
+    let hemicube =
+        HemicubeOptions { resolution: args.resolution, coherence: Coherence::default(), grid_cells: None };
     let mut prr = AdaptiveRefinement::new(system, ShooterKind::Hemicube(hemicube), None);
     let setup_seconds = start.elapsed().as_secs_f64();
     let rule = StopRule { unshot_fraction: MILESTONES[2], max_shots: None, max_seconds: Some(args.budget) };

@@ -1,7 +1,16 @@
-//! The hemi-cube paper's Table 1 (seed lines 440-470): form-factor time for
-//! geometries 1 and 2 at two hemi-cube resolutions, per acceleration;
-//! with `--engine gpu` also the paper's HW columns (HW, HW+SC, HW+SC+PC)
-//! and the batched GPU mode, drawn with wgpu on the first adapter.
+//! The hemi-cube paper's Table 1 (Rushmeier, Baum & Hall 1991): form-factor
+//! time for geometries 1 and 2 at two hemi-cube resolutions, per variant.
+//! The software variants are the paper's SW, SC, PC and SC+PC, then
+//! radiant's extensions (FC, SB) in rows of their own; each row gives its
+//! speedup over SW and its incremental speedup over the variant without
+//! its last switch (SC over SW, PC over SC, ...), beside the paper's
+//! seconds and incremental speedups. With `--engine gpu` also the paper's
+//! HW columns (HW, HW+SC, HW+SC+PC) and the batched GPU mode, drawn with
+//! wgpu on the first adapter.
+//!
+//! Timing: the variants of one geometry and resolution are run in turn,
+//! `--repeat` rounds, and each keeps its fastest run, so that every ratio
+//! compares runs interleaved in time on the same (shared) machine.
 
 use super::timed;
 use crate::Common;
@@ -12,6 +21,11 @@ use radiant::progress::Silent;
 use radiant_gpu::{GpuMode, GpuOptions, PhaseTimes};
 use serde::Serialize;
 
+/// The variants timed by default: the paper's four, then the extensions
+/// alone and on top of the paper's variants (every row's base included).
+const DEFAULT_VARIANTS: [&str; 11] =
+    ["sw", "sc", "pc", "sc+pc", "fc", "sc+fc", "sc+pc+fc", "sb", "pc+sb", "sc+pc+sb", "sc+pc+fc+sb"];
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Hemi-cube resolutions R.
@@ -20,11 +34,16 @@ pub struct Args {
     /// Built-in geometries.
     #[arg(long, value_delimiter = ',', default_values_t = ["geometry1".to_string(), "geometry2".to_string()])]
     pub geometries: Vec<String>,
+    /// Software variants (`--coherence` values), comma-separated; `sw` is
+    /// always timed first (the baseline). Default: the paper's four and
+    /// the extensions FC and SB alone and combined.
+    #[arg(long, value_delimiter = ',', default_values = DEFAULT_VARIANTS)]
+    pub variants: Vec<Coherence>,
     /// Skip the all-threads column.
     #[arg(long)]
     pub single_only: bool,
-    /// Timed runs per cell; the fastest is reported (this machine is shared
-    /// and noisy).
+    /// Timed rounds; each variant reports its fastest (this machine is
+    /// shared and noisy).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// `cpu`: the software variants; `gpu`: those and the GPU ones.
@@ -47,23 +66,7 @@ const GPU_VARIANTS: [(&str, GpuMode); 4] = [
     ("GPU batched", GpuMode::Batched),
 ];
 
-/// One variant of the table: a label and the engine options.
-struct Variant {
-    label: &'static str,
-    coherence: Coherence,
-    face_culling: bool,
-}
-
-const VARIANTS: [Variant; 6] = [
-    Variant { label: "SW (none)", coherence: Coherence::None, face_culling: false },
-    Variant { label: "SC", coherence: Coherence::Spatial, face_culling: false },
-    Variant { label: "SC+FC", coherence: Coherence::Spatial, face_culling: true },
-    Variant { label: "PC", coherence: Coherence::Pixel, face_culling: false },
-    Variant { label: "SC+PC", coherence: Coherence::Both, face_culling: false },
-    Variant { label: "SC+PC+FC", coherence: Coherence::Both, face_culling: true },
-];
-
-/// The paper's seconds on an SGI Personal Iris (seed Table 1):
+/// The paper's seconds on an SGI Personal Iris (its Table 1):
 /// (geometry, R, [SW, HW, HWSC, HWSCPC]).
 const PAPER: [(&str, u32, [f64; 4]); 4] = [
     ("geometry1", 50, [118.0, 72.0, 60.0, 54.0]),
@@ -72,17 +75,35 @@ const PAPER: [(&str, u32, [f64; 4]); 4] = [
     ("geometry2", 300, [855.0, 282.0, 276.0, 141.0]),
 ];
 
+/// The paper's times for one geometry and resolution.
+fn paper(geometry: &str, resolution: u32) -> Option<[f64; 4]> {
+    PAPER.iter().find(|(g, r, _)| *g == geometry && *r == resolution).map(|(_, _, t)| *t)
+}
+
 #[derive(Serialize)]
 struct Row {
     geometry: String,
     resolution: u32,
-    variant: &'static str,
+    variant: String,
+    /// "paper" (SW, SC, PC, SC+PC), "extension" (with FC or SB) or "gpu".
+    kind: &'static str,
     seconds_1_thread: f64,
+    /// Time of SW / time of this variant.
     speedup: f64,
+    /// The variant without its last switch (order sc, pc, fc, sb), and
+    /// its time / this variant's time.
+    base: Option<String>,
+    incremental_speedup: Option<f64>,
+    /// The paper's column for this variant and its seconds.
+    paper_column: Option<&'static str>,
+    paper_seconds: Option<f64>,
+    /// The paper's incremental speedup of the same acceleration: HW/HWSC
+    /// for SC, HWSC/HWSCPC for PC.
+    paper_incremental: Option<f64>,
     seconds_all_threads: Option<f64>,
     threads: usize,
-    /// max |F(variant) - F(none)| over the surface matrix.
-    max_difference_to_none: f64,
+    /// max |F(variant) - F(SW)| over the surface matrix.
+    max_difference_to_sw: f64,
     /// The adapter a GPU variant drew with: "name (backend, type)".
     device: Option<String>,
     /// A GPU variant's time per phase, as fractions of the phases' sum
@@ -111,9 +132,10 @@ impl From<PhaseTimes> for PhaseShares {
     }
 }
 
-/// One variant's measurement before it is compared with the baseline.
+/// One variant's measurement before it is compared with the others.
 struct Measured {
-    label: &'static str,
+    label: String,
+    kind: &'static str,
     values: Vec<f64>,
     seconds: f64,
     all: Option<f64>,
@@ -121,55 +143,78 @@ struct Measured {
     phases: Option<PhaseShares>,
 }
 
-/// The result and the shortest time of `repeat` runs on `threads` threads.
-fn fastest<T: Send>(repeat: usize, threads: usize, f: impl Fn() -> T + Send + Sync) -> Result<(T, f64)> {
-    let (mut value, mut best) = timed(threads, &f)?;
-    for _ in 1..repeat.max(1) {
-        let (v, s) = timed(threads, &f)?;
-        if s < best {
-            (value, best) = (v, s);
-        }
+/// The variant without its last switch in the order sc, pc, fc, sb.
+fn base_of(c: Coherence) -> Option<Coherence> {
+    let mut base = c;
+    let switch = [&mut base.span_buffer, &mut base.face_culling, &mut base.pixel, &mut base.spatial]
+        .into_iter()
+        .find(|s| **s)?;
+    *switch = false;
+    Some(base)
+}
+
+/// The paper's column for a software variant, and its incremental speedup
+/// for the variant's last acceleration (HW/HWSC for SC, HWSC/HWSCPC for
+/// PC on top of SC). PC alone has no column in the paper.
+fn paper_of(c: Coherence, t: [f64; 4]) -> (Option<&'static str>, Option<f64>, Option<f64>) {
+    match c {
+        Coherence::SW => (Some("SW"), Some(t[0]), None),
+        Coherence::SC => (Some("HWSC"), Some(t[2]), Some(t[1] / t[2])),
+        Coherence::SC_PC => (Some("HWSCPC"), Some(t[3]), Some(t[2] / t[3])),
+        _ => (None, None, None),
     }
-    Ok((value, best))
 }
 
-/// The matrix, its time on 1 thread and (unless `single_only`) on all.
-fn measure<E: FormFactorEngine>(
-    engine: &E,
-    args: &Args,
-    threads: usize,
-) -> Result<(Vec<f64>, f64, Option<f64>)> {
-    let (matrix, seconds) = fastest(args.repeat, 1, || surface_matrix(engine, &Silent))?;
-    let matrix: SurfaceMatrix = matrix?;
-    let all = if args.single_only {
-        None
-    } else {
-        Some(fastest(args.repeat, threads, || surface_matrix(engine, &Silent))?.1)
-    };
-    Ok((matrix.values().to_vec(), seconds, all))
-}
-
-/// The software variants on one geometry and resolution.
+/// The software variants, SW first, interleaved `repeat` rounds (each
+/// keeps its fastest 1-thread run); then the all-threads times.
 fn cpu_variants(
     mesh: &radiant::geom::Mesh,
     resolution: u32,
     args: &Args,
     threads: usize,
 ) -> Result<Vec<Measured>> {
-    VARIANTS
+    let mut variants = vec![Coherence::SW];
+    variants.extend(args.variants.iter().copied().filter(|&c| c != Coherence::SW));
+    let engines: Vec<HemicubeEngine> = variants
         .iter()
-        .map(|v| {
-            let options = HemicubeOptions {
-                resolution,
-                coherence: v.coherence,
-                grid_cells: None,
-                face_culling: v.face_culling,
-            };
-            let engine = HemicubeEngine::new(mesh, options).map_err(crate::failure::bad_input)?;
-            let (values, seconds, all) = measure(&engine, args, threads)?;
-            Ok(Measured { label: v.label, values, seconds, all, device: None, phases: None })
+        .map(|&coherence| {
+            HemicubeEngine::new(mesh, HemicubeOptions { resolution, coherence, grid_cells: None })
+                .map_err(crate::failure::bad_input)
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    let mut best: Vec<Option<(SurfaceMatrix, f64)>> = engines.iter().map(|_| None).collect();
+    for _ in 0..args.repeat.max(1) {
+        for (engine, best) in engines.iter().zip(&mut best) {
+            let (matrix, seconds) = timed(1, || surface_matrix(engine, &Silent))?;
+            if best.as_ref().is_none_or(|(_, s)| seconds < *s) {
+                *best = Some((matrix?, seconds));
+            }
+        }
+    }
+    let mut measured = Vec::new();
+    for ((engine, best), coherence) in engines.iter().zip(best).zip(variants) {
+        let Some((matrix, seconds)) = best else { continue };
+        let all = if args.single_only { None } else { Some(fastest(args.repeat, threads, engine)?) };
+        measured.push(Measured {
+            label: coherence.to_string(),
+            kind: if coherence.has_extension() { "extension" } else { "paper" },
+            values: matrix.values().to_vec(),
+            seconds,
+            all,
+            device: None,
+            phases: None,
+        });
+    }
+    Ok(measured)
+}
+
+/// The shortest time of the surface matrix in `repeat` runs on `threads`.
+fn fastest<E: FormFactorEngine>(repeat: usize, threads: usize, engine: &E) -> Result<f64> {
+    let mut best = f64::INFINITY;
+    for _ in 0..repeat.max(1) {
+        best = best.min(timed(threads, || surface_matrix(engine, &Silent))?.1);
+    }
+    Ok(best)
 }
 
 /// The GPU variants; phase shares from the 1-thread runs.
@@ -183,21 +228,79 @@ fn gpu_variants(
         .iter()
         .map(|&(label, mode)| {
             let engine = crate::engines::gpu_engine(mesh, GpuOptions { resolution, mode, batch: None })?;
-            let (matrix, seconds) = fastest(args.repeat, 1, || {
-                engine.reset_phase_times();
-                surface_matrix(&engine, &Silent)
-            })?;
+            let (mut matrix, mut seconds) = (None, f64::INFINITY);
+            engine.reset_phase_times();
+            for _ in 0..args.repeat.max(1) {
+                let (m, s) = timed(1, || surface_matrix(&engine, &Silent))?;
+                if s < seconds {
+                    (matrix, seconds) = (Some(m?), s);
+                }
+            }
             let phases = engine.phase_times();
-            let all = if args.single_only {
-                None
-            } else {
-                Some(fastest(args.repeat, threads, || surface_matrix(&engine, &Silent))?.1)
-            };
+            let all = if args.single_only { None } else { Some(fastest(args.repeat, threads, &engine)?) };
             let device = Some(engine.context().describe());
-            let values = matrix?.values().to_vec();
-            Ok(Measured { label, values, seconds, all, device, phases: Some(phases.into()) })
+            let values = matrix.map(|m| m.values().to_vec()).unwrap_or_default();
+            Ok(Measured {
+                label: label.to_string(),
+                kind: "gpu",
+                values,
+                seconds,
+                all,
+                device,
+                phases: Some(phases.into()),
+            })
         })
         .collect()
+}
+
+/// The table's rows for one geometry and resolution (SW first).
+fn rows_of(geometry: &str, resolution: u32, measured: Vec<Measured>, threads: usize) -> Vec<Row> {
+    let (sw_seconds, sw_values) = (measured[0].seconds, measured[0].values.clone());
+    let times: Vec<(String, f64)> = measured.iter().map(|m| (m.label.clone(), m.seconds)).collect();
+    let time_of = |label: &str| times.iter().find(|(l, _)| l == label).map(|(_, s)| *s);
+    let paper_times = paper(geometry, resolution);
+    measured
+        .into_iter()
+        .map(|m| {
+            let coherence = (m.kind != "gpu").then(|| m.label.parse::<Coherence>().ok()).flatten();
+            let base = coherence.and_then(base_of).map(|b| b.to_string());
+            let incremental = base.as_deref().and_then(time_of).map(|b| b / m.seconds);
+            let (paper_column, paper_seconds, paper_incremental) = match (coherence, paper_times) {
+                (Some(c), Some(t)) => paper_of(c, t),
+                (None, Some(t)) => gpu_paper_column(&m.label, t),
+                _ => (None, None, None),
+            };
+            let difference = m.values.iter().zip(&sw_values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            Row {
+                geometry: geometry.to_string(),
+                resolution,
+                variant: m.label,
+                kind: m.kind,
+                seconds_1_thread: m.seconds,
+                speedup: sw_seconds / m.seconds,
+                base,
+                incremental_speedup: incremental,
+                paper_column,
+                paper_seconds,
+                paper_incremental,
+                seconds_all_threads: m.all,
+                threads,
+                max_difference_to_sw: difference,
+                device: m.device,
+                phases: m.phases,
+            }
+        })
+        .collect()
+}
+
+/// The paper's column for a GPU variant (its HW columns).
+fn gpu_paper_column(label: &str, t: [f64; 4]) -> (Option<&'static str>, Option<f64>, Option<f64>) {
+    match label {
+        "HW" => (Some("HW"), Some(t[1]), None),
+        "HW+SC" => (Some("HWSC"), Some(t[2]), Some(t[1] / t[2])),
+        "HW+SC+PC" => (Some("HWSCPC"), Some(t[3]), Some(t[2] / t[3])),
+        _ => (None, None, None),
+    }
 }
 
 pub fn run(args: Args, common: &Common) -> Result<()> {
@@ -211,31 +314,16 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
             if args.engine == EngineArg::Gpu {
                 measured.extend(gpu_variants(&mesh, resolution, &args, threads)?);
             }
-            let (base_seconds, base_values) = (measured[0].seconds, measured[0].values.clone());
-            for m in measured {
-                let difference =
-                    m.values.iter().zip(&base_values).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                let row = Row {
-                    geometry: name.clone(),
-                    resolution,
-                    variant: m.label,
-                    seconds_1_thread: m.seconds,
-                    speedup: base_seconds / m.seconds,
-                    seconds_all_threads: m.all,
-                    threads,
-                    max_difference_to_none: difference,
-                    device: m.device,
-                    phases: m.phases,
-                };
+            for row in rows_of(name, resolution, measured, threads) {
                 if !common.quiet {
                     eprintln!(
-                        "{:<10} R={:<4} {:<11} {:>8.3} s  x{:<6.2} all threads: {}",
+                        "{:<10} R={:<4} {:<12} {:>8.3} s  x{:<6.2} incremental {}",
                         row.geometry,
                         row.resolution,
                         row.variant,
                         row.seconds_1_thread,
                         row.speedup,
-                        row.seconds_all_threads.map_or("-".into(), |s| format!("{s:.3} s"))
+                        row.incremental_speedup.map_or("-".into(), |s| format!("x{s:.2}"))
                     );
                 }
                 rows.push(row);
@@ -252,47 +340,59 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
 
 fn print_markdown(rows: &[Row], threads: usize) {
     println!(
-        "| geometry | R | variant | 1 thread (s) | speedup vs SW | {threads} threads (s) | max |ΔF| vs SW | paper (s, SGI Iris) | GPU phases: prepare/gpu/readback/sum |"
+        "| geometry | R | variant | kind | 1 thread (s) | x SW | incremental | paper (s, SGI Iris) | paper incremental | {threads} threads (s) | max abs dF vs SW | GPU phases: prepare/gpu/readback/sum |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let or_blank = |v: Option<String>| v.unwrap_or_default();
     for r in rows {
-        let paper = PAPER
-            .iter()
-            .find(|(g, res, _)| *g == r.geometry && *res == r.resolution)
-            .map(|(_, _, t)| match r.variant {
-                "SW (none)" => format!("SW {}", t[0]),
-                "SC+PC" => format!("HWSCPC {} (HW {}, HWSC {})", t[3], t[1], t[2]),
-                "HW" => format!("HW {}", t[1]),
-                "HW+SC" => format!("HWSC {}", t[2]),
-                "HW+SC+PC" => format!("HWSCPC {}", t[3]),
-                _ => String::new(),
-            })
-            .unwrap_or_default();
         let phases = r.phases.as_ref().map_or(String::new(), |p| {
-            format!(
-                "{:.0}/{:.0}/{:.0}/{:.0} %",
-                100.0 * p.prepare,
-                100.0 * p.gpu,
-                100.0 * p.readback,
-                100.0 * p.sum
-            )
+            let pct = |x: f64| format!("{:.0}", 100.0 * x);
+            format!("{}/{}/{}/{} %", pct(p.prepare), pct(p.gpu), pct(p.readback), pct(p.sum))
         });
+        let incremental = r.base.as_ref().zip(r.incremental_speedup).map(|(b, s)| format!("{s:.2} over {b}"));
+        let paper = r.paper_column.zip(r.paper_seconds).map(|(c, s)| format!("{c} {s}"));
         println!(
-            "| {} | {} | {} | {:.3} | {:.2} | {} | {:.1e} | {} | {} |",
+            "| {} | {} | {} | {} | {:.3} | {:.2} | {} | {} | {} | {} | {:.1e} | {} |",
             r.geometry,
             r.resolution,
             r.variant,
+            r.kind,
             r.seconds_1_thread,
             r.speedup,
+            or_blank(incremental),
+            or_blank(paper),
+            or_blank(r.paper_incremental.map(|s| format!("{s:.2}"))),
             r.seconds_all_threads.map_or("-".into(), |s| format!("{s:.3}")),
-            r.max_difference_to_none,
-            paper,
+            r.max_difference_to_sw,
             phases
         );
     }
+    print_best(rows);
     let mut devices: Vec<&str> = rows.iter().filter_map(|r| r.device.as_deref()).collect();
     devices.dedup();
     for device in devices {
         println!("\nGPU variants drawn on: {device}");
+    }
+}
+
+/// Per geometry and resolution: the best software variant's speedup over
+/// SW against the paper's best (HWSCPC over SW).
+fn print_best(rows: &[Row]) {
+    println!();
+    let mut keys: Vec<(&str, u32)> = rows.iter().map(|r| (r.geometry.as_str(), r.resolution)).collect();
+    keys.dedup();
+    for (geometry, resolution) in keys {
+        let software =
+            rows.iter().filter(|r| r.geometry == geometry && r.resolution == resolution && r.kind != "gpu");
+        let Some(best) = software.max_by(|a, b| a.speedup.total_cmp(&b.speedup)) else { continue };
+        let paper = paper(geometry, resolution).map_or(String::new(), |t| {
+            let ratio = t[0] / t[3];
+            let verdict = if best.speedup > ratio { "beats" } else { "does not beat" };
+            format!(": {verdict} the paper's HWSCPC {ratio:.1}x over SW")
+        });
+        println!(
+            "- {geometry} R = {resolution}: best software variant {} at {:.2}x over SW{paper}",
+            best.variant, best.speedup
+        );
     }
 }

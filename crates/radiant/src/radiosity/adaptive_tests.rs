@@ -7,7 +7,7 @@ use crate::radiosity::ReceiverVisibility;
 use crate::radiosity::system::tests::{box_scene, cube_scene};
 
 fn hemicube(resolution: u32) -> HemicubeOptions {
-    HemicubeOptions { resolution, coherence: Coherence::Both, grid_cells: None, face_culling: true }
+    HemicubeOptions { resolution, coherence: Coherence::ALL_ON, grid_cells: None }
 }
 
 fn quad(corners: [(f64, f64); 4], z: f64) -> Vec<Vec3> {

@@ -225,7 +225,7 @@ impl std::fmt::Display for ShooterKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ShooterKind::Hemicube(o) => {
-                write!(f, "hemicube R={}{}", o.resolution, if o.face_culling { "" } else { ", no culling" })
+                write!(f, "hemicube R={}", o.resolution)
             }
             ShooterKind::Receiver(ReceiverVisibility::Ray, _) => write!(f, "receiver-side, ray visibility"),
             ShooterKind::Receiver(ReceiverVisibility::ItemBuffer, o) => {

@@ -9,7 +9,7 @@ use crate::radiosity::system::tests::cube_scene;
 use crate::radiosity::{ProgressiveRefinement, StopRule};
 
 fn options(resolution: u32) -> HemicubeOptions {
-    HemicubeOptions { resolution, coherence: Coherence::None, grid_cells: None, face_culling: false }
+    HemicubeOptions { resolution, coherence: Coherence::SW, grid_cells: None }
 }
 
 fn square(z: f64, up: bool) -> Vec<Vec3> {

@@ -1,8 +1,8 @@
-//! Timing of the coherence variants on test geometry 1 (seed Table 1),
-//! single thread: `cargo test -p radiant --release hemicube_timing --
-//! --ignored --nocapture`. `None` and `Spatial` fill the depth buffer
-//! (O(pixels) per face); `Pixel` and `Both` build span lists (O(spans)),
-//! so their advantage grows with the resolution.
+//! Timing of every variant on test geometry 1 (Rushmeier et al. 1991,
+//! Table 1), single thread: `cargo test -p radiant --release
+//! hemicube_timing -- --ignored --nocapture`. Without SB the faces are
+//! depth buffers (O(pixels) per face); with SB span lists (O(spans)), so
+//! SB's advantage grows with the resolution.
 
 use super::tests::geometry1;
 use super::*;
@@ -39,26 +39,20 @@ fn hemicube_timing() {
             101..=300 => 3,
             _ => 1,
         };
-        let mut none = 0.0;
-        for coherence in Coherence::ALL {
-            for face_culling in [false, true] {
-                if !coherence.spatial() && face_culling {
-                    continue;
-                }
-                let options = HemicubeOptions { resolution, coherence, grid_cells: None, face_culling };
-                let engine = HemicubeEngine::new(&mesh, options).unwrap();
-                let ms = ms_per_row(&engine, false, repeats);
-                let with_coverage = ms_per_row(&engine, true, repeats);
-                if coherence == Coherence::None {
-                    none = ms;
-                }
-                println!(
-                    "R={resolution:4} {coherence:?}{} grid {:?}: {ms:.4} ms/row ({:.2}x None), with coverage {with_coverage:.4}",
-                    if face_culling { "+faces" } else { "" },
-                    engine.grid_cells(),
-                    none / ms
-                );
+        let mut sw = 0.0;
+        for coherence in Coherence::all() {
+            let options = HemicubeOptions { resolution, coherence, grid_cells: None };
+            let engine = HemicubeEngine::new(&mesh, options).unwrap();
+            let ms = ms_per_row(&engine, false, repeats);
+            let with_coverage = ms_per_row(&engine, true, repeats);
+            if coherence == Coherence::SW {
+                sw = ms;
             }
+            println!(
+                "R={resolution:4} {coherence:<12} grid {:?}: {ms:.4} ms/row ({:.2}x SW), with coverage {with_coverage:.4}",
+                engine.grid_cells(),
+                sw / ms
+            );
         }
     }
 }

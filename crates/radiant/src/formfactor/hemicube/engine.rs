@@ -1,15 +1,15 @@
-//! [`HemicubeEngine`]: rows of form factors by the hemi-cube, with the
-//! coherence variants of [`Coherence`].
+//! [`HemicubeEngine`]: rows of form factors by the hemi-cube, in any of
+//! the variants of [`Coherence`].
 //!
 //! One row: put the hemi-cube frame on the eye; take the candidate
-//! polygons (all of them, or those listed in grid cells in front of the
-//! eye), transform each once into the frame and back-face eliminate it
-//! (in parallel over fixed chunks of the candidate list, into a compact
+//! polygons (all of them, or with SC those listed in grid cells in front
+//! of the eye), transform each once into the frame and back-face eliminate
+//! it (in parallel over fixed chunks of the candidate list, into a compact
 //! array in list order); for each face, clear the buffers and draw the
-//! front candidates (with face culling only those not wholly outside one
-//! of the face's frustum planes); then sum delta factors over the item
-//! buffer ([`Coherence::None`], [`Coherence::Spatial`]) or the visible
-//! segments of the span buffer ([`Coherence::Pixel`], [`Coherence::Both`]).
+//! front candidates (with FC only those not wholly outside one of the
+//! face's frustum planes); then sum delta factors over the item buffer,
+//! per pixel or with PC by runs ([`sum`]), or over the visible segments of
+//! the span buffer with SB.
 //!
 //! The span buffer's five faces are independent (each has its own scan
 //! lines and scratch) and are drawn in parallel; each face records which
@@ -24,10 +24,6 @@
 //! lists have grown to the scene's size.
 //!
 //! [`Coherence`]: super::Coherence
-//! [`Coherence::None`]: super::Coherence::None
-//! [`Coherence::Spatial`]: super::Coherence::Spatial
-//! [`Coherence::Pixel`]: super::Coherence::Pixel
-//! [`Coherence::Both`]: super::Coherence::Both
 
 use super::clip::{FacePolygon, clip_to_frustum};
 use super::frame::{Face, HemicubeFrame, frustum_mask};
@@ -77,10 +73,7 @@ const SKIP_ALL: u16 = u16::MAX;
 /// Where the faces are drawn.
 #[derive(Clone, Debug)]
 enum Buffers {
-    /// Depth and item buffers ([`Coherence::None`], [`Coherence::Spatial`]).
-    ///
-    /// [`Coherence::None`]: super::Coherence::None
-    /// [`Coherence::Spatial`]: super::Coherence::Spatial
+    /// Depth and item buffers (without SB).
     Raster(ItemBuffer),
     /// Segment lists ([`super::spans`]), and the item buffer painted from
     /// them when asked for (reset every row).
@@ -130,7 +123,7 @@ pub struct HemicubeWorkspace {
 
 impl HemicubeWorkspace {
     /// The item buffer of the last row (ids per pixel, for inspection).
-    /// The pixel-coherent variants keep segment lists instead; for them
+    /// The span buffer (SB) keeps segment lists instead; for it
     /// the buffer is painted from the segments on the first call after a
     /// row (O(pixels), once), identical pixel for pixel to the depth
     /// buffer's ([`super::spans`]).
@@ -176,7 +169,7 @@ impl<'m> HemicubeEngine<'m> {
             None => auto_cells(n),
         };
         let delta = DeltaFormFactors::new(options.resolution)?;
-        let grid = options.coherence.spatial().then(|| UniformGrid::new(mesh, cells));
+        let grid = options.coherence.spatial.then(|| UniformGrid::new(mesh, cells));
         let diagonal = mesh.bounds().extent().length();
         Ok(HemicubeEngine {
             mesh,
@@ -297,7 +290,7 @@ impl<'m> HemicubeEngine<'m> {
         exclude: Option<usize>,
         ws: &mut HemicubeWorkspace,
     ) {
-        let cull = self.grid.is_some() && self.options.face_culling;
+        let cull = self.options.coherence.face_culling;
         ws.local.resize(ids.len(), LocalPolygon::default());
         ws.skip.resize(ids.len(), SKIP_ALL);
         let chunk = |((local, skip), ids): ((&mut [LocalPolygon], &mut [u16]), &[u32])| {
@@ -382,7 +375,7 @@ impl<'m> HemicubeEngine<'m> {
         drawn: &mut Vec<(u32, f64)>,
     ) {
         let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
-        let runs = matches!(target, Target::Spans(_));
+        let pixel = self.options.coherence.pixel;
         let bits = face.frustum_bits();
         drawn.clear();
         for (k, &skip) in candidates.skip.iter().enumerate() {
@@ -395,7 +388,7 @@ impl<'m> HemicubeEngine<'m> {
             let on_span = |start, end| {
                 hit = true;
                 if candidates.coverage {
-                    covered += sum::span(delta, cumulative, start, end, runs);
+                    covered += sum::span(delta, cumulative, start, end, pixel);
                 }
             };
             match &mut target {
@@ -453,15 +446,16 @@ impl<'m> HemicubeEngine<'m> {
         Some((screen, plane))
     }
 
-    /// Adds the face's delta factors into the workspace's visible sums.
+    /// Adds the face's delta factors into the workspace's visible sums:
+    /// per pixel, by runs (PC), or per segment (SB).
     fn sum_face(&self, face: Face, ws: &mut HemicubeWorkspace) {
+        let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
+        let pixel = self.options.coherence.pixel;
+        let acc = &mut ws.visible;
         match &ws.buffers {
-            Buffers::Raster(buffer) => {
-                sum::per_pixel(buffer.items(face), self.delta.face(face), &mut ws.visible)
-            }
-            Buffers::Spans(spans, _) => {
-                sum::by_segments(spans, face, self.delta.cumulative(face), &mut ws.visible)
-            }
+            Buffers::Raster(buffer) if pixel => sum::runs(buffer.items(face), cumulative, |j, f| acc[j] += f),
+            Buffers::Raster(buffer) => sum::per_pixel(buffer.items(face), delta, |j, f| acc[j] += f),
+            Buffers::Spans(spans, _) => sum::by_segments(spans, face, (delta, cumulative), pixel, acc),
         }
     }
 
@@ -500,7 +494,7 @@ impl FormFactorEngine for HemicubeEngine<'_> {
     fn workspace(&self) -> HemicubeWorkspace {
         let (n, r) = (self.mesh.patches().len(), self.delta.resolution() as usize);
         HemicubeWorkspace {
-            buffers: if self.options.coherence.pixel() {
+            buffers: if self.options.coherence.span_buffer {
                 Buffers::Spans(SpanBuffer::new(r), OnceLock::new())
             } else {
                 Buffers::Raster(ItemBuffer::new(r))

@@ -1,5 +1,6 @@
-//! The hemi-cube form-factor engine (Cohen & Greenberg 1985; seed lines
-//! 110-730, SEED-MAP S1), in software, with the paper's two accelerations.
+//! The hemi-cube form-factor engine (Cohen & Greenberg 1985), in software,
+//! with the accelerations of Rushmeier, Baum & Hall (1991) and two of
+//! radiant's own ([`Coherence`]).
 //!
 //! For a shooter i a hemi-cube is set on its centroid ([`HemicubeFrame`]);
 //! every polygon facing the eye is clipped to each of the five face
@@ -7,32 +8,29 @@
 //! an item buffer ([`raster`]); F_ij is then the sum of the exact delta
 //! form factors ([`DeltaFormFactors`]) of the pixels through which j is
 //! seen. This approximates the patch-to-patch factor by the factor from
-//! the centroid's differential area (seed line ~200), accurate when
-//! patches are small against their distances (Baum et al. 1989).
+//! the centroid's differential area, accurate when patches are small
+//! against their distances (Baum et al. 1989).
 //!
-//! [`Coherence`] picks the accelerations: *spatial* coherence sends only
-//! polygons in grid cells in front of the shooter ([`grid`]), and with
-//! face culling only those not wholly outside one of a face's frustum
-//! planes; *pixel* coherence adds factors only where the item id changes
-//! (seed lines ~690-700), taken to its conclusion: instead of a depth and
-//! an item buffer it keeps per scan line a sorted list of visible segments
-//! ([`spans`]), built from each polygon's span of pixel centres (the
-//! raster's fill rule and edge arithmetic) by splitting segments where the
-//! new polygon's f32 depth is larger, and sums one difference of
-//! cumulative factors per segment. No pixel is touched: the cost per face
-//! is O(spans x segments overlapped + scan lines) against O(pixels) for
-//! the depth buffer, which [`Coherence::None`] and [`Coherence::Spatial`]
-//! keep (the paper's baselines, and the slow twin in tests).
+//! The variants ([`variant`]): SC sends only polygons in cells of a
+//! uniform grid in front of the shooter ([`grid`]); PC sums the item
+//! buffer by runs of equal ids with cumulative factors ([`sum::runs`]);
+//! the extension FC skips per face the polygons outside its frustum, and
+//! the extension SB replaces the depth and item buffers by per-scan-line
+//! lists of visible segments ([`spans`]), built from each polygon's span of
+//! pixel centres (the raster's fill rule and edge arithmetic), so that no
+//! pixel is touched: O(spans x segments overlapped + scan lines) per face
+//! against O(pixels) for the depth buffer.
 //!
 //! All variants give the same item buffers pixel for pixel, exact depth
 //! ties included (they go to the smaller id: the depth buffer draws in
 //! ascending id with a strict test, and the span buffer compares (w, -id)),
-//! so the rows differ only by summation order: per entry
-//! |F_ij(variant) - F_ij(None)| <= 4 ε n_ij with n_ij the number of pixels
-//! of j (None sums n_ij factors with error <= n_ij ε F_ij; a segment costs
-//! two cumulative factors, each correctly rounded, so <= 3 ε per segment,
-//! and segments are at most pixels). [`HemicubeWorkspace::item_buffer`]
-//! paints the span variants' item buffer from the segments on request.
+//! so the rows differ only by summation order. Per entry
+//! |F_ij(variant) - F_ij(SW)| <= 4 ε n_ij, with n_ij the number of pixels
+//! of j: SW sums n_ij factors with error <= n_ij ε F_ij <= n_ij ε; a run or
+//! a segment costs one difference of two cumulative factors, each
+//! correctly rounded and at most 1, so <= 3 ε per run, and j has at most
+//! n_ij runs. [`HemicubeWorkspace::item_buffer`] paints the span buffer's
+//! item buffer from the segments on request.
 
 #[cfg(test)]
 mod bench;
@@ -43,9 +41,10 @@ mod frame;
 mod grid;
 mod raster;
 mod spans;
-mod sum;
+pub mod sum;
 #[cfg(test)]
 mod tests;
+mod variant;
 
 pub(crate) use clip::{FacePolygon, MAX_CLIPPED, clip_to_frustum};
 pub use delta::{DeltaFormFactors, MAX_RESOLUTION, validate_resolution};
@@ -54,38 +53,9 @@ pub use frame::{Face, HemicubeFrame, frustum_mask};
 pub use grid::{MAX_CELLS_PER_AXIS, auto_cells};
 pub(crate) use raster::{DepthPlane, FaceTarget, ScreenPolygon};
 pub use raster::{ItemBuffer, NONE};
+pub use variant::{Coherence, CoherenceParseError};
 
 use thiserror::Error;
-
-/// Which of the paper's accelerations to use (seed Table 1: SC, PC).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Coherence {
-    /// Every polygon to every face; every pixel's factor added on its own.
-    None,
-    /// Only polygons in grid cells at least partly in front of the shooter.
-    Spatial,
-    /// Span-buffer visibility: cumulative factors, one addition per
-    /// visible segment of a scan line, no per-pixel work.
-    Pixel,
-    /// Spatial and pixel coherence.
-    #[default]
-    Both,
-}
-
-impl Coherence {
-    /// All variants, for comparisons.
-    pub const ALL: [Coherence; 4] = [Coherence::None, Coherence::Spatial, Coherence::Pixel, Coherence::Both];
-
-    /// True when polygons are selected through the grid.
-    pub fn spatial(self) -> bool {
-        matches!(self, Coherence::Spatial | Coherence::Both)
-    }
-
-    /// True when factors are summed by runs.
-    pub fn pixel(self) -> bool {
-        matches!(self, Coherence::Pixel | Coherence::Both)
-    }
-}
 
 /// How to build a [`HemicubeEngine`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,19 +63,16 @@ pub struct HemicubeOptions {
     /// Pixels along the top face's edge, R (even, 2..=[`MAX_RESOLUTION`]);
     /// the hemi-cube has 3 R² pixels.
     pub resolution: u32,
+    /// The variant (all of them give the same rows to rounding).
     pub coherence: Coherence,
     /// Grid cells per axis for spatial coherence; `None` picks
     /// [`auto_cells`] from the patch count.
     pub grid_cells: Option<u32>,
-    /// With spatial coherence, also skip for each face the polygons with
-    /// every vertex outside one of its frustum planes (the proposal at seed
-    /// lines ~590-600, per polygon rather than per cell).
-    pub face_culling: bool,
 }
 
 impl Default for HemicubeOptions {
     fn default() -> Self {
-        HemicubeOptions { resolution: 100, coherence: Coherence::Both, grid_cells: None, face_culling: true }
+        HemicubeOptions { resolution: 100, coherence: Coherence::default(), grid_cells: None }
     }
 }
 

@@ -1,25 +1,62 @@
-//! Summing delta form factors over an item buffer (seed lines ~340-345 and
-//! the pixel-coherence pseudocode at ~690-700).
+//! Summing delta form factors over what a face shows: per pixel (Cohen &
+//! Greenberg 1985) or, with pixel coherence, by runs of equal ids with
+//! cumulative factors (Rushmeier, Baum & Hall 1991, the pixel-coherence
+//! pseudocode). Public so that the GPU crate's host sums of the paper's HW
+//! method are these same functions.
 
 use super::Face;
 use super::raster::NONE;
 use super::spans::SpanBuffer;
 
-/// F_j += ΔF_q for every pixel q showing j: one addition per pixel.
-pub fn per_pixel(items: &[u32], delta: &[f64], acc: &mut [f64]) {
+/// F_j += ΔF_q for every pixel q showing j (`items[q] = j`, [`NONE`] for
+/// nothing): one addition per pixel, `add(j, ΔF_q)`.
+#[inline]
+pub fn per_pixel(items: &[u32], delta: &[f64], mut add: impl FnMut(usize, f64)) {
     for (&id, &f) in items.iter().zip(delta) {
         if id != NONE {
-            acc[id as usize] += f;
+            add(id as usize, f);
         }
     }
 }
 
-/// The same sum over the visible segments of a span buffer: one
-/// difference of cumulative factors per segment, F_j += C(end-1) -
-/// C(start-1), with C the cumulative factors of the face in scan order.
-pub fn by_segments(spans: &SpanBuffer, face: Face, cumulative: &[f64], acc: &mut [f64]) {
-    spans
-        .for_each_visible(face, |start, end, id| acc[id as usize] += cumulative_span(cumulative, start, end));
+/// The paper's pixel coherence: scanning the face in scan order, at every
+/// change of id the run q0..q1 just ended adds C(q1 - 1) - C(q0 - 1) to its
+/// id, with C the cumulative factors of the face in the same order (an
+/// integer comparison per pixel, one addition per change of id). A run may
+/// continue from the end of one pixel row onto the next: C runs over the
+/// whole face.
+#[inline]
+pub fn runs(items: &[u32], cumulative: &[f64], mut add: impl FnMut(usize, f64)) {
+    let Some(&first) = items.first() else { return };
+    let (mut current, mut before) = (first, 0.0);
+    let mut close = |id: u32, end: f64, before: f64| {
+        if id != NONE {
+            add(id as usize, end - before);
+        }
+    };
+    for (q, &id) in items.iter().enumerate().skip(1) {
+        if id != current {
+            let end = cumulative[q - 1];
+            close(current, end, before);
+            (current, before) = (id, end);
+        }
+    }
+    close(current, cumulative[items.len() - 1], before);
+}
+
+/// The same sums over the visible segments of a span buffer: with pixel
+/// coherence one difference of cumulative factors per segment, F_j +=
+/// C(end-1) - C(start-1), without it the segment's delta factors one by one.
+pub(super) fn by_segments(
+    spans: &SpanBuffer,
+    face: Face,
+    (delta, cumulative): (&[f64], &[f64]),
+    pixel: bool,
+    acc: &mut [f64],
+) {
+    spans.for_each_visible(face, |start, end, id| {
+        acc[id as usize] += span(delta, cumulative, start, end, pixel);
+    });
 }
 
 /// C(end-1) - C(start-1): the factor of pixels start..end (end > start).
@@ -31,8 +68,8 @@ fn cumulative_span(cumulative: &[f64], start: usize, end: usize) -> f64 {
 /// The factor of the pixels start..end of a face: a difference of two
 /// cumulative factors with pixel coherence, a plain sum without.
 #[inline]
-pub fn span(delta: &[f64], cumulative: &[f64], start: usize, end: usize, runs: bool) -> f64 {
-    if runs { cumulative_span(cumulative, start, end) } else { delta[start..end].iter().sum() }
+pub(super) fn span(delta: &[f64], cumulative: &[f64], start: usize, end: usize, pixel: bool) -> f64 {
+    if pixel { cumulative_span(cumulative, start, end) } else { delta[start..end].iter().sum() }
 }
 
 #[cfg(test)]
@@ -60,18 +97,53 @@ mod tests {
         }
         let items = spans.item_buffer();
         for face in Face::ALL {
-            let (mut a, mut b) = (vec![0.0; 2], vec![0.0; 2]);
-            per_pixel(items.items(face), d.face(face), &mut a);
-            by_segments(&spans, face, d.cumulative(face), &mut b);
-            // Both see 0 in front of 1 from column 4 on (0.1 (c + 0.5) + 0.1 > 0.5).
+            let mut sums = [[0.0; 2]; 4];
+            let factors = (d.face(face), d.cumulative(face));
+            per_pixel(items.items(face), d.face(face), |j, f| sums[0][j] += f);
+            runs(items.items(face), d.cumulative(face), |j, f| sums[1][j] += f);
+            by_segments(&spans, face, factors, true, &mut sums[2]);
+            by_segments(&spans, face, factors, false, &mut sums[3]);
+            // All see 0 in front of 1 from column 4 on (0.1 (c + 0.5) + 0.1 > 0.5).
+            let a = sums[0];
             assert!(a[0] > 0.0 && a[1] > 0.0);
-            for (x, y) in a.iter().zip(&b) {
-                // At most 16 x 8 pixels, each sum within 4 ε per pixel.
-                assert!((x - y).abs() <= 4.0 * 128.0 * f64::EPSILON * x, "{face:?}: {a:?} vs {b:?}");
+            for b in &sums[1..] {
+                for (x, y) in a.iter().zip(b) {
+                    // At most 16 x 8 pixels, each sum within 4 ε per pixel.
+                    assert!((x - y).abs() <= 4.0 * 128.0 * f64::EPSILON * x, "{face:?}: {a:?} vs {b:?}");
+                }
             }
         }
         let (delta, cumulative) = (d.face(Face::Top), d.cumulative(Face::Top));
         assert!((span(delta, cumulative, 3, 6, true) - span(delta, cumulative, 3, 6, false)).abs() < 1e-15);
         assert_eq!(span(delta, cumulative, 0, 2, true), cumulative[1]);
+    }
+
+    #[test]
+    fn runs_follow_the_papers_pseudocode_across_rows() {
+        let delta = [0.1, 0.2, 0.05, 0.15, 0.3, 0.2];
+        let mut cumulative = delta;
+        for k in 1..delta.len() {
+            cumulative[k] += cumulative[k - 1];
+        }
+        // A run of 2 continuing over a row end (rows of 3), a gap, a last run.
+        for items in [[2, 2, NONE, 0, 0, 2], [NONE, 1, 1, 1, 1, NONE], [3; 6]] {
+            let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+            let mut additions = 0;
+            per_pixel(&items, &delta, |j, f| a[j] += f);
+            runs(&items, &cumulative, |j, f| {
+                b[j] += f;
+                additions += 1;
+            });
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-15, "{items:?}: {a:?} vs {b:?}");
+            }
+            let changes = items.windows(2).filter(|w| w[0] != w[1]).count();
+            let visible_runs = (0..items.len())
+                .filter(|&q| items[q] != NONE && (q == 0 || items[q - 1] != items[q]))
+                .count();
+            assert!(visible_runs <= changes + 1);
+            assert_eq!(additions, visible_runs, "{items:?}: one addition per visible run");
+        }
+        runs(&[], &[], |_, _| panic!("nothing to add"));
     }
 }

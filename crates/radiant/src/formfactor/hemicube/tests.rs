@@ -62,8 +62,8 @@ pub(super) fn geometry1() -> Mesh {
     mesh
 }
 
-fn engine(mesh: &Mesh, resolution: u32, coherence: Coherence, face_culling: bool) -> HemicubeEngine<'_> {
-    let options = HemicubeOptions { resolution, coherence, grid_cells: None, face_culling };
+fn engine(mesh: &Mesh, resolution: u32, coherence: Coherence) -> HemicubeEngine<'_> {
+    let options = HemicubeOptions { resolution, coherence, grid_cells: None };
     HemicubeEngine::new(mesh, options).unwrap()
 }
 
@@ -94,7 +94,7 @@ fn room(k: u32) -> Mesh {
 fn cube_faces_match_howell_and_converge() {
     let error = |k: u32, r: u32| {
         let mesh = room(k);
-        let f = surface_factors(&engine(&mesh, r, Coherence::Both, true), 0);
+        let f = surface_factors(&engine(&mesh, r, Coherence::ALL_ON), 0);
         let adjacent = (2..6).map(|s| (f[s] - ADJACENT).abs()).fold(0.0, f64::max);
         (f[1] - OPPOSED).abs().max(adjacent)
     };
@@ -109,8 +109,8 @@ fn cube_faces_match_howell_and_converge() {
 #[test]
 fn rows_in_a_closed_cube_sum_to_one() {
     let mesh = room(3);
-    for coherence in Coherence::ALL {
-        let e = engine(&mesh, 64, coherence, true);
+    for coherence in Coherence::all() {
+        let e = engine(&mesh, 64, coherence);
         let mut ws = e.workspace();
         let mut row = FormFactorRow::new(mesh.patches().len());
         for i in 0..mesh.patches().len() {
@@ -130,7 +130,7 @@ fn opposed_plates_alone_match_howell() {
     let b = mesh.add_surface("b");
     add(&mut mesh, b, quad(Vec3::Z, Vec3::Y, Vec3::X));
     let mesh = mesh.subdivided(Subdivision { factor: 8, max_area: None });
-    let f = surface_factors(&engine(&mesh, 200, Coherence::Both, true), 0);
+    let f = surface_factors(&engine(&mesh, 200, Coherence::ALL_ON), 0);
     assert!((f[1] - OPPOSED).abs() < 1e-3, "{}", f[1]);
 }
 
@@ -153,7 +153,7 @@ fn plates(blocker: bool) -> Mesh {
 fn a_blocker_lowers_the_factor_and_coverage_ignores_it() {
     let (open, blocked) = (plates(false), plates(true));
     let (e_open, e_blocked) =
-        (engine(&open, 100, Coherence::Both, true), engine(&blocked, 100, Coherence::Both, true));
+        (engine(&open, 100, Coherence::ALL_ON), engine(&blocked, 100, Coherence::ALL_ON));
     let (mut ws_open, mut ws_blocked) = (e_open.workspace(), e_blocked.workspace());
     let mut free = FormFactorRow::new(2);
     e_open.row(0, &mut ws_open, &mut free);
@@ -180,7 +180,7 @@ fn reciprocity_holds_in_a_room_with_a_box() {
     let b = mesh.add_surface("box");
     add_box(&mut mesh, b, Vec3::new(0.3, 0.35, 0.2), 0.3);
     let mesh = mesh.subdivided(Subdivision { factor: 4, max_area: None });
-    let e = engine(&mesh, 100, Coherence::Both, true);
+    let e = engine(&mesh, 100, Coherence::ALL_ON);
     let n = mesh.surfaces().len();
     let f: Vec<Vec<f64>> = (0..n as SurfaceId).map(|s| surface_factors(&e, s)).collect();
     let area = |s: usize| mesh.surfaces()[s].area;
@@ -200,7 +200,7 @@ fn point_row(receiver: &[Vec3], resolution: u32) -> f64 {
     let mut mesh = Mesh::new();
     let s = mesh.add_surface("r");
     mesh.add_polygon(s, receiver).unwrap();
-    let e = engine(&mesh, resolution, Coherence::Both, true);
+    let e = engine(&mesh, resolution, Coherence::ALL_ON);
     let mut ws = e.workspace();
     let mut row = FormFactorRow::new(1);
     e.row_from_point(Vec3::ZERO, Vec3::Z, None, &mut ws, &mut row, None);
@@ -267,7 +267,7 @@ fn slivers_and_edge_on_polygons_are_harmless() {
 fn coherence_variants_agree_within_the_summation_bound() {
     let mesh = geometry1();
     let resolution = 50;
-    let reference = engine(&mesh, resolution, Coherence::None, false);
+    let reference = engine(&mesh, resolution, Coherence::SW);
     let delta_min = reference.delta_form_factors().min_delta();
     let n = mesh.patches().len();
     let mut ws = reference.workspace();
@@ -282,22 +282,29 @@ fn coherence_variants_agree_within_the_summation_bound() {
         .collect();
     let occluded = rows.iter().filter(|(v, u)| (0..n).any(|j| v.values()[j] < 0.999 * u.values()[j])).count();
     assert!(occluded > shooters.len() / 2, "the scene must have occlusion");
-    for coherence in Coherence::ALL {
-        for face_culling in [false, true] {
-            let e = engine(&mesh, resolution, coherence, face_culling);
-            let mut ws = e.workspace();
-            let (mut v, mut u) = (FormFactorRow::new(n), FormFactorRow::new(n));
-            for (&i, (rv, ru)) in shooters.iter().zip(&rows) {
-                e.row_with_coverage(i, &mut ws, &mut v, &mut u);
-                for j in 0..n {
-                    for (a, b) in [(v.values()[j], rv.values()[j]), (u.values()[j], ru.values()[j])] {
-                        // 4 ε n_ij with n_ij <= F / δ_min pixels (module docs).
-                        let bound = 4.0 * f64::EPSILON * (b / delta_min + 1.0);
-                        assert!((a - b).abs() <= bound, "{coherence:?}/{face_culling} {i}->{j}: {a} vs {b}");
-                    }
+    for coherence in Coherence::all() {
+        let e = engine(&mesh, resolution, coherence);
+        let mut ws = e.workspace();
+        let (mut v, mut u) = (FormFactorRow::new(n), FormFactorRow::new(n));
+        let mut differs = false;
+        for (&i, (rv, ru)) in shooters.iter().zip(&rows) {
+            e.row_with_coverage(i, &mut ws, &mut v, &mut u);
+            for j in 0..n {
+                for (a, b) in [(v.values()[j], rv.values()[j]), (u.values()[j], ru.values()[j])] {
+                    // 4 ε n_ij with n_ij <= F / δ_min pixels (module docs).
+                    let bound = 4.0 * f64::EPSILON * (b / delta_min + 1.0);
+                    assert!((a - b).abs() <= bound, "{coherence} {i}->{j}: {a} vs {b}");
+                    differs |= a != b;
                 }
             }
         }
+        // SC and FC only drop polygons that cover no pixel: the same sums in
+        // the same order, bit for bit. PC changes the order (so the bound
+        // is exercised); so may SB, which sums per segment.
+        if !coherence.pixel && !coherence.span_buffer {
+            assert!(!differs, "{coherence}: rows differ from SW");
+        }
+        assert!(differs || !coherence.pixel, "{coherence}: bit-identical to SW, the bound is not exercised");
     }
 }
 
@@ -318,38 +325,32 @@ fn bad_options_are_errors() {
     );
 }
 
-/// Asserts that the span buffer's item buffer (painted from the segments)
-/// equals the depth buffer's, pixel for pixel, on every face.
+/// Asserts that a variant's item buffer (for SB painted from the segments)
+/// equals the reference's, pixel for pixel, on every face.
 fn assert_same_items(raster: &HemicubeWorkspace, spans: &HemicubeWorkspace, what: &str) {
     for face in Face::ALL {
         let (a, b) = (raster.item_buffer().items(face), spans.item_buffer().items(face));
         if let Some(q) = (0..a.len()).find(|&q| a[q] != b[q]) {
-            panic!("{what}: {face:?} pixel {q}: raster {} vs spans {}", a[q], b[q]);
+            panic!("{what}: {face:?} pixel {q}: SW {} vs variant {}", a[q], b[q]);
         }
     }
 }
 
 #[test]
-fn spans_reproduce_the_item_buffer_on_geometry1() {
+fn every_variant_reproduces_the_item_buffer_on_geometry1() {
     let mesh = geometry1();
     let n = mesh.patches().len();
     for resolution in [50, 86] {
-        let reference = engine(&mesh, resolution, Coherence::None, false);
+        let reference = engine(&mesh, resolution, Coherence::SW);
         let mut ws = reference.workspace();
         let mut row = FormFactorRow::new(n);
-        for (coherence, culling) in
-            [(Coherence::Pixel, false), (Coherence::Both, false), (Coherence::Both, true)]
-        {
-            let e = engine(&mesh, resolution, coherence, culling);
-            let mut ws_spans = e.workspace();
+        for coherence in Coherence::all().skip(1) {
+            let e = engine(&mesh, resolution, coherence);
+            let mut ws_variant = e.workspace();
             for i in (0..n).step_by(9) {
                 reference.row(i, &mut ws, &mut row);
-                e.row(i, &mut ws_spans, &mut row);
-                assert_same_items(
-                    &ws,
-                    &ws_spans,
-                    &format!("R = {resolution}, {coherence:?}/{culling}, row {i}"),
-                );
+                e.row(i, &mut ws_variant, &mut row);
+                assert_same_items(&ws, &ws_variant, &format!("R = {resolution}, {coherence}, row {i}"));
             }
         }
     }
@@ -402,15 +403,16 @@ fn spans_reproduce_the_item_buffer_on_random_scenes() {
         assert!(n > 60, "seed {seed}: {n} patches");
         let mut row = FormFactorRow::new(n);
         for resolution in [32, 100] {
-            let reference = engine(&mesh, resolution, Coherence::None, false);
+            let reference = engine(&mesh, resolution, Coherence::SW);
             let mut ws = reference.workspace();
-            for (coherence, culling) in [(Coherence::Pixel, false), (Coherence::Both, true)] {
-                let e = engine(&mesh, resolution, coherence, culling);
+            let pixel_sb = Coherence { pixel: true, span_buffer: true, ..Coherence::SW };
+            for coherence in [pixel_sb, Coherence::ALL_ON] {
+                let e = engine(&mesh, resolution, coherence);
                 let mut ws_spans = e.workspace();
                 for &(eye, normal) in &eyes {
                     reference.row_from_point(eye, normal, None, &mut ws, &mut row, None);
                     e.row_from_point(eye, normal, None, &mut ws_spans, &mut row, None);
-                    let what = format!("seed {seed}, R = {resolution}, {coherence:?}, eye {eye}");
+                    let what = format!("seed {seed}, R = {resolution}, {coherence}, eye {eye}");
                     assert_same_items(&ws, &ws_spans, &what);
                 }
             }
