@@ -38,8 +38,8 @@ pub enum Method {
     #[value(name = "gpu-hw")]
     #[serde(rename = "gpu-hw")]
     GpuHw,
-    /// HW with spatial coherence: the host sends each face only the
-    /// polygons that can be seen in it.
+    /// HW with spatial coherence: the host sends only the polygons in
+    /// cells of the uniform grid in front of the shooter.
     #[value(name = "gpu-hw-sc")]
     #[serde(rename = "gpu-hw-sc")]
     GpuHwSc,

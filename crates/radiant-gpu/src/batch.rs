@@ -12,7 +12,7 @@ use crate::engine::{Eye, GpuHemicubeEngine, Phase};
 use crate::raster::{FaceDraw, FaceTargets};
 use crate::reduce::{FIXED_POINT_SCALE, ReduceBinding, Reduction};
 use radiant::formfactor::FormFactorRow;
-use radiant::formfactor::hemicube::Face;
+use radiant::formfactor::hemicube::{Face, frustum_mask};
 use std::time::Instant;
 
 /// Device buffers and the last batch's sums.
@@ -133,13 +133,17 @@ fn draw(engine: &GpuHemicubeEngine<'_>, eyes: &[Eye], targets: &FaceTargets, ws:
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     encoder.clear_buffer(&ws.sums, 0, None);
     ws.scratch.clear();
-    let ranges: Vec<_> = eyes.iter().flat_map(|eye| crate::hw::cull(engine, eye, &mut ws.scratch)).collect();
+    let ranges: Vec<_> = eyes.iter().flat_map(|eye| cull(engine, eye, &mut ws.scratch)).collect();
     if !ws.scratch.is_empty() {
         ctx.queue.write_buffer(&ws.indices, 0, bytemuck::cast_slice(&ws.scratch));
     }
     let faces: Vec<FaceDraw> = (0..5 * len as u32)
-        .zip(ranges)
-        .map(|(tile, range)| FaceDraw { tile, side: tile % 5 != 0, indices: Some(range) })
+        .zip(&ranges)
+        .map(|(tile, range)| FaceDraw {
+            tile,
+            side: tile % 5 != 0,
+            indices: Some(std::slice::from_ref(range)),
+        })
         .collect();
     engine.raster.encode_faces(&mut encoder, targets, &faces, Some(&ws.indices));
     let reduction = engine.reduction.as_ref().expect("a batched workspace comes with the engine's reduction");
@@ -156,4 +160,36 @@ fn draw(engine: &GpuHemicubeEngine<'_>, eyes: &[Eye], targets: &FaceTargets, ws:
     }
     ws.readback.unmap();
     engine.clocks.lap(Phase::Readback, waited);
+}
+
+/// The batched mode's culling on the host: per face, the vertex indices of
+/// the patches but the excluded one in front of the eye (f64 test, the
+/// GPU's tolerance) and not wholly outside one of the face's frustum
+/// planes (radiant's `frustum_mask`, conservative by the same tolerance),
+/// appended to `indices`; returns each face's range of `indices`. O(N)
+/// per shooter, unlike HW+SC's grid ([`crate::grid`]).
+fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, indices: &mut Vec<u32>) -> [std::ops::Range<u32>; 5] {
+    let frame = &eye.frame;
+    let mut faces: [Vec<u32>; 5] = Default::default();
+    for (j, patch) in engine.mesh.patches().iter().enumerate() {
+        if Some(j) == eye.exclude || (frame.eye - patch.centroid).dot(patch.normal) <= engine.tolerance {
+            continue;
+        }
+        let outside = patch
+            .polygon
+            .vertices()
+            .iter()
+            .fold(u16::MAX, |out, &p| out & !frustum_mask(frame.to_local(p), engine.tolerance));
+        let (first, count) = engine.geometry.ranges[j];
+        for face in Face::ALL {
+            if outside & face.frustum_bits() == 0 {
+                faces[face.index()].extend(first..first + count);
+            }
+        }
+    }
+    faces.each_ref().map(|f| {
+        let begin = indices.len() as u32;
+        indices.extend_from_slice(f);
+        begin..indices.len() as u32
+    })
 }

@@ -2,6 +2,7 @@
 //! in the paper's HW variants or batched ([`GpuMode`]).
 
 use crate::geometry::Geometry;
+use crate::grid::GridIndices;
 use crate::raster::{FaceTargets, IdRaster};
 use crate::reduce::Reduction;
 use crate::{GpuContext, GpuError, batch, hw};
@@ -39,8 +40,9 @@ pub enum GpuMode {
     /// HW: every polygon sent to every face, item buffers read back, delta
     /// factors summed on the host pixel by pixel.
     Hw,
-    /// HW+SC: the host sends each face only the polygons in front of the
-    /// shooter and not wholly outside one of the face's frustum planes.
+    /// HW+SC: the host sends only the polygons listed in cells of the
+    /// CPU's uniform grid in front of the shooter (the same polygons as
+    /// the CPU's SC; host work per row proportional to the cells).
     HwSpatial,
     /// HW+SC+PC: as HW+SC, summed on the host by runs of equal ids with
     /// cumulative factors.
@@ -139,6 +141,8 @@ pub struct GpuHemicubeEngine<'m> {
     pub(crate) geometry: Geometry,
     pub(crate) raster: IdRaster,
     pub(crate) reduction: Option<Reduction>,
+    /// The grid and its index buffer (HW+SC, HW+SC+PC).
+    pub(crate) grid: Option<GridIndices>,
     pub(crate) batch: u32,
     /// Near plane and back-face tolerance (length unit).
     pub(crate) near: f64,
@@ -216,6 +220,8 @@ impl<'m> GpuHemicubeEngine<'m> {
         let geometry = Geometry::new(mesh);
         let raster = IdRaster::new(&ctx, &geometry, options.resolution);
         let reduction = (options.mode == GpuMode::Batched).then(|| Reduction::new(&ctx, &delta, n as u32));
+        let spatial = matches!(options.mode, GpuMode::HwSpatial | GpuMode::HwSpatialPixel);
+        let grid = spatial.then(|| GridIndices::new(&ctx.device, mesh, &geometry));
         let diagonal = mesh.bounds().extent().length();
         Ok(GpuHemicubeEngine {
             mesh,
@@ -225,6 +231,7 @@ impl<'m> GpuHemicubeEngine<'m> {
             geometry,
             raster,
             reduction,
+            grid,
             batch,
             near: NEAR_FRACTION * diagonal,
             tolerance: TOLERANCE_FRACTION * diagonal,
@@ -255,6 +262,17 @@ impl<'m> GpuHemicubeEngine<'m> {
             gpu: c.seconds(Phase::Gpu),
             readback: c.seconds(Phase::Readback),
             sum: c.seconds(Phase::Sum),
+        }
+    }
+
+    /// The patches whose triangles the last row of `workspace` sent to the
+    /// GPU in HW+SC or HW+SC+PC (ascending, each once; back faces and the
+    /// shooter are then rejected by the vertex shader); `None` in the
+    /// other modes.
+    pub fn sent_patches(&self, workspace: &GpuWorkspace) -> Option<Vec<u32>> {
+        match (&self.grid, &workspace.mode) {
+            (Some(grid), ModeWorkspace::Hw(w)) => Some(grid.patches(&self.geometry, &w.ranges)),
+            _ => None,
         }
     }
 

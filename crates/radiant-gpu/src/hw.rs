@@ -1,15 +1,15 @@
 //! The paper's HW method, one row per submission: draw the five faces,
 //! copy the item buffer into a mapped buffer, read it back and sum delta
-//! form factors on the host (seed lines 380-470, 1130-1170). With spatial
-//! coherence the host first picks, per face, the patches in front of the
-//! shooter and not wholly outside one of the face's frustum planes, and
-//! sends only their triangles (an index buffer per row).
+//! form factors on the host (Rushmeier, Baum & Hall 1991), per pixel or,
+//! in HW+SC+PC, by runs with radiant's [`sum::runs`]. With spatial
+//! coherence (HW+SC, HW+SC+PC) every face draws only the index ranges of
+//! the grid cells in front of the shooter ([`crate::grid`]).
 
 use crate::engine::{Eye, GpuHemicubeEngine, GpuMode, Phase};
 use crate::raster::{FaceDraw, FaceTargets};
-use crate::sum;
 use radiant::formfactor::FormFactorRow;
-use radiant::formfactor::hemicube::{Face, frustum_mask};
+use radiant::formfactor::hemicube::{Face, FrontCells, sum};
+use std::ops::Range;
 use std::time::Instant;
 
 /// Buffer rows are copied with this byte alignment (WebGPU's rule).
@@ -20,9 +20,10 @@ pub struct HwWorkspace {
     readback: wgpu::Buffer,
     /// Bytes per item-buffer row in `readback` (R x 4, padded).
     stride: u32,
-    indices: wgpu::Buffer,
-    /// Per face, the vertex indices to draw (spatial coherence).
-    scratch: Vec<u32>,
+    /// Spatial coherence: the grid cells in front, and the index ranges
+    /// the last row drew (every face the same).
+    front: FrontCells,
+    pub ranges: Vec<Range<u32>>,
     /// The last row's item buffer, unpadded (see `GpuWorkspace::items`).
     pub items: Vec<u32>,
 }
@@ -39,16 +40,9 @@ impl HwWorkspace {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let spatial = engine.options.mode != GpuMode::Hw;
-        let index_count = if spatial { 5 * engine.geometry.vertices.len() as u64 } else { 1 };
-        let indices = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("face indices"),
-            size: 4 * index_count,
-            usage: wgpu::BufferUsages::INDEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         let pixels = 3 * (r * r) as usize;
-        HwWorkspace { readback, stride, indices, scratch: Vec::new(), items: vec![0; pixels] }
+        let (front, ranges) = (FrontCells::default(), Vec::new());
+        HwWorkspace { readback, stride, front, ranges, items: vec![0; pixels] }
     }
 }
 
@@ -71,22 +65,17 @@ pub fn row(
         Face::ALL.map(|f| engine.geometry.view(frame, f, eye.excluded_id(), engine.near, engine.tolerance));
     let ctx = &engine.ctx;
     ctx.queue.write_buffer(&targets.views, 0, bytemuck::cast_slice(&views));
-    let ranges = (engine.options.mode != GpuMode::Hw).then(|| {
-        ws.scratch.clear();
-        let ranges = cull(engine, eye, &mut ws.scratch);
-        if !ws.scratch.is_empty() {
-            ctx.queue.write_buffer(&ws.indices, 0, bytemuck::cast_slice(&ws.scratch));
-        }
-        ranges
-    });
+    if let Some(grid) = &engine.grid {
+        grid.ranges(frame, &mut ws.front, &mut ws.ranges);
+    }
     let mut encoder = ctx.device.create_command_encoder(&Default::default());
     let r = engine.options.resolution;
     let faces = Face::ALL.map(|face| FaceDraw {
         tile: face.index() as u32,
         side: face.is_side(),
-        indices: ranges.as_ref().map(|ranges| ranges[face.index()].clone()),
+        indices: engine.grid.as_ref().map(|_| ws.ranges.as_slice()),
     });
-    engine.raster.encode_faces(&mut encoder, targets, &faces, ranges.as_ref().map(|_| &ws.indices));
+    engine.raster.encode_faces(&mut encoder, targets, &faces, engine.grid.as_ref().map(|g| g.buffer()));
     for face in Face::ALL {
         let [x, y] = targets.origin(face.index() as u32);
         encoder.copy_texture_to_buffer(
@@ -134,41 +123,9 @@ fn sum_faces(engine: &GpuHemicubeEngine<'_>, items: &[u32], row: &mut FormFactor
         let first = first_row(face, r as u32) as usize * r;
         let face_items = &items[first..first + r * face.rows(r)];
         if engine.options.mode == GpuMode::HwSpatialPixel {
-            sum::by_runs(face_items, engine.delta.cumulative(face), row);
+            sum::runs(face_items, engine.delta.cumulative(face), |j, f| row.add(j, f));
         } else {
-            sum::per_pixel(face_items, engine.delta.face(face), row);
+            sum::per_pixel(face_items, engine.delta.face(face), |j, f| row.add(j, f));
         }
     }
-}
-
-/// Spatial coherence on the host: per face, the vertex indices of the
-/// patches but the excluded one in front of the eye (f64 test, the GPU's tolerance) and not
-/// wholly outside one of the face's frustum planes (radiant's
-/// `frustum_mask`, conservative by the same tolerance), appended to
-/// `indices`; returns each face's range of `indices`. Used per row by HW+SC
-/// and per shooter of a batch by the batched mode.
-pub fn cull(engine: &GpuHemicubeEngine<'_>, eye: &Eye, indices: &mut Vec<u32>) -> [std::ops::Range<u32>; 5] {
-    let frame = &eye.frame;
-    let mut faces: [Vec<u32>; 5] = Default::default();
-    for (j, patch) in engine.mesh.patches().iter().enumerate() {
-        if Some(j) == eye.exclude || (frame.eye - patch.centroid).dot(patch.normal) <= engine.tolerance {
-            continue;
-        }
-        let outside = patch
-            .polygon
-            .vertices()
-            .iter()
-            .fold(u16::MAX, |out, &p| out & !frustum_mask(frame.to_local(p), engine.tolerance));
-        let (first, count) = engine.geometry.ranges[j];
-        for face in Face::ALL {
-            if outside & face.frustum_bits() == 0 {
-                faces[face.index()].extend(first..first + count);
-            }
-        }
-    }
-    faces.each_ref().map(|f| {
-        let begin = indices.len() as u32;
-        indices.extend_from_slice(f);
-        begin..indices.len() as u32
-    })
 }

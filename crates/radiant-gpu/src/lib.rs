@@ -27,11 +27,11 @@ mod batch;
 mod context;
 mod engine;
 mod geometry;
+mod grid;
 mod hw;
 pub mod raster;
 mod reduce;
 mod shooter;
-mod sum;
 
 pub use context::{GpuContext, GpuError};
 pub use engine::{GpuHemicubeEngine, GpuMode, GpuOptions, GpuWorkspace, PhaseTimes};

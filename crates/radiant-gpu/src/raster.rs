@@ -54,11 +54,11 @@ pub struct FaceTargets {
 }
 
 /// One face to draw: its tile (= view index) and, with spatial coherence,
-/// the range of the index buffer listing its triangles.
-pub struct FaceDraw {
+/// the ranges of the index buffer listing its triangles.
+pub struct FaceDraw<'a> {
     pub tile: u32,
     pub side: bool,
-    pub indices: Option<Range<u32>>,
+    pub indices: Option<&'a [Range<u32>]>,
 }
 
 /// Tiles per atlas row and atlas rows for `tiles` tiles of R x R within a
@@ -169,12 +169,12 @@ impl IdRaster {
     /// Records one render pass that clears the atlases (items to [`NONE`],
     /// depth to 0) and draws each face of `faces` into its tile with view
     /// `tile` of `targets.views`: every triangle, or those whose vertex
-    /// indices the face's range of `index_buffer` lists.
+    /// indices the face's ranges of `index_buffer` list.
     pub fn encode_faces(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         targets: &FaceTargets,
-        faces: &[FaceDraw],
+        faces: &[FaceDraw<'_>],
         index_buffer: Option<&wgpu::Buffer>,
     ) {
         let clear = wgpu::Color { r: NONE as f64, g: 0.0, b: 0.0, a: 0.0 };
@@ -211,8 +211,10 @@ impl IdRaster {
             pass.set_viewport(x as f32, y as f32, r as f32, rows as f32, 0.0, 1.0);
             pass.set_scissor_rect(x, y, r, rows);
             let tile = face.tile..face.tile + 1;
-            match (&face.indices, index_buffer) {
-                (Some(range), Some(_)) => pass.draw_indexed(range.clone(), 0, tile),
+            match (face.indices, index_buffer) {
+                (Some(ranges), Some(_)) => {
+                    ranges.iter().for_each(|range| pass.draw_indexed(range.clone(), 0, tile.clone()))
+                }
                 _ => pass.draw(0..self.vertex_count, tile),
             }
         }

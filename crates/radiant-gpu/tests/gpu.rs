@@ -171,6 +171,45 @@ fn matrices_agree_with_the_cpu_within_the_edge_and_rounding_bounds() {
 }
 
 #[test]
+fn hw_sc_sends_the_polygons_of_the_cpus_sc_and_draws_what_hw_draws() {
+    let Some(ctx) = context() else { return };
+    let r = 32;
+    for name in ["geometry1", "geometry2"] {
+        let mesh = mesh(name, 1);
+        let n = mesh.patches().len();
+        let options = HemicubeOptions { resolution: r, coherence: Coherence::SC, grid_cells: None };
+        let cpu = HemicubeEngine::new(&mesh, options).unwrap();
+        let (hw, sc) =
+            (gpu_engine(&mesh, &ctx, r, GpuMode::Hw), gpu_engine(&mesh, &ctx, r, GpuMode::HwSpatial));
+        let (mut cws, mut hws, mut sws) = (cpu.workspace(), hw.workspace(), sc.workspace());
+        let (mut crow, mut hrow, mut srow) =
+            (FormFactorRow::new(n), FormFactorRow::new(n), FormFactorRow::new(n));
+        let mut culled = 0;
+        for shooter in (0..n).step_by(3) {
+            cpu.row(shooter, &mut cws, &mut crow);
+            hw.row(shooter, &mut hws, &mut hrow);
+            sc.row(shooter, &mut sws, &mut srow);
+            let sent = sc.sent_patches(&sws).unwrap();
+            assert_eq!(
+                sent,
+                cws.candidates(),
+                "{name}, shooter {shooter}: HW+SC and the CPU's SC send different polygons"
+            );
+            culled += n - sent.len();
+            // The same triangles but those behind the shooter, drawn by the
+            // same pipeline: the same item buffer, the same sums.
+            assert!(
+                hws.items() == sws.items(),
+                "{name}, shooter {shooter}: HW+SC draws other pixels than HW"
+            );
+            assert_eq!(hrow.values(), srow.values(), "{name}, shooter {shooter}");
+        }
+        assert!(culled > n, "{name}: the grid culled {culled} polygons over all rows");
+        assert_eq!(hw.sent_patches(&hws), None);
+    }
+}
+
+#[test]
 fn rows_sum_to_one_in_a_closed_cube() {
     let Some(ctx) = context() else { return };
     let mesh = mesh("cube", 4);

@@ -27,7 +27,7 @@
 
 use super::clip::{FacePolygon, clip_to_frustum};
 use super::frame::{Face, HemicubeFrame, frustum_mask};
-use super::grid::{FrontCells, UniformGrid, auto_cells};
+use super::grid::{FrontCells, SpatialGrid, auto_cells};
 use super::raster::{DepthPlane, FaceTarget, ItemBuffer, ScreenPolygon};
 use super::spans::{FaceSpans, SpanBuffer};
 use super::{DeltaFormFactors, HemicubeError, HemicubeOptions, sum};
@@ -52,7 +52,7 @@ pub struct HemicubeEngine<'m> {
     mesh: &'m Mesh,
     options: HemicubeOptions,
     delta: DeltaFormFactors,
-    grid: Option<UniformGrid>,
+    grid: Option<SpatialGrid>,
     all: Vec<u32>,
     near: f64,
     tolerance: f64,
@@ -101,9 +101,7 @@ pub struct HemicubeWorkspace {
     buffers: Buffers,
     front: FrontCells,
     generation: u32,
-    /// Per patch: generation at which it was last put in a candidate list,
-    /// and first drawn.
-    listed: Vec<u32>,
+    /// Per patch: generation (row) at which it was first drawn.
     drawn_at: Vec<u32>,
     /// The candidate ids of the row (grid cells in front of the eye).
     list: Vec<u32>,
@@ -134,19 +132,20 @@ impl HemicubeWorkspace {
         }
     }
 
-    /// The stamp of a new row; the stamp arrays are reset before the
-    /// counter could wrap within a row (a row takes at most 6 stamps).
-    fn begin_row(&mut self) -> u32 {
-        if self.generation > u32::MAX - 8 {
-            self.generation = 0;
-            for stamps in [&mut self.listed, &mut self.drawn_at] {
-                stamps.fill(0);
-            }
-        }
-        self.next_generation()
+    /// The polygons the last row sent to the faces with spatial
+    /// coherence (those listed in grid cells in front of the eye, before
+    /// back-face elimination; ascending without SB); empty without SC.
+    pub fn candidates(&self) -> &[u32] {
+        &self.list
     }
 
-    fn next_generation(&mut self) -> u32 {
+    /// The stamp of a new row; the stamps are reset before the counter
+    /// wraps.
+    fn begin_row(&mut self) -> u32 {
+        if self.generation == u32::MAX {
+            self.generation = 0;
+            self.drawn_at.fill(0);
+        }
         self.generation += 1;
         self.generation
     }
@@ -169,7 +168,7 @@ impl<'m> HemicubeEngine<'m> {
             None => auto_cells(n),
         };
         let delta = DeltaFormFactors::new(options.resolution)?;
-        let grid = options.coherence.spatial.then(|| UniformGrid::new(mesh, cells));
+        let grid = options.coherence.spatial.then(|| SpatialGrid::new(mesh, cells));
         let diagonal = mesh.bounds().extent().length();
         Ok(HemicubeEngine {
             mesh,
@@ -194,7 +193,7 @@ impl<'m> HemicubeEngine<'m> {
 
     /// Grid cells per axis in use (`None` without spatial coherence).
     pub fn grid_cells(&self) -> Option<usize> {
-        self.grid.as_ref().map(UniformGrid::cells_per_axis)
+        self.grid.as_ref().map(SpatialGrid::cells_per_axis)
     }
 
     /// Row i into `visible`, and into `unoccluded` the factor of every
@@ -261,21 +260,11 @@ impl<'m> HemicubeEngine<'m> {
     }
 
     /// The ids of patches listed in cells in front of the eye, ascending
-    /// for the depth buffer (whose ties then resolve as in `None`); the
-    /// span buffer's result does not depend on the order.
-    fn collect(&self, grid: &UniformGrid, ws: &mut HemicubeWorkspace, list: &mut Vec<u32>) {
-        let stamp = ws.next_generation();
+    /// for the depth buffer (whose ties then resolve as in SW); the span
+    /// buffer's result does not depend on the order.
+    fn collect(&self, grid: &SpatialGrid, ws: &mut HemicubeWorkspace, list: &mut Vec<u32>) {
         list.clear();
-        for (k, &front) in ws.front.cells().iter().enumerate() {
-            if front {
-                for &j in grid.cell(k) {
-                    if ws.listed[j as usize] != stamp {
-                        ws.listed[j as usize] = stamp;
-                        list.push(j);
-                    }
-                }
-            }
-        }
+        grid.front_patches(&ws.front, list);
         if matches!(ws.buffers, Buffers::Raster(_)) {
             list.sort_unstable();
         }
@@ -501,7 +490,6 @@ impl FormFactorEngine for HemicubeEngine<'_> {
             },
             front: FrontCells::default(),
             generation: 0,
-            listed: vec![0; n],
             drawn_at: vec![0; n],
             list: Vec::with_capacity(n),
             local: Vec::with_capacity(n),

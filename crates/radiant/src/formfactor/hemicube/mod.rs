@@ -50,7 +50,7 @@ pub(crate) use clip::{FacePolygon, MAX_CLIPPED, clip_to_frustum};
 pub use delta::{DeltaFormFactors, MAX_RESOLUTION, validate_resolution};
 pub use engine::{HemicubeEngine, HemicubeWorkspace, NEAR_FRACTION, TOLERANCE_FRACTION};
 pub use frame::{Face, HemicubeFrame, frustum_mask};
-pub use grid::{MAX_CELLS_PER_AXIS, auto_cells};
+pub use grid::{CellLists, FrontCells, MAX_CELLS_PER_AXIS, SpatialGrid, auto_cells};
 pub(crate) use raster::{DepthPlane, FaceTarget, ScreenPolygon};
 pub use raster::{ItemBuffer, NONE};
 pub use variant::{Coherence, CoherenceParseError};
