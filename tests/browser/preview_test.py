@@ -15,18 +15,13 @@ Usage: tests/browser/preview_test.py [--radiant target/release/radiant]
 
 import argparse
 import base64
-import json
 import os
 import shutil
-import subprocess
-import sys
 import tempfile
-import threading
 import time
-import urllib.request
 from pathlib import Path
 
-import websocket
+from devtools import Page, fail, start_chromium, start_radiant
 
 ROOT = Path(__file__).resolve().parents[2]
 DEADLINE_S = 50.0
@@ -34,78 +29,15 @@ DEADLINE_S = 50.0
 MAX_FRAME_GAP_MS = 1000.0
 
 
-def fail(message):
-    print(f"preview_test: FAIL: {message}", file=sys.stderr)
-    sys.exit(1)
-
-
-def start_radiant(binary, workdir):
+def start_render(binary, workdir):
     """Starts the render and returns (process, preview URL)."""
     args = [
         str(binary), "render", "--integrator", "radiosity", "--stop", "0",
         "--width", "160", "--height", "120", "--spp", "4096",
         "--output", "box", "--serve", "127.0.0.1:0",
     ]
-    proc = subprocess.Popen(args, cwd=workdir, stderr=subprocess.PIPE, text=True)
-    url = None
-    for line in proc.stderr:
-        if "preview at " in line:
-            url = line.split("preview at ", 1)[1].strip()
-            break
-    if url is None:
-        fail(f"radiant exited before printing the preview URL (code {proc.wait()})")
-    # Keep draining stderr so radiant never blocks on a full pipe.
-    threading.Thread(target=lambda: [None for _ in proc.stderr], daemon=True).start()
+    proc, url, _ = start_radiant(args, workdir)
     return proc, url
-
-
-def start_chromium(binary, profile):
-    """Starts headless chromium; returns (process, DevTools port)."""
-    args = [
-        binary, "--headless=new", "--no-sandbox", "--disable-gpu",
-        "--disable-background-networking", "--disable-component-update",
-        "--no-first-run", f"--user-data-dir={profile}", "--remote-debugging-port=0",
-        "--remote-allow-origins=*", "--window-size=1200,800", "about:blank",
-    ]
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    port_file = Path(profile) / "DevToolsActivePort"
-    for _ in range(200):
-        if port_file.is_file() and port_file.read_text().strip():
-            return proc, int(port_file.read_text().split()[0])
-        time.sleep(0.05)
-    fail("chromium did not open its DevTools port")
-
-
-class Page:
-    """A DevTools session on chromium's first page."""
-
-    def __init__(self, port):
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as r:
-            targets = json.load(r)
-        page = next(t for t in targets if t["type"] == "page")
-        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=20, suppress_origin=True)
-        self.next_id = 0
-
-    def call(self, method, **params):
-        self.next_id += 1
-        self.ws.send(json.dumps({"id": self.next_id, "method": method, "params": params}))
-        while True:
-            reply = json.loads(self.ws.recv())
-            if reply.get("id") == self.next_id:
-                if "error" in reply:
-                    fail(f"{method}: {reply['error']}")
-                return reply.get("result", {})
-
-    def eval(self, expression):
-        result = self.call("Runtime.evaluate", expression=expression, returnByValue=True)
-        return result.get("result", {}).get("value")
-
-    def wait_for(self, expression, what, deadline):
-        while time.monotonic() < deadline:
-            if self.eval(expression):
-                return
-            time.sleep(0.1)
-        fail(f"timed out waiting for {what}")
 
 
 def check_preview(page, url, deadline):
@@ -136,7 +68,7 @@ def main():
     deadline = started + DEADLINE_S
     workdir = tempfile.mkdtemp(prefix="radiant-preview-")
     profile = tempfile.mkdtemp(prefix="radiant-chromium-")
-    radiant, url = start_radiant(os.path.abspath(args.radiant), workdir)
+    radiant, url = start_render(os.path.abspath(args.radiant), workdir)
     chromium = None
     try:
         chromium, port = start_chromium(args.chromium, profile)

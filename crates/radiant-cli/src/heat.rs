@@ -3,12 +3,15 @@
 
 mod cache;
 mod image;
+mod preview;
 
 use crate::Common;
 use crate::engines::{AnyEngine, EngineVisitor, Method as FfMethod, MethodOptions};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::{Bar, CountedRows};
+use crate::serve::{Gate, ServeArgs};
 use anyhow::Result;
+use preview::HeatPreview;
 use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
 use radiant::geom::{Mesh, Subdivision};
@@ -29,6 +32,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant heat furnace.toml --subdivide 8 --output results.vtu --cache .vfcache
   radiant heat big.toml --method gauss-seidel --ff-method hemicube --resolution 300
   radiant heat case.toml --require-closed
+  radiant heat furnace.toml --subdivide 12 --method gauss-seidel --serve   # watch it converge
   radiant heat examples/furnace/furnace.toml --subdivide 6 --ff-method exact --image T.png --eye 3.2,-1.6,2.2";
 
 /// Largest dense matrix the cache builds (bytes).
@@ -36,6 +40,9 @@ const CACHE_LIMIT_BYTES: u64 = 4 << 30;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverArg {
+    /// By size: direct up to radiant::heat::DIRECT_MAX_NODES nodes,
+    /// Gauss-Seidel above (the summary says which and why).
+    Auto,
     /// Dense LU (small N).
     Direct,
     /// Gauss-Seidel sweeps with rows recomputed (O(N) memory).
@@ -48,7 +55,7 @@ pub enum SolverArg {
 pub struct Args {
     /// The case file (TOML; see docs/heat-case-format.md).
     pub case: PathBuf,
-    #[arg(long, value_enum, default_value_t = SolverArg::Direct)]
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub method: SolverArg,
     /// Splits every polygon into K x K patches and solves per patch (K > 1).
     #[arg(long, default_value_t = 1)]
@@ -85,6 +92,8 @@ pub struct Args {
     #[command(flatten)]
     pub picture: image::ImageArgs,
     #[command(flatten)]
+    pub serve: ServeArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -103,17 +112,23 @@ impl Args {
         }
     }
 
-    fn solve_options(&self) -> SolveOptions {
-        SolveOptions {
-            method: match self.method {
-                SolverArg::Direct => Method::Direct,
-                SolverArg::GaussSeidel => Method::GaussSeidel,
-                SolverArg::Shooting => Method::Shooting,
-            },
-            nodes: if self.subdivide > 1 { Nodes::Patches } else { Nodes::Surfaces },
-            tolerance: self.tolerance,
-            ..SolveOptions::default()
+    fn nodes(&self) -> Nodes {
+        if self.subdivide > 1 { Nodes::Patches } else { Nodes::Surfaces }
+    }
+
+    /// The solver for `node_count` nodes, and with `--method auto` the
+    /// line saying why.
+    fn solver(&self, node_count: usize) -> (Method, Option<String>) {
+        match self.method {
+            SolverArg::Auto => (heat::method_for_size(node_count), Some(heat::size_choice_note(node_count))),
+            SolverArg::Direct => (Method::Direct, None),
+            SolverArg::GaussSeidel => (Method::GaussSeidel, None),
+            SolverArg::Shooting => (Method::Shooting, None),
         }
+    }
+
+    fn solve_options(&self, method: Method) -> SolveOptions {
+        SolveOptions { method, nodes: self.nodes(), tolerance: self.tolerance, ..SolveOptions::default() }
     }
 }
 
@@ -127,7 +142,7 @@ fn validate(args: &Args) -> Result<()> {
     if let Some(path) = &args.output {
         output_format(path)?;
     }
-    args.picture.validate()
+    args.picture.validate(args.serve.serve.is_some())
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -159,10 +174,26 @@ pub fn run(args: Args) -> Result<()> {
         args.picture.camera(&patches)?;
     }
     let options = args.method_options();
-    let (solution, cache_note) = match &args.cache {
-        Some(dir) => solve_cached(&problem, &patches, &options, &args, dir)?,
-        None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &args)?, None),
+    let node_count = match args.nodes() {
+        Nodes::Surfaces => patches.surfaces().len(),
+        Nodes::Patches => patches.patches().len(),
     };
+    let (method, choice) = args.solver(node_count);
+    let camera = || args.picture.camera_of_size(&patches, preview::WIDTH, preview::HEIGHT);
+    let preview = match &args.serve.serve {
+        Some(_) => {
+            HeatPreview::start(&args.serve, &patches, &problem, args.nodes(), camera()?, args.tolerance)?
+        }
+        None => None,
+    };
+    let run = Run { args: &args, options: args.solve_options(method), preview: preview.as_ref() };
+    let (solution, cache_note) = match &args.cache {
+        Some(dir) => solve_cached(&problem, &patches, &options, &run, dir)?,
+        None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &run)?, None),
+    };
+    if let Some(preview) = &preview {
+        preview.finish(&solution);
+    }
     if let Some(path) = &args.output {
         match output_format(path)? {
             Format::Csv => write_csv(path, &solution.surface_rows())?,
@@ -176,11 +207,20 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    Summary::new(&solution, &args, cache_note, picture).print(
+    Summary::new(&solution, &args, cache_note, picture, choice).print(
         &solution,
         args.common.json,
         args.common.quiet,
     )?;
+    if solution.termination == heat::Termination::Stopped
+        && preview.as_ref().is_some_and(HeatPreview::ended_by_user)
+    {
+        eprintln!(
+            "radiant: stopped from the preview after {} iterations: the result is the last complete iterate, NOT converged",
+            solution.iterations
+        );
+        return Ok(());
+    }
     if solution.termination == heat::Termination::Stopped {
         let written = match &args.output {
             Some(path) => format!("the partial result was written to {}", path.display()),
@@ -201,19 +241,19 @@ fn solve_cached(
     problem: &HeatProblem,
     patches: &Mesh,
     options: &MethodOptions,
-    args: &Args,
+    run: &Run,
     dir: &Path,
 ) -> Result<(HeatSolution, Option<String>)> {
     let key = cache::key(patches, options);
     if let Some(dense) = cache::load(dir, key, patches) {
         let note = format!("view factors from the cache {}", cache::path(dir, key).display());
-        return Ok((solve_generic(problem, &dense, args)?, Some(note)));
+        return Ok((solve_generic(problem, &dense, run)?, Some(note)));
     }
     let engine = AnyEngine::new(patches, options)?;
-    let dense = dense_of(&engine, args.common.quiet)?;
+    let dense = dense_of(&engine, run.args.common.quiet)?;
     let stored = cache::store(dir, key, &dense, patches.patches().len())?;
     let note = format!("view factors computed and cached in {}", stored.display());
-    Ok((solve_generic(problem, &dense, args)?, Some(note)))
+    Ok((solve_generic(problem, &dense, run)?, Some(note)))
 }
 
 fn dense_of(engine: &AnyEngine, quiet: bool) -> Result<DenseEngine> {
@@ -232,32 +272,40 @@ fn dense_of(engine: &AnyEngine, quiet: bool) -> Result<DenseEngine> {
     engine.visit(Dense { quiet }).map_err(bad_input)
 }
 
-fn solve_with(problem: &HeatProblem, engine: &AnyEngine, args: &Args) -> Result<HeatSolution> {
-    struct Solve<'a>(&'a HeatProblem, &'a Args);
+/// What a solve needs besides the problem and the factors.
+struct Run<'a> {
+    args: &'a Args,
+    options: SolveOptions,
+    preview: Option<&'a HeatPreview>,
+}
+
+fn solve_with(problem: &HeatProblem, engine: &AnyEngine, run: &Run) -> Result<HeatSolution> {
+    struct Solve<'a>(&'a HeatProblem, &'a Run<'a>);
     impl EngineVisitor for Solve<'_> {
         type Output = Result<HeatSolution>;
         fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
             solve_generic(self.0, engine, self.1)
         }
     }
-    engine.visit(Solve(problem, args))
+    engine.visit(Solve(problem, run))
 }
 
-/// Runs the solver. Ctrl-C stops it after the current sweep or shot (the
-/// factor pass before the first sweep, and the dense cache matrix, run to
-/// their end first); the caller writes that iterate as a partial result.
-fn solve_generic<E: FormFactorEngine>(
-    problem: &HeatProblem,
-    engine: &E,
-    args: &Args,
-) -> Result<HeatSolution> {
+/// Runs the solver. Ctrl-C, or "stop and save" in the preview, stops it
+/// after the current sweep or shot (the factor pass before the first
+/// sweep, and the dense cache matrix, run to their end first); the caller
+/// writes that iterate as a partial result.
+fn solve_generic<E: FormFactorEngine>(problem: &HeatProblem, engine: &E, run: &Run) -> Result<HeatSolution> {
+    let args = run.args;
     let bar = Bar::heat(engine.mesh().patches().len(), args.common.quiet);
     let counted = CountedRows::new(engine, &bar);
-    let mut observer = |p: &heat::Progress<'_>| match bar.iteration(p.iteration, p.residual) {
-        Flow::Stop => ControlFlow::Break(()),
-        Flow::Continue => ControlFlow::Continue(()),
+    let mut observer = |p: &heat::Progress<'_>| {
+        let page = run.preview.map_or(Gate::Go, |preview| preview.sweep(p));
+        match (bar.iteration(p.iteration, p.residual), page) {
+            (Flow::Stop, _) | (_, Gate::Stop) => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
     };
-    let solution = heat::solve(problem, &counted, &args.solve_options(), &mut observer);
+    let solution = heat::solve(problem, &counted, &run.options, &mut observer);
     bar.finish();
     let solution = solution.map_err(|e| match e {
         SolveError::Problem(_)
@@ -328,6 +376,8 @@ struct Summary {
     cache: Option<String>,
     output: Option<String>,
     image: Option<image::ImageReport>,
+    /// With `--method auto`: which solver the size chose, and why.
+    solver_choice: Option<String>,
 }
 
 impl Summary {
@@ -336,6 +386,7 @@ impl Summary {
         args: &Args,
         cache: Option<String>,
         image: Option<image::ImageReport>,
+        solver_choice: Option<String>,
     ) -> Summary {
         Summary {
             surfaces: s.surface_names.len(),
@@ -351,6 +402,7 @@ impl Summary {
             cache,
             output: args.output.as_ref().map(|p| p.display().to_string()),
             image,
+            solver_choice,
         }
     }
 
@@ -379,6 +431,9 @@ impl Summary {
             self.closure_max_deviation,
             self.seconds
         );
+        if let Some(note) = &self.solver_choice {
+            eprintln!("{note}");
+        }
         if let Some(note) = &self.cache {
             eprintln!("{note}");
         }

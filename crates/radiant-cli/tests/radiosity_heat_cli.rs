@@ -135,6 +135,8 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     assert!((q / expected - 1.0).abs() < 1e-4, "{q} vs {expected}");
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(summary["energy_residual"].as_f64().unwrap().abs() < 1e-9);
+    assert_eq!(summary["method"], "Direct", "3 nodes: solved directly");
+    assert!(summary["solver_choice"].as_str().unwrap().contains("direct (3 nodes <= 4096"), "{summary}");
     let o = radiant(&["heat", case, "--subdivide", "3", "--output", "h.vtu", "--cache", "vc"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let again = radiant(&["heat", case, "--subdivide", "3", "--output", "h2.vtu", "--cache", "vc"], &dir);
@@ -144,6 +146,31 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     let other = radiant(&["heat", case, "--subdivide", "3", "-r", "80", "--cache", "vc"], &dir);
     assert!(stderr(&other).contains("computed and cached"), "{}", stderr(&other));
     read_back_with_vtk(&dir.join("h.vtu"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+#[ignore = "4374 nodes, about 15 CPU seconds; the choice itself is unit-tested in radiant::heat::choice"]
+fn heat_above_the_direct_limit_sweeps_row_by_row_and_says_so() {
+    let dir = scratch("heat-large");
+    let case = fixture("box.toml");
+    // 6 x 27² = 4374 patch nodes, above radiant::heat::DIRECT_MAX_NODES;
+    // a loose tolerance (a sweep or two): the choice is tested, not the
+    // accuracy.
+    let args = ["heat", case.to_str().unwrap(), "--subdivide", "27", "--ff-method", "hemicube", "-r", "2"];
+    let o = radiant(&[&args[..], &["--tolerance", "0.5", "--json"]].concat(), &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["method"], "GaussSeidel");
+    assert_eq!(summary["nodes"], 4374);
+    let choice = summary["solver_choice"].as_str().unwrap();
+    assert!(choice.contains("Gauss-Seidel") && choice.contains("4374 nodes > 4096"), "{choice}");
+    assert!(stderr(&o).contains(choice), "the summary on stderr states the choice");
+    // An explicit --method is not a size choice.
+    let o =
+        radiant(&[&args[..], &["--tolerance", "0.5", "--json", "--method", "gauss-seidel"]].concat(), &dir);
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(summary["solver_choice"].is_null(), "{summary}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -237,7 +264,7 @@ fn heat_image_is_a_cutaway_of_the_field() {
 
     for (bad, what) in [
         (vec!["heat", case, "--image", "T.jpg"], "--image T.jpg"),
-        (vec!["heat", case, "--eye", "1,2,3"], "give --image too"),
+        (vec!["heat", case, "--eye", "1,2,3"], "give one of them too"),
         (vec!["heat", case, "--image", "U.png", "--width", "0"], "--width 0"),
         (vec!["heat", case, "--image", "U.png", "--eye", "0.5,0.5,0.5", "--target", "0.5,0.5,0.5"], "camera"),
     ] {

@@ -16,7 +16,7 @@ use radiant::geom::Mesh;
 use radiant::heat::NodeResult;
 use radiant::io::CellMesh;
 use radiant::io::plot::viridis;
-use radiant::render::{BackFaces, Camera, GouraudMesh, Image, rasterize};
+use radiant::render::{BackFaces, Camera, GouraudMesh, Image, RasterError, rasterize};
 use radiant::scene::frame_bounds;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -81,13 +81,14 @@ pub struct ImageReport {
 }
 
 impl ImageArgs {
-    /// Checks the flags before anything is solved.
-    pub fn validate(&self) -> Result<()> {
+    /// Checks the flags before anything is solved; `serving`: a `--serve`
+    /// preview, which the camera flags also shape.
+    pub fn validate(&self, serving: bool) -> Result<()> {
         if let Some(path) = &self.image {
             format_of(path)?;
-        } else if !self.camera.is_empty() {
+        } else if !self.camera.is_empty() && !serving {
             return Err(bad_input_msg(
-                "--eye/--target/--up/--fov shape the --image picture; give --image too",
+                "--eye/--target/--up/--fov shape the --image picture or the --serve preview; give one of them too",
             ));
         }
         if !(1..=16384).contains(&self.width) || !(1..=16384).contains(&self.height) {
@@ -101,7 +102,12 @@ impl ImageArgs {
 
     /// The camera: the flags over a framing of the mesh's bounds from +z.
     pub fn camera(&self, patches: &Mesh) -> Result<Camera> {
-        let framing = frame_bounds(patches, self.width, self.height)
+        self.camera_of_size(patches, self.width, self.height)
+    }
+
+    /// The camera for a `width` x `height` picture.
+    pub fn camera_of_size(&self, patches: &Mesh, width: u32, height: u32) -> Result<Camera> {
+        let framing = frame_bounds(patches, width, height)
             .ok_or_else(|| bad_input_msg("--image: the mesh has no finite extent to frame"))?;
         self.camera.apply(&framing)
     }
@@ -109,8 +115,7 @@ impl ImageArgs {
     /// Draws `value` per patch (one per patch of `patches`) and writes it.
     pub fn write(&self, path: &Path, patches: &Mesh, value: &[f64]) -> Result<ImageReport> {
         let camera = self.camera(patches)?;
-        let finite = value.iter().copied().filter(|v| v.is_finite());
-        let (low, high) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+        let (low, high) = finite_range(value);
         let image = picture(patches, value, low, high, &camera)?;
         match format_of(path)? {
             Format::Png => radiant::io::write_png(path, &image, 0.0).input()?,
@@ -122,14 +127,37 @@ impl ImageArgs {
 
 /// The cutaway picture of per-patch values coloured from `low` to `high`.
 fn picture(patches: &Mesh, value: &[f64], low: f64, high: f64, camera: &Camera) -> Result<Image> {
-    let cells = CellMesh::welded(patches);
+    false_colour(&CellMesh::welded(patches), value, low, high, camera).map_err(bad_input)
+}
+
+/// The cutaway of per-cell values in viridis from `low` to `high`.
+pub fn false_colour(
+    cells: &CellMesh,
+    value: &[f64],
+    low: f64,
+    high: f64,
+    camera: &Camera,
+) -> Result<Image, RasterError> {
     let span = if high > low { high - low } else { 1.0 };
     // Radiosity π c makes the displayed radiance the colour's linear value c.
     let radiosity: Vec<f64> = value
         .iter()
         .flat_map(|v| viridis((v - low) / span).map(|c| PI * srgb_decode(c as f64 / 255.0)))
         .collect();
-    rasterize(&GouraudMesh::new(&cells, 3, &radiosity), camera, SAMPLES, BackFaces::Culled).map_err(bad_input)
+    rasterize(&GouraudMesh::new(cells, 3, &radiosity), camera, SAMPLES, BackFaces::Culled)
+}
+
+/// The same cutaway with the values themselves in every channel (the
+/// Gouraud-interpolated value at each pixel, 0 where nothing is seen).
+pub fn value_image(cells: &CellMesh, value: &[f64], camera: &Camera) -> Result<Image, RasterError> {
+    let radiosity: Vec<f64> = value.iter().flat_map(|&v| [PI * v; 3]).collect();
+    rasterize(&GouraudMesh::new(cells, 3, &radiosity), camera, SAMPLES, BackFaces::Culled)
+}
+
+/// The finite range (low, high) of `values` (infinite when none is).
+pub fn finite_range(values: &[f64]) -> (f64, f64) {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)))
 }
 
 /// The inverse of the sRGB transfer function (IEC 61966-2-1).

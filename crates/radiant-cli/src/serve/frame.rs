@@ -24,6 +24,17 @@ pub enum Source {
     /// The radiosity solution so far (display radiosity B_e + ρ_e × ambient
     /// per element, W/m², `bands` per element), to be seen through `camera`.
     Radiosity { cells: Arc<CellMesh>, bands: usize, display: Vec<f64>, camera: Box<Camera>, filter: Filter },
+    /// Pictures to be drawn on the worker (e.g. false-colour fields).
+    Picture(super::PictureJob),
+}
+
+/// Drawn images for a frame: colour layers (linear RGB, shown), value
+/// layers (one number per pixel in every channel, read by `/pixel`) and
+/// lines saying what the colours mean.
+pub struct Picture {
+    pub layers: Vec<(String, Image)>,
+    pub values: Vec<(String, Image)>,
+    pub legend: Vec<String>,
 }
 
 /// One preview image and its layers.
@@ -34,6 +45,9 @@ pub struct Frame {
     /// Linear RGB layers: "final" (the displayed image), "stddev" (its
     /// standard error), then the film's component layers if it has several.
     layers: Vec<(String, Image)>,
+    /// Pictures: a value per pixel per named quantity (see [`Picture`]).
+    values: Vec<(String, Image)>,
+    pub legend: Vec<String>,
     /// Camera pass: fraction of pixels whose standard error of luminance
     /// is at most `accuracy` × their luminance (at least 2 samples).
     pub converged_fraction: f64,
@@ -58,7 +72,15 @@ impl Frame {
                 let output = render_radiosity(&view, &camera, &options, &mut |_, _| Flow::Continue).ok()?;
                 Some(Frame::of_film(id, &output.film, accuracy))
             }
+            Source::Picture(draw) => draw().and_then(|p| Frame::of_picture(id, p)),
         }
+    }
+
+    /// A frame of drawn layers (the first one's size; `None` if empty).
+    fn of_picture(id: u64, picture: Picture) -> Option<Frame> {
+        let Picture { layers, values, legend } = picture;
+        let (width, height) = layers.first().map(|(_, image)| (image.width, image.height))?;
+        Some(Frame { id, width, height, layers, values, legend, converged_fraction: 0.0, noise: 0.0 })
     }
 
     fn of_film(id: u64, film: &Film, accuracy: f64) -> Frame {
@@ -71,7 +93,17 @@ impl Frame {
         }
         let pixels = film.layer(FINAL_LAYER).or(film.layers().first()).map_or(&[][..], |l| l.pixels());
         let (converged_fraction, noise) = convergence(pixels, accuracy);
-        Frame { id, width: film.width(), height: film.height(), layers, converged_fraction, noise }
+        let (values, legend) = (Vec::new(), Vec::new());
+        Frame {
+            id,
+            width: film.width(),
+            height: film.height(),
+            layers,
+            values,
+            legend,
+            converged_fraction,
+            noise,
+        }
     }
 
     pub fn layer_names(&self) -> Vec<String> {
@@ -82,12 +114,15 @@ impl Frame {
         self.layers.iter().find(|(n, _)| n == name).map(|(_, image)| image)
     }
 
-    /// The linear values (W/(m² sr), RGB) of every layer at pixel (x, y).
+    /// At pixel (x, y): the linear values (W/(m² sr), RGB) of every
+    /// layer, or for a picture with value layers those values (all three
+    /// channels the same).
     pub fn pixel(&self, x: u32, y: u32) -> Option<Vec<(String, [f64; 3])>> {
         if x >= self.width || y >= self.height {
             return None;
         }
-        Some(self.layers.iter().map(|(name, image)| (name.clone(), image.pixel(x, y).to_array())).collect())
+        let layers = if self.values.is_empty() { &self.layers } else { &self.values };
+        Some(layers.iter().map(|(name, image)| (name.clone(), image.pixel(x, y).to_array())).collect())
     }
 
     /// A layer as 8-bit sRGB PNG after scaling by 2^exposure (clamped to

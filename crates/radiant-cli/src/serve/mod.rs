@@ -2,8 +2,9 @@
 //!
 //! The seed's point is a user who watches the image evolve and interrupts
 //! the radiosity pass when it is good enough (seed lines 1772-1830,
-//! 2960-2975). A [`Preview`] is the sink the solver loops call after each
-//! shot or wave: it records the progress, publishes the current solution
+//! 2960-2975), or the heat solution while it converges (Rushmeier, Baum &
+//! Hall 1991). A [`Preview`] is the sink the solver loops call after each
+//! shot, wave or sweep: it records the progress, publishes the current solution
 //! into a latest-value slot at most every [`FRAME_INTERVAL`] (a cheap copy;
 //! frames are made and encoded on the server's threads) and answers with
 //! the user's wish ([`Gate`]); a pause blocks there until resumed (Ctrl-C
@@ -17,6 +18,7 @@ mod state;
 
 use crate::failure::bad_input_msg;
 use anyhow::Result;
+pub use frame::Picture;
 use frame::{Frame, Source};
 use radiant::io::CellMesh;
 use radiant::radiosity::{ProgressiveState, RadiosityScene, ShotReport};
@@ -38,7 +40,7 @@ const DEFAULT_ACCURACY: f64 = 0.05;
 /// The default preview address.
 const DEFAULT_ADDR: &str = "127.0.0.1:8080";
 
-/// The preview flags of `radiant render` and `radiant radiosity`.
+/// The preview flags of `radiant render`, `radiant radiosity` and `radiant heat`.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ServeArgs {
     /// Live preview in the browser at ADDR (default 127.0.0.1:8080; port 0
@@ -51,6 +53,10 @@ pub struct ServeArgs {
     #[arg(long, requires = "serve")]
     pub serve_public: bool,
 }
+
+/// Drawing work for the server's worker: a [`Picture`], or `None` if it
+/// cannot be drawn.
+pub type PictureJob = Box<dyn FnOnce() -> Option<Picture> + Send>;
 
 /// What the solver should do after reporting progress.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,6 +140,34 @@ impl Preview {
     /// The camera pass begins (an interrupt of the radiosity pass is spent).
     pub fn begin_camera(&self) {
         self.begin(Pass::Camera, "relative RMS error vs seconds");
+    }
+
+    /// The heat solve begins: each sweep's residual is plotted until it
+    /// reaches `tolerance`.
+    pub fn begin_heat(&self, tolerance: f64) {
+        self.begin(Pass::Heat, "residual max|ΔJ| / max|J| vs sweeps");
+        self.shared.update(|s| s.tolerance = tolerance);
+    }
+
+    /// Records a sweep and its residual, publishes the picture `draw`
+    /// makes (drawn on the server's worker) when a frame is due, and
+    /// returns the user's wish ([`Preview::gate`]).
+    pub fn sweep(&self, sweep: u64, residual: f64, draw: impl FnOnce() -> PictureJob) -> Gate {
+        let elapsed = self.shared.pass_seconds();
+        self.shared.update(|s| {
+            (s.elapsed_s, s.sweeps, s.residual) = (elapsed, sweep, residual);
+            s.record(sweep as f64, residual);
+        });
+        if self.due() {
+            self.shared.publish(Source::Picture(draw()));
+        }
+        self.gate()
+    }
+
+    /// Publishes a picture now (e.g. the final solution).
+    pub fn picture(&self, draw: PictureJob) {
+        self.last_publish.set(Some(Instant::now()));
+        self.shared.publish(Source::Picture(draw));
     }
 
     /// True once `FRAME_INTERVAL` has passed since the last publication.

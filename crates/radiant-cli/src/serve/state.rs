@@ -36,6 +36,8 @@ pub enum Pass {
     Radiosity,
     /// Camera samples (Monte Carlo or the radiosity solution's lookup).
     Camera,
+    /// Radiation heat transfer: Gauss-Seidel sweeps (or a direct solve).
+    Heat,
     /// Finished; outputs written.
     Done,
 }
@@ -70,6 +72,12 @@ pub struct Status {
     pub converged_fraction: f64,
     /// Camera: estimated seconds left, elapsed × (1 - f) / f.
     pub eta_s: Option<f64>,
+    /// Heat: sweeps done, the last sweep's residual max |ΔJ| / max |J|,
+    /// the tolerance it must reach, and what the false colours span.
+    pub sweeps: u64,
+    pub residual: f64,
+    pub tolerance: f64,
+    pub legend: Vec<String>,
     /// Id of the newest frame (0: none yet), its size and layers.
     pub frame: u64,
     pub width: u32,
@@ -187,10 +195,10 @@ impl Shared {
     /// Stores a new frame and announces it.
     pub fn store_frame(&self, frame: Frame, change: impl FnOnce(&mut Status)) {
         let (id, width, height) = (frame.id, frame.width, frame.height);
-        let layers = frame.layer_names();
+        let (layers, legend) = (frame.layer_names(), frame.legend.clone());
         *self.frame.write().unwrap_or_else(PoisonError::into_inner) = Some(Arc::new(frame));
         self.update(|s| {
-            (s.frame, s.width, s.height, s.layers) = (id, width, height, layers);
+            (s.frame, s.width, s.height, s.layers, s.legend) = (id, width, height, layers, legend);
             change(s);
         });
     }

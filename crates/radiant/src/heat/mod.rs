@@ -15,6 +15,7 @@
 
 mod banded;
 mod case;
+mod choice;
 mod direct;
 mod factors;
 mod gauss_seidel;
@@ -28,6 +29,7 @@ pub mod validation;
 
 pub use banded::{Bands, BandsError, SECOND_RADIATION_CONSTANT, blackbody_fraction};
 pub use case::{CaseError, DEFAULT_CLOSURE_TOLERANCE, HeatCase, Located, Properties, SurfaceEntry};
+pub use choice::{DIRECT_MAX_NODES, method_for_size, size_choice_note};
 pub use direct::direct_memory_bytes;
 pub use factors::Nodes;
 pub use problem::{Boundary, Emissivity, HeatProblem, Openings, ProblemError, SurfaceCondition};

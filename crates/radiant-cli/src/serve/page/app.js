@@ -46,7 +46,12 @@ function fmt(x, digits) {
 function showProgress(s) {
   const lines = [`elapsed ${fmt(s.elapsed_s, 1)} s`];
   let fill = 0;
-  if (s.pass === "radiosity" || (s.pass === "done" && s.spp === 0)) {
+  if (s.pass === "heat" || (s.pass === "done" && s.sweeps > 0)) {
+    lines.push(`sweeps ${s.sweeps}`, `residual ${s.residual.toExponential(3)} (tolerance ${s.tolerance.toExponential(1)})`,
+      ...s.legend);
+    fill = s.residual > 0 && s.tolerance > 0 && s.tolerance < 1
+      ? Math.min(1, Math.max(0, Math.log10(s.residual) / Math.log10(s.tolerance))) : 1;
+  } else if (s.pass === "radiosity" || (s.pass === "done" && s.spp === 0)) {
     lines.push(`shots ${s.shots}`, `unshot fraction ${s.unshot_fraction.toExponential(3)}`);
     fill = s.unshot_fraction > 0 ? Math.min(1, -Math.log10(s.unshot_fraction) / 4) : 1;
   } else {
@@ -125,9 +130,11 @@ function readPixel(x, y) {
     .then((r) => (r.ok ? r.json() : null))
     .then((v) => {
       if (v) {
+        const values = status && status.legend.length > 0;
         const rows = Object.entries(v.layers).map(([name, c]) =>
-          `${name.padEnd(8)} ${c.map((x) => x.toExponential(4)).join("  ")}`);
-        $("readout").textContent = `pixel (${v.x}, ${v.y}), W/(m² sr), RGB\n${rows.join("\n")}`;
+          values ? `${name} ${c[0].toExponential(5)}` : `${name.padEnd(8)} ${c.map((x) => x.toExponential(4)).join("  ")}`);
+        const what = values ? "values of the field drawn" : "W/(m² sr), RGB";
+        $("readout").textContent = `pixel (${v.x}, ${v.y}), ${what}\n${rows.join("\n")}`;
       }
     })
     .finally(() => {
