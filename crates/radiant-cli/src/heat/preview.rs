@@ -104,7 +104,7 @@ impl HeatPreview {
             named.push(("temperature", "K", per_patch(t)));
         }
         named.push(("heat_flux", "W/m²", per_patch(fields.heat_flux)));
-        let (cells, camera) = (self.cells.clone(), self.camera.clone());
+        let (cells, camera) = (self.cells.clone(), self.camera);
         Box::new(move || draw(&cells, &camera, named))
     }
 }

@@ -42,7 +42,7 @@ pub struct SpatialGrid {
     origin: [f64; 3],
     size: [f64; 3],
     /// Per octant, the patch ids by corner cell.
-    octants: [CellLists; 8],
+    octants: Box<[CellLists; 8]>,
 }
 
 /// Patch ids per cell: those of cell k are `items[starts[k]..starts[k + 1]]`,
@@ -105,10 +105,10 @@ impl SpatialGrid {
         let mut grid = SpatialGrid { cells: g, origin, size, octants: Default::default() };
         let ranges: Vec<[[usize; 2]; 3]> =
             mesh.patches().iter().map(|p| grid.cell_range(p.polygon.bounds())).collect();
-        grid.octants = std::array::from_fn(|octant| {
+        grid.octants = Box::new(std::array::from_fn(|octant| {
             let corner = |r: &[[usize; 2]; 3]| cell_index(g, std::array::from_fn(|a| r[a][octant >> a & 1]));
             lists(g * g * g, ranges.iter().map(corner))
-        });
+        }));
         grid
     }
 

@@ -48,8 +48,11 @@ impl Default for Coherence {
     }
 }
 
+/// The accessor of one switch.
+type Switch = fn(&mut Coherence) -> &mut bool;
+
 /// Names of the switches in written order, with their accessors.
-const SWITCHES: [(&str, fn(&mut Coherence) -> &mut bool); 4] = [
+const SWITCHES: [(&str, Switch); 4] = [
     ("sc", |c| &mut c.spatial),
     ("pc", |c| &mut c.pixel),
     ("fc", |c| &mut c.face_culling),
