@@ -82,3 +82,54 @@ class Page:
                 return
             time.sleep(0.1)
         fail(f"timed out waiting for {what}")
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def check_frame_gaps(page, max_ms, during):
+    """Fails if a frame stayed on screen longer than `max_ms`."""
+    gaps = page.eval("window.frameTimes.slice(1).map((t, k) => t - window.frameTimes[k])")
+    if max(gaps) > max_ms:
+        fail(f"a frame stayed on screen {max(gaps):.0f} ms during {during}")
+
+
+def run_test(description, start, check, verify, screenshot, deadline_s):
+    """The frame of a preview test: parses --radiant and --chromium, starts
+    radiant with `start(binary, workdir)` -> (process, URL), chromium, runs
+    `check(page, url, deadline)` -> screenshot PNG bytes (saved as
+    target/ci-artifacts/`screenshot`), waits for radiant to exit 0 and runs
+    `verify(workdir)`; cleans up whatever happens."""
+    import argparse
+    import shutil
+    import tempfile
+
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--radiant", default=str(ROOT / "target" / "release" / "radiant"))
+    parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
+    args = parser.parse_args()
+    started = time.monotonic()
+    deadline = started + deadline_s
+    workdir = tempfile.mkdtemp(prefix="radiant-preview-")
+    profile = tempfile.mkdtemp(prefix="radiant-chromium-")
+    radiant, url = start(str(Path(args.radiant).resolve()), workdir)
+    chromium = None
+    try:
+        chromium, port = start_chromium(args.chromium, profile)
+        shot = check(Page(port), url, deadline)
+        artifacts = ROOT / "target" / "ci-artifacts"
+        artifacts.mkdir(parents=True, exist_ok=True)
+        (artifacts / screenshot).write_bytes(shot)
+        code = radiant.wait(timeout=max(1.0, deadline - time.monotonic()))
+        if code != 0:
+            fail(f"radiant exited with {code} after stop")
+        verify(Path(workdir))
+    finally:
+        for proc in (radiant, chromium):
+            if proc is not None and proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        shutil.rmtree(workdir, ignore_errors=True)
+        shutil.rmtree(profile, ignore_errors=True)
+    name = Path(sys.argv[0]).stem
+    print(f"{name}: ok in {time.monotonic() - started:.1f} s; screenshot target/ci-artifacts/{screenshot}")

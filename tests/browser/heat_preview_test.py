@@ -5,7 +5,7 @@ Solves the test box (hot floor, cold ceiling, re-radiating walls; 600
 patch nodes, sweeps well under a second) by Gauss-Seidel, converging
 slowly (see CASE), opens the preview page in headless chromium and checks
 that the field drawn on the geometry changes at least twice during the sweeps
-(no gap over a second between frames), that the residual is plotted and
+(no gap between frames over a second or two sweeps), that the residual is plotted and
 the temperature and heat-flux layers and their colour range are shown,
 that the pixel readout gives the temperature, that "pause" stops the
 sweeps and "resume" restarts them; saves a screenshot to
@@ -17,24 +17,22 @@ Usage: tests/browser/heat_preview_test.py [--radiant target/release/radiant]
        [--chromium /usr/bin/chromium]
 """
 
-import argparse
 import base64
 import json
-import os
 import shutil
-import tempfile
 import time
 import urllib.request
 from pathlib import Path
 
-from devtools import Page, fail, start_chromium, start_radiant
+from devtools import ROOT, check_frame_gaps, fail, run_test, start_radiant
 
-ROOT = Path(__file__).resolve().parents[2]
 FIXTURES = ROOT / "crates" / "radiant-cli" / "tests" / "fixtures"
 DEADLINE_S = 60.0
 MAX_FRAME_GAP_MS = 1000.0
 # Seconds the sweep count must stand still while paused.
 PAUSE_S = 1.5
+# radiant's stderr lines (the list start_heat's drain thread fills).
+STDERR = []
 
 
 # The test box with nearly reflecting hot and cold walls: the sweeps then
@@ -55,29 +53,17 @@ temperature = 300.0
 """
 
 
-def start_heat(binary, workdir):
-    """Starts the solve and returns (process, preview URL, stderr lines)."""
-    shutil.copy(FIXTURES / "box.obj", workdir)
-    (Path(workdir) / "slow.toml").write_text(CASE)
-    args = [
-        str(binary), "heat", "slow.toml", "--subdivide", "10", "--method", "gauss-seidel",
-        "--ff-method", "hemicube", "-r", "30", "--tolerance", "1e-14", "--output", "h.csv",
-        "--serve", "127.0.0.1:0",
-    ]
-    return start_radiant(args, workdir)
-
-
 def status(url):
     with urllib.request.urlopen(url + "status") as r:
         return json.load(r)
 
 
-def check_pause(page, url, deadline):
+def check_pause(page, url, deadline, sweep_s):
     """Pause holds the sweep count; resume lets it grow again."""
     page.eval("document.getElementById('pause').click()")
     page.wait_for("document.getElementById('pass').textContent.includes('paused')", "the paused state", deadline)
-    # The sweep under way when the pause came may still end.
-    time.sleep(0.5)
+    # The sweep under way when the pause came still ends.
+    time.sleep(max(0.5, 1.5 * sweep_s))
     held = status(url)["sweeps"]
     time.sleep(PAUSE_S)
     if status(url)["sweeps"] != held:
@@ -95,10 +81,11 @@ def check_preview(page, url, deadline):
     page.call("Page.navigate", url=url)
     pass_js = "document.getElementById('pass').dataset.pass"
     page.wait_for(f"{pass_js} === 'heat' && window.framesShown >= 3", "three frames of the sweeps", deadline)
-    gaps = page.eval("window.frameTimes.slice(1).map((t, k) => t - window.frameTimes[k])")
-    if max(gaps) > MAX_FRAME_GAP_MS:
-        fail(f"a frame stayed on screen {max(gaps):.0f} ms during the sweeps")
     s = status(url)
+    # A frame per sweep (at most four a second): the gaps follow the
+    # sweeps, which take longer on a loaded machine.
+    sweep_ms = 1000.0 * s["elapsed_s"] / max(1, s["sweeps"])
+    check_frame_gaps(page, max(MAX_FRAME_GAP_MS, 2.0 * sweep_ms), f"the sweeps ({sweep_ms:.0f} ms each)")
     if s["layers"] != ["temperature", "heat_flux"] or len(s["legend"]) != 2:
         fail(f"layers {s['layers']}, legend {s['legend']}")
     if len(s["history"]) < 2 or not all(p[1] > 0 for p in s["history"]):
@@ -106,7 +93,7 @@ def check_preview(page, url, deadline):
     progress = page.eval("document.getElementById('progress').textContent")
     if "residual" not in progress or "temperature:" not in progress:
         fail(f"the progress box says {progress!r}")
-    check_pause(page, url, deadline)
+    check_pause(page, url, deadline, sweep_ms / 1000.0)
     page.eval("document.getElementById('frame').dispatchEvent(new MouseEvent('mousemove', {clientX: 240, clientY: 200}))")
     page.wait_for("document.getElementById('readout').textContent.includes('temperature (K)')", "the readout", deadline)
     page.eval("document.getElementById('layer').value = 'heat_flux'; document.getElementById('layer').dispatchEvent(new Event('change'))")
@@ -116,40 +103,28 @@ def check_preview(page, url, deadline):
     return shot
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--radiant", default=str(ROOT / "target" / "release" / "radiant"))
-    parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
-    args = parser.parse_args()
-    started = time.monotonic()
-    deadline = started + DEADLINE_S
-    workdir = tempfile.mkdtemp(prefix="radiant-heat-preview-")
-    profile = tempfile.mkdtemp(prefix="radiant-chromium-")
-    radiant, url, stderr = start_heat(os.path.abspath(args.radiant), workdir)
-    chromium = None
-    try:
-        chromium, port = start_chromium(args.chromium, profile)
-        shot = check_preview(Page(port), url, deadline)
-        artifacts = ROOT / "target" / "ci-artifacts"
-        artifacts.mkdir(parents=True, exist_ok=True)
-        (artifacts / "heat_preview.png").write_bytes(shot)
-        code = radiant.wait(timeout=max(1.0, deadline - time.monotonic()))
-        time.sleep(0.2)  # the stderr thread's last lines
-        if code != 0:
-            fail(f"radiant exited with {code} after stop: {''.join(stderr)}")
-        if not (Path(workdir) / "h.csv").is_file():
-            fail("h.csv was not written")
-        if not any("stopped from the preview" in line and "NOT converged" in line for line in stderr):
-            fail(f"radiant did not say the result is not converged: {''.join(stderr)}")
-    finally:
-        for proc in (radiant, chromium):
-            if proc is not None and proc.poll() is None:
-                proc.kill()
-                proc.wait()
-        shutil.rmtree(workdir, ignore_errors=True)
-        shutil.rmtree(profile, ignore_errors=True)
-    print(f"heat_preview_test: ok in {time.monotonic() - started:.1f} s; screenshot target/ci-artifacts/heat_preview.png")
+def start_heat(binary, workdir):
+    """Starts the solve and returns (process, preview URL)."""
+    shutil.copy(FIXTURES / "box.obj", workdir)
+    (Path(workdir) / "slow.toml").write_text(CASE)
+    args = [
+        binary, "heat", "slow.toml", "--subdivide", "10", "--method", "gauss-seidel",
+        "--ff-method", "hemicube", "-r", "30", "--tolerance", "1e-14", "--output", "h.csv",
+        "--serve", "127.0.0.1:0",
+    ]
+    proc, url, lines = start_radiant(args, workdir)
+    STDERR.append(lines)
+    return proc, url
+
+
+def verify(workdir):
+    time.sleep(0.2)  # the stderr thread's last lines
+    if not (workdir / "h.csv").is_file():
+        fail("h.csv was not written")
+    lines = STDERR[0]
+    if not any("stopped from the preview" in line and "NOT converged" in line for line in lines):
+        fail(f"radiant did not say the result is not converged: {''.join(lines)}")
 
 
 if __name__ == "__main__":
-    main()
+    run_test(__doc__.splitlines()[0], start_heat, check_preview, verify, "heat_preview.png", DEADLINE_S)

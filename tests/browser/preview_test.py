@@ -13,17 +13,10 @@ Usage: tests/browser/preview_test.py [--radiant target/release/radiant]
        [--chromium /usr/bin/chromium]
 """
 
-import argparse
 import base64
-import os
-import shutil
-import tempfile
-import time
-from pathlib import Path
 
-from devtools import Page, fail, start_chromium, start_radiant
+from devtools import check_frame_gaps, fail, run_test, start_radiant
 
-ROOT = Path(__file__).resolve().parents[2]
 DEADLINE_S = 50.0
 # Longest time between two frames on screen while the solver runs (issue 6).
 MAX_FRAME_GAP_MS = 1000.0
@@ -45,9 +38,7 @@ def check_preview(page, url, deadline):
     page.call("Page.navigate", url=url)
     pass_js = "document.getElementById('pass').dataset.pass"
     page.wait_for(f"{pass_js} === 'radiosity' && window.framesShown >= 3", "three radiosity frames", deadline)
-    gaps = page.eval("window.frameTimes.slice(1).map((t, k) => t - window.frameTimes[k])")
-    if max(gaps) > MAX_FRAME_GAP_MS:
-        fail(f"a frame stayed on screen {max(gaps):.0f} ms during the radiosity pass")
+    check_frame_gaps(page, MAX_FRAME_GAP_MS, "the radiosity pass")
     shown = page.eval("window.framesShown")
     page.eval("document.getElementById('interrupt').click()")
     page.wait_for(f"{pass_js} === 'camera'", "the camera pass", deadline)
@@ -59,38 +50,11 @@ def check_preview(page, url, deadline):
     return shot
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--radiant", default=str(ROOT / "target" / "release" / "radiant"))
-    parser.add_argument("--chromium", default=shutil.which("chromium") or "/usr/bin/chromium")
-    args = parser.parse_args()
-    started = time.monotonic()
-    deadline = started + DEADLINE_S
-    workdir = tempfile.mkdtemp(prefix="radiant-preview-")
-    profile = tempfile.mkdtemp(prefix="radiant-chromium-")
-    radiant, url = start_render(os.path.abspath(args.radiant), workdir)
-    chromium = None
-    try:
-        chromium, port = start_chromium(args.chromium, profile)
-        shot = check_preview(Page(port), url, deadline)
-        artifacts = ROOT / "target" / "ci-artifacts"
-        artifacts.mkdir(parents=True, exist_ok=True)
-        (artifacts / "preview.png").write_bytes(shot)
-        code = radiant.wait(timeout=max(1.0, deadline - time.monotonic()))
-        if code != 0:
-            fail(f"radiant exited with {code} after stop")
-        for name in ("box.exr", "box.png"):
-            if not (Path(workdir) / name).is_file():
-                fail(f"{name} was not written")
-    finally:
-        for proc in (radiant, chromium):
-            if proc is not None and proc.poll() is None:
-                proc.kill()
-                proc.wait()
-        shutil.rmtree(workdir, ignore_errors=True)
-        shutil.rmtree(profile, ignore_errors=True)
-    print(f"preview_test: ok in {time.monotonic() - started:.1f} s; screenshot target/ci-artifacts/preview.png")
+def verify(workdir):
+    for name in ("box.exr", "box.png"):
+        if not (workdir / name).is_file():
+            fail(f"{name} was not written")
 
 
 if __name__ == "__main__":
-    main()
+    run_test(__doc__.splitlines()[0], start_render, check_preview, verify, "preview.png", DEADLINE_S)
