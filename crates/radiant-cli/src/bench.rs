@@ -73,6 +73,28 @@ pub fn timed<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<(T
     }))
 }
 
+/// CPU seconds the calling thread has run so far (Linux: the first field
+/// of /proc/thread-self/schedstat, nanoseconds); `None` where unreadable.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanos: f64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(nanos * 1e-9)
+}
+
+/// Runs `f` on a pool of one thread and returns its result, the wall
+/// seconds and the CPU seconds of that thread (the paper's measure; on a
+/// loaded machine much steadier than the wall clock, which also counts
+/// the time spent waiting for a core).
+pub fn timed_one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> Result<(T, f64, Option<f64>)> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(pool.install(|| {
+        let (start, cpu) = (std::time::Instant::now(), thread_cpu_seconds());
+        let value = f();
+        let cpu = cpu.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
+        (value, start.elapsed().as_secs_f64(), cpu)
+    }))
+}
+
 /// Peak resident memory of this process so far (MiB), from /proc.
 pub fn peak_memory_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;

@@ -10,9 +10,13 @@
 //!
 //! Timing: the variants of one geometry and resolution are run in turn,
 //! `--repeat` rounds, and each keeps its fastest run, so that every ratio
-//! compares runs interleaved in time on the same (shared) machine.
+//! compares runs interleaved in time on the same (shared) machine. The
+//! software variants are timed in CPU seconds of their one thread, as the
+//! paper's table is (steady on a loaded machine, where the wall clock also
+//! counts waits for a core; the wall time is kept in the JSON); the GPU
+//! variants in wall seconds (the device's work is not the host thread's).
 
-use super::timed;
+use super::{timed, timed_one_thread};
 use crate::Common;
 use anyhow::Result;
 use radiant::formfactor::hemicube::{Coherence, HemicubeEngine, HemicubeOptions};
@@ -87,7 +91,11 @@ struct Row {
     variant: String,
     /// "paper" (SW, SC, PC, SC+PC), "extension" (with FC or SB) or "gpu".
     kind: &'static str,
+    /// One thread: CPU seconds of the thread (software variants; wall
+    /// seconds where unreadable) or wall seconds (GPU variants), see `clock`.
     seconds_1_thread: f64,
+    clock: &'static str,
+    wall_seconds_1_thread: f64,
     /// Time of SW / time of this variant.
     speedup: f64,
     /// The variant without its last switch (order sc, pc, fc, sb), and
@@ -138,6 +146,8 @@ struct Measured {
     kind: &'static str,
     values: Vec<f64>,
     seconds: f64,
+    clock: &'static str,
+    wall: f64,
     all: Option<f64>,
     device: Option<String>,
     phases: Option<PhaseShares>,
@@ -182,24 +192,30 @@ fn cpu_variants(
                 .map_err(crate::failure::bad_input)
         })
         .collect::<Result<_>>()?;
-    let mut best: Vec<Option<(SurfaceMatrix, f64)>> = engines.iter().map(|_| None).collect();
+    // Per variant: the matrix, and the (CPU or wall, wall) seconds of its fastest run.
+    let mut best: Vec<Option<(SurfaceMatrix, f64, f64)>> = engines.iter().map(|_| None).collect();
+    let mut clock = "cpu";
     for _ in 0..args.repeat.max(1) {
         for (engine, best) in engines.iter().zip(&mut best) {
-            let (matrix, seconds) = timed(1, || surface_matrix(engine, &Silent))?;
-            if best.as_ref().is_none_or(|(_, s)| seconds < *s) {
-                *best = Some((matrix?, seconds));
+            let (matrix, wall, cpu) = timed_one_thread(|| surface_matrix(engine, &Silent))?;
+            clock = if cpu.is_some() { clock } else { "wall" };
+            let seconds = cpu.unwrap_or(wall);
+            if best.as_ref().is_none_or(|(_, s, _)| seconds < *s) {
+                *best = Some((matrix?, seconds, wall));
             }
         }
     }
     let mut measured = Vec::new();
     for ((engine, best), coherence) in engines.iter().zip(best).zip(variants) {
-        let Some((matrix, seconds)) = best else { continue };
+        let Some((matrix, seconds, wall)) = best else { continue };
         let all = if args.single_only { None } else { Some(fastest(args.repeat, threads, engine)?) };
         measured.push(Measured {
             label: coherence.to_string(),
             kind: if coherence.has_extension() { "extension" } else { "paper" },
             values: matrix.values().to_vec(),
             seconds,
+            clock,
+            wall,
             all,
             device: None,
             phases: None,
@@ -245,6 +261,8 @@ fn gpu_variants(
                 kind: "gpu",
                 values,
                 seconds,
+                clock: "wall",
+                wall: seconds,
                 all,
                 device,
                 phases: Some(phases.into()),
@@ -277,6 +295,8 @@ fn rows_of(geometry: &str, resolution: u32, measured: Vec<Measured>, threads: us
                 variant: m.label,
                 kind: m.kind,
                 seconds_1_thread: m.seconds,
+                clock: m.clock,
+                wall_seconds_1_thread: m.wall,
                 speedup: sw_seconds / m.seconds,
                 base,
                 incremental_speedup: incremental,
@@ -340,7 +360,7 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
 
 fn print_markdown(rows: &[Row], threads: usize) {
     println!(
-        "| geometry | R | variant | kind | 1 thread (s) | x SW | incremental | paper (s, SGI Iris) | paper incremental | {threads} threads (s) | max abs dF vs SW | GPU phases: prepare/gpu/readback/sum |"
+        "| geometry | R | variant | kind | 1 thread (CPU s; GPU: wall s) | x SW | incremental | paper (s, SGI Iris) | paper incremental | {threads} threads (s) | max abs dF vs SW | GPU phases: prepare/gpu/readback/sum |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let or_blank = |v: Option<String>| v.unwrap_or_default();
