@@ -127,6 +127,14 @@ impl Args {
         }
     }
 
+    /// The number of unknowns: surfaces, or patches with `--subdivide`.
+    fn node_count(&self, patches: &Mesh) -> usize {
+        match self.nodes() {
+            Nodes::Surfaces => patches.surfaces().len(),
+            Nodes::Patches => patches.patches().len(),
+        }
+    }
+
     fn solve_options(&self, method: Method) -> SolveOptions {
         SolveOptions { method, nodes: self.nodes(), tolerance: self.tolerance, ..SolveOptions::default() }
     }
@@ -174,18 +182,8 @@ pub fn run(args: Args) -> Result<()> {
         args.picture.camera(&patches)?;
     }
     let options = args.method_options();
-    let node_count = match args.nodes() {
-        Nodes::Surfaces => patches.surfaces().len(),
-        Nodes::Patches => patches.patches().len(),
-    };
-    let (method, choice) = args.solver(node_count);
-    let camera = || args.picture.camera_of_size(&patches, preview::WIDTH, preview::HEIGHT);
-    let preview = match &args.serve.serve {
-        Some(_) => {
-            HeatPreview::start(&args.serve, &patches, &problem, args.nodes(), camera()?, args.tolerance)?
-        }
-        None => None,
-    };
+    let (method, choice) = args.solver(args.node_count(&patches));
+    let preview = start_preview(&args, &patches, &problem)?;
     let run = Run { args: &args, options: args.solve_options(method), preview: preview.as_ref() };
     let (solution, cache_note) = match &args.cache {
         Some(dir) => solve_cached(&problem, &patches, &options, &run, dir)?,
@@ -233,6 +231,15 @@ pub fn run(args: Args) -> Result<()> {
         .into());
     }
     Ok(())
+}
+
+/// The `--serve` preview, seen through the `--image` camera flags.
+fn start_preview(args: &Args, patches: &Mesh, problem: &HeatProblem) -> Result<Option<HeatPreview>> {
+    if args.serve.serve.is_none() {
+        return Ok(None);
+    }
+    let camera = args.picture.camera_of_size(patches, preview::WIDTH, preview::HEIGHT)?;
+    HeatPreview::start(&args.serve, patches, problem, args.nodes(), camera, args.tolerance)
 }
 
 /// Solves with factors from the cache, computing and storing them first

@@ -281,7 +281,10 @@ fn rows_of(geometry: &str, resolution: u32, measured: Vec<Measured>, threads: us
         .into_iter()
         .map(|m| {
             let coherence = (m.kind != "gpu").then(|| m.label.parse::<Coherence>().ok()).flatten();
-            let base = coherence.and_then(base_of).map(|b| b.to_string());
+            let base = match coherence {
+                Some(c) => base_of(c).map(|b| b.to_string()),
+                None => gpu_base(&m.label).map(str::to_string),
+            };
             let incremental = base.as_deref().and_then(time_of).map(|b| b / m.seconds);
             let (paper_column, paper_seconds, paper_incremental) = match (coherence, paper_times) {
                 (Some(c), Some(t)) => paper_of(c, t),
@@ -311,6 +314,15 @@ fn rows_of(geometry: &str, resolution: u32, measured: Vec<Measured>, threads: us
             }
         })
         .collect()
+}
+
+/// The GPU variant without its last acceleration.
+fn gpu_base(label: &str) -> Option<&'static str> {
+    match label {
+        "HW+SC" => Some("HW"),
+        "HW+SC+PC" => Some("HW+SC"),
+        _ => None,
+    }
 }
 
 /// The paper's column for a GPU variant (its HW columns).
