@@ -12,7 +12,8 @@ use crate::Common;
 use anyhow::Result;
 
 pub const EXAMPLES: &str = "Examples:
-  radiant bench table1                       # the paper's Table 1 (hemi-cube coherence variants)
+  radiant bench table1                       # the paper's Table 1 (hemi-cube variants)
+  radiant bench table1 --variants sc,sc+pc   # chosen variants (SW always runs)
   radiant bench table1 --resolutions 50      # a quicker run
   radiant bench accuracy                     # accuracy vs time against View3D on geometry 2
   radiant bench scaling --sizes 1000,4000    # time and memory against N
@@ -30,8 +31,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand, Debug)]
 pub enum Table {
-    /// Table 1 of the hemi-cube paper: time per variant (none, spatial,
-    /// pixel, both, with per-face culling), geometries 1 and 2.
+    /// Table 1 of the hemi-cube paper: time per variant (the paper's SW,
+    /// SC, PC, SC+PC; radiant's FC and SB), geometries 1 and 2.
     Table1(table1::Args),
     /// Accuracy against time for each method on geometry 2, against the
     /// View3D reference matrix in data/reference/viewfactors.
@@ -69,6 +70,28 @@ pub fn timed<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<(T
         let start = std::time::Instant::now();
         let value = f();
         (value, start.elapsed().as_secs_f64())
+    }))
+}
+
+/// CPU seconds the calling thread has run so far (Linux: the first field
+/// of /proc/thread-self/schedstat, nanoseconds); `None` where unreadable.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let nanos: f64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(nanos * 1e-9)
+}
+
+/// Runs `f` on a pool of one thread and returns its result, the wall
+/// seconds and the CPU seconds of that thread (the paper's measure; on a
+/// loaded machine much steadier than the wall clock, which also counts
+/// the time spent waiting for a core).
+pub fn timed_one_thread<T: Send>(f: impl FnOnce() -> T + Send) -> Result<(T, f64, Option<f64>)> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(pool.install(|| {
+        let (start, cpu) = (std::time::Instant::now(), thread_cpu_seconds());
+        let value = f();
+        let cpu = cpu.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
+        (value, start.elapsed().as_secs_f64(), cpu)
     }))
 }
 
