@@ -273,6 +273,13 @@ fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
 
 fn plan(args: &Args) -> Result<Plan> {
     let (scene, hints) = load_scene(args)?;
+    // The film's layers and the image written from them (a pmm film has
+    // its components besides).
+    let layers = match args.integrator {
+        IntegratorArg::Pmm => 1 + radiant::render::pmm::LAYERS.len(),
+        _ => 1,
+    };
+    crate::preflight::image(scene.camera().width(), scene.camera().height(), layers)?;
     let budget = budget(args, &hints)?;
     let max_depth = args.max_depth.or(hints.max_depth).unwrap_or(65);
     if max_depth == 0 {
@@ -317,9 +324,11 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
         return Err(bad_input_msg(format!("--elements {}: give a number from 1 to 1000", args.elements)));
     }
     let side = args.patch_size * scene.mesh().bounds().extent().length();
+    let patches = Subdivision { factor: 1, max_area: Some(side * side) };
+    crate::preflight::subdivision(scene.mesh(), patches, args.elements, "--patch-size/--elements")?;
     let defaults = RadiositySettings::default();
     Ok(RadiositySettings {
-        patches: Subdivision { factor: 1, max_area: Some(side * side) },
+        patches,
         elements: Subdivision { factor: args.elements, max_area: None },
         stop: StopRule { unshot_fraction: args.stop, ..defaults.stop },
         ..defaults
@@ -371,7 +380,7 @@ pub fn run(args: Args) -> Result<()> {
     let write_error = watch.write_error.take();
     let output = result.input()?;
     if let Some(e) = write_error {
-        return Err(e.context("writing a progress image or checkpoint"));
+        return Err(e.context("writing a progress image"));
     }
     plan.outputs.write(&output.film, args.exposure)?;
     let interrupted = output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user);
@@ -380,9 +389,11 @@ pub fn run(args: Args) -> Result<()> {
         (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
         (None, false) => None,
     };
-    if let Some(path) = &checkpoint {
-        key.write(path, &output.film, output.position)?;
-    }
+    let checkpoint = checkpoint.filter(|path| {
+        key.write(path, &output.film, output.position)
+            .inspect_err(crate::render_checkpoint::warn_unsaved)
+            .is_ok()
+    });
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
     preview.iter().for_each(Preview::finish);

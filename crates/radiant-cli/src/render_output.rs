@@ -91,12 +91,7 @@ pub fn extension(path: &Path) -> Option<String> {
 /// Fails early (exit 2) when a file could not be created in `path`'s
 /// directory, rather than after a long render.
 pub fn writable_dir(path: &Path) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    if dir.is_dir() {
-        Ok(())
-    } else {
-        Err(bad_input_msg(format!("{}: the directory {} does not exist", path.display(), dir.display())))
-    }
+    crate::preflight::writable([path])
 }
 
 /// Writes a text file atomically.

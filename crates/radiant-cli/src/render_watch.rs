@@ -15,8 +15,9 @@ use radiant::render::{Camera, Film, Filter, Flow, Observer, PassPlan, Progress, 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-/// The observer; `write_error` holds the first failure to write an
-/// image or checkpoint (which stops the render).
+/// The observer; `write_error` holds the first failure to write a
+/// progress image (which stops the render; a checkpoint that cannot be
+/// written is a warning).
 pub struct Watch<'a> {
     pub quiet: bool,
     pub preview: Option<&'a Preview>,
@@ -70,7 +71,7 @@ impl<'a> Watch<'a> {
     }
 
     /// Writes the images and the checkpoint when they are due; false
-    /// (after recording the error) when writing failed.
+    /// (after recording the error) when writing an image failed.
     fn write_due(&mut self, p: &Progress, film: &Film) -> bool {
         if self.progress_every.is_some_and(|e| self.last_write.elapsed() >= e) {
             self.last_write = Instant::now();
@@ -83,9 +84,10 @@ impl<'a> Watch<'a> {
             && self.last_checkpoint.elapsed() >= every
         {
             self.last_checkpoint = Instant::now();
+            // A checkpoint that cannot be written (a full disk) does not
+            // end the render: it goes on and still writes its image.
             if let Err(e) = key.write(path, film, p.position) {
-                self.write_error = Some(e);
-                return false;
+                crate::render_checkpoint::warn_unsaved(&e);
             }
         }
         true

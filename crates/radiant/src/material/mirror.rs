@@ -1,6 +1,6 @@
 //! The ideal mirror: all reflected light leaves in the mirror direction
-//! (a Dirac delta BRDF, `rho_s delta(w_i - R w_o) / cos(theta_i)`; seed
-//! eq. 5 names it the idealised mirror-like reflectance).
+//! (a Dirac delta BRDF, `rho_s delta(w_i - R w_o) / cos(theta_i)`; Hall &
+//! Rushmeier's eq. 5 names it the idealised mirror-like reflectance).
 
 use super::frame::reflect_z;
 use super::{BsdfSample, Rgb};

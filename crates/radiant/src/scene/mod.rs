@@ -17,6 +17,7 @@ mod obj_scene;
 mod pmm_rooms;
 mod recipe;
 mod surfaces;
+pub(crate) mod toml_finite;
 mod toml_scene;
 
 pub use builtin::{

@@ -108,16 +108,15 @@ pub(crate) fn radiosity_key(r: &RadiositySettings) -> String {
     let sub = |s: &crate::geom::Subdivision| format!("{} {:?}", s.factor, s.max_area);
     let h = &r.hemicube;
     format!(
-        "patches {} elements {} stop {} {:?} {:?} hemicube {} {} {:?} {}",
+        "patches {} elements {} stop {} {:?} {:?} hemicube {} {} {:?}",
         sub(&r.patches),
         sub(&r.elements),
         r.stop.unshot_fraction,
         r.stop.max_shots,
         r.stop.max_seconds,
         h.resolution,
-        coherence_name(h.coherence),
-        h.grid_cells,
-        h.face_culling
+        h.coherence,
+        h.grid_cells
     )
 }
 
@@ -143,22 +142,9 @@ impl Default for RenderOptions {
     }
 }
 
-fn coherence_name(c: crate::formfactor::hemicube::Coherence) -> &'static str {
-    use crate::formfactor::hemicube::Coherence;
-    match c {
-        Coherence::None => "none",
-        Coherence::Spatial => "spatial",
-        Coherence::Pixel => "pixel",
-        Coherence::Both => "both",
-    }
-}
-
-/// Whether a long computation should go on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Flow {
-    Continue,
-    Stop,
-}
+/// Whether a long computation should go on: the one flow type of every
+/// solver ([`crate::progress::Flow`]).
+pub use crate::progress::Flow;
 
 /// State reported to the observer after each wave (and chunk).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -69,6 +69,9 @@ pub const CAUSTIC: &str = "caustic";
 pub const DIRECT_PRR: &str = "direct_prr";
 pub const INDIRECT_PRR: &str = "indirect_prr";
 pub const INDIRECT: &str = "indirect";
+/// Every layer, in the film's (and the EXR's) order.
+pub const LAYERS: [&str; 8] =
+    [RADIOSITY, HIGH_FREQUENCY, EMISSION, DIRECT, CAUSTIC, DIRECT_PRR, INDIRECT_PRR, INDIRECT];
 
 /// When the interruptible radiosity pass ends (whichever comes first).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -328,10 +331,8 @@ impl<'a> Pmm<'a> {
 
 impl Technique for Pmm<'_> {
     fn layout(&self) -> FilmLayout {
-        let names =
-            [RADIOSITY, HIGH_FREQUENCY, EMISSION, DIRECT, CAUSTIC, DIRECT_PRR, INDIRECT_PRR, INDIRECT];
         FilmLayout {
-            layers: names.iter().map(|n| (n.to_string(), LayerKind::Camera)).collect(),
+            layers: LAYERS.iter().map(|n| (n.to_string(), LayerKind::Camera)).collect(),
             develop: vec![
                 Term::superseded(RADIOSITY, HIGH_FREQUENCY),
                 Term::shown(EMISSION),
