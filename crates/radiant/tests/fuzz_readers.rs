@@ -15,9 +15,10 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed, TestRunner};
 use radiant::geom::Subdivision;
+use radiant::radiosity::DiffuseOptics;
 use radiant::radiosity::{AdaptiveRefinement, ProgressiveState, RadiosityScene, ShooterKind, StopRule};
 use radiant::render::checkpoint::Checkpoint;
-use radiant::render::{DiffuseOptics, Film, Position};
+use radiant::render::{Film, Position};
 use radiant::scene::SurfaceMode;
 use std::path::{Path, PathBuf};
 
@@ -442,8 +443,15 @@ fn fuzz_render_checkpoint() {
     for (k, p) in film.layer_mut("final").unwrap().pixels_mut().iter_mut().enumerate() {
         p.add(radiant::material::Rgb::splat(k as f64));
     }
-    let position =
-        Position { waves: 2, wave_size: 4, bands_done: 1, elapsed: std::time::Duration::from_millis(5) };
+    let position = Position {
+        pass: 1,
+        prepared: true,
+        waves: 2,
+        wave_size: 4,
+        bands_done: 1,
+        elapsed: std::time::Duration::from_millis(5),
+        ..Position::default()
+    };
     let valid = Checkpoint::encode(7, "path seed 0", &film, position);
     assert!(Checkpoint::decode(&valid).is_ok());
     TestRunner::new(config())
