@@ -131,8 +131,7 @@ fn band_work(
     };
     let mut out = vec![Rgb::BLACK; pass.layers.len()];
     let mut taken = 0u64;
-    for k in 0..last - first {
-        let index = first + k;
+    for (k, index) in (first..last).enumerate() {
         let count = wave.samples_for(&stats[0][k], || shown(film, pass.layers, &stats[0][k], index));
         for _ in 0..count {
             let (x, y) = pixel_sample(pass, index, width, stats[0][k].count(), &mut out);

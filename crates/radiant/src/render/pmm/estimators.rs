@@ -109,8 +109,7 @@ fn strong_step<C: RayCaster + ?Sized>(
     caster: &C,
     v: &Vertex,
     walk: &Walk,
-    part: Material,
-    p: f64,
+    (part, p): (Material, f64),
     s: &mut Sampler,
     highlight: Option<&mut Rgb>,
 ) -> Next {
@@ -151,7 +150,7 @@ impl VertexPolicy for RadiosityView<'_> {
                 if v.wo.z > 0.0 {
                     *out += walk.beta * v.info.emission;
                 }
-                strong_step(scene, caster, v, walk, m, p, s, None)
+                strong_step(scene, caster, v, walk, (m, p), s, None)
             }
             Part::Null => {
                 if v.wo.z > 0.0 {
@@ -208,7 +207,7 @@ impl VertexPolicy for HighFrequencyPass<'_> {
                 }
                 Next::Stop
             }
-            Part::Strong(m, p) => strong_step(scene, caster, v, walk, m, p, s, Some(&mut out.emission)),
+            Part::Strong(m, p) => strong_step(scene, caster, v, walk, (m, p), s, Some(&mut out.emission)),
             Part::Null => Next::Stop,
         }
     }
@@ -246,7 +245,7 @@ impl LowFrequencyPass<'_> {
         out.indirect += walk.beta * interpolate(self.lookup, v.triangle, v.uv);
         let p = part_weights(v.material).1.min(1.0);
         match strong_part(v.material) {
-            Some(m) if s.next_1d() < p => strong_step(scene, caster, v, walk, m, p, s, None),
+            Some(m) if s.next_1d() < p => strong_step(scene, caster, v, walk, (m, p), s, None),
             _ => Next::Stop,
         }
     }
@@ -276,7 +275,7 @@ impl VertexPolicy for LowFrequencyPass<'_> {
                 weak_part(v.material)
                     .map_or(Next::Stop, |weak| Next::Scatter { material: weak, scale: 1.0 / p })
             }
-            Part::Strong(m, p) => strong_step(scene, caster, v, walk, m, p, s, None),
+            Part::Strong(m, p) => strong_step(scene, caster, v, walk, (m, p), s, None),
             Part::Null => Next::Stop,
         }
     }
