@@ -45,6 +45,11 @@ impl GaussRule {
         self.nodes.len()
     }
 
+    /// The (node, weight) pairs on [0, 1]; the weights sum to 1.
+    pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.nodes.iter().copied().zip(self.weights.iter().copied())
+    }
+
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }

@@ -24,6 +24,7 @@ mod lambertian;
 mod mirror;
 mod phong;
 mod rgb;
+mod sandford_robertson;
 mod spectrum;
 mod ward;
 
@@ -36,8 +37,9 @@ pub use lambertian::Lambertian;
 pub use mirror::Mirror;
 pub use phong::Phong;
 pub use rgb::Rgb;
+pub use sandford_robertson::{SandfordRobertson, grazing, grazing_mean};
 pub use spectrum::{SampledSpectrum, SpectrumError};
-pub use ward::Ward;
+pub use ward::{Ward, WardNormalisation};
 
 use crate::geom::Vec3;
 use thiserror::Error;
@@ -87,6 +89,7 @@ pub enum Material {
     Dielectric(Dielectric),
     Phong(Phong),
     Ward(Ward),
+    SandfordRobertson(SandfordRobertson),
 }
 
 impl Material {
@@ -116,6 +119,7 @@ impl Material {
             Material::Lambertian(m) => m.eval(wo, wi),
             Material::Phong(m) => m.eval(wo, wi),
             Material::Ward(m) => m.eval(wo, wi),
+            Material::SandfordRobertson(m) => m.eval(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) => Rgb::BLACK,
         }
     }
@@ -127,6 +131,7 @@ impl Material {
             Material::Lambertian(m) => m.pdf(wo, wi),
             Material::Phong(m) => m.pdf(wo, wi),
             Material::Ward(m) => m.pdf(wo, wi),
+            Material::SandfordRobertson(m) => m.pdf(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) => 0.0,
         }
     }
@@ -139,6 +144,7 @@ impl Material {
             Material::Dielectric(m) => m.sample(wo, u[0]),
             Material::Phong(m) => m.sample(wo, u),
             Material::Ward(m) => m.sample(wo, u),
+            Material::SandfordRobertson(m) => m.sample(wo, u),
         }
     }
 
@@ -153,8 +159,8 @@ impl Material {
     }
 
     /// The seed's `rho_l + rho_h` decomposition. Diffuse lobes are weakly
-    /// directional; glossy lobes (Phong, Ward), mirrors and dielectrics are
-    /// strongly directional.
+    /// directional; glossy lobes (Phong, Ward, Sandford-Robertson), mirrors
+    /// and dielectrics are strongly directional.
     pub fn split(&self) -> DirectionalSplit {
         let (weak, strong) = match self {
             Material::Lambertian(m) => (m.reflectance, Rgb::BLACK),
@@ -162,6 +168,7 @@ impl Material {
             Material::Dielectric(_) => (Rgb::BLACK, Rgb::WHITE),
             Material::Phong(m) => (m.kd(), m.ks()),
             Material::Ward(m) => (m.rho_d(), m.rho_s()),
+            Material::SandfordRobertson(m) => (m.diffuse_reflectance(1.0), m.specular_reflectance(1.0)),
         };
         DirectionalSplit { weak, strong }
     }

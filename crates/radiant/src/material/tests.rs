@@ -27,8 +27,31 @@ fn glossy_models() -> Vec<(&'static str, Material)> {
         ("ward iso 0.1", Material::Ward(Ward::new(c(0.3, 0.3, 0.3), c(0.7, 0.6, 0.5), 0.1, 0.1).unwrap())),
         ("ward iso 0.5", Material::Ward(Ward::new(c(0.0, 0.0, 0.0), c(1.0, 1.0, 1.0), 0.5, 0.5).unwrap())),
         ("ward aniso", Material::Ward(Ward::new(c(0.1, 0.2, 0.1), c(0.9, 0.8, 0.9), 0.05, 0.3).unwrap())),
+        ("ward1992 iso 0.1", Material::Ward(ward1992(c(0.3, 0.3, 0.3), c(0.5, 0.4, 0.3), 0.1, 0.1))),
+        ("ward1992 aniso", Material::Ward(ward1992(c(0.1, 0.2, 0.1), c(0.5, 0.5, 0.5), 0.05, 0.2))),
+        ("sandford-robertson e=0.1", sandford_robertson(c(0.2, 0.1, 0.05), c(0.1, 0.2, 0.3), 0.5, 0.1)),
+        ("sandford-robertson e=0.5", sandford_robertson(c(0.2, 0.25, 0.2), c(0.1, 0.0, 0.15), 1.5, 0.5)),
+        ("sandford-robertson b=0", sandford_robertson(c(0.5, 0.4, 0.3), c(0.3, 0.3, 0.3), 0.0, 0.3)),
     ]
 }
+
+fn ward1992(rho_d: Rgb, rho_s: Rgb, ax: f64, ay: f64) -> Ward {
+    Ward::new(rho_d, rho_s, ax, ay).unwrap().with_normalisation(WardNormalisation::Ward1992)
+}
+
+fn sandford_robertson(rho_d: Rgb, epsilon: Rgb, b: f64, e: f64) -> Material {
+    Material::SandfordRobertson(SandfordRobertson::new(rho_d, epsilon, b, e).unwrap())
+}
+
+/// Sandford-Robertson normalises the lobe per incidence direction, which
+/// breaks reciprocity (see its module documentation).
+fn is_reciprocal(name: &str) -> bool {
+    !name.starts_with("sandford-robertson")
+}
+
+/// Lobes too narrow for the uniform-sampling albedo to be precise.
+const NARROW_LOBES: [&str; 6] =
+    ["phong n=500", "ward aniso", "ward iso 0.1", "ward1992 iso 0.1", "ward1992 aniso", "sandford-robertson e=0.1"];
 
 fn outgoing(cos_theta: f64) -> Vec3 {
     spherical(cos_theta, 0.7)
@@ -44,6 +67,20 @@ fn albedo_uniform(m: &Material, wo: Vec3, n: usize, r: &mut Pcg64Mcg) -> Rgb {
     sum / n as f64
 }
 
+/// The albedo for light arriving from `wi` (the largest band), `integral
+/// f(w_o, w_i) cos(theta_o) dw_o`, by uniform sampling, with its standard
+/// error.
+fn forward_albedo_uniform(m: &Material, wi: Vec3, n: usize, r: &mut Pcg64Mcg) -> (f64, f64) {
+    let (mut sum, mut sum2) = (0.0, 0.0);
+    for _ in 0..n {
+        let wo = frame::uniform_hemisphere([r.random(), r.random()]);
+        let v = m.eval(wo, wi).max_component() * wo.z * 2.0 * PI;
+        (sum, sum2) = (sum + v, sum2 + v * v);
+    }
+    let mean = sum / n as f64;
+    (mean, ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt())
+}
+
 /// The same albedo from the model's importance sampler.
 fn albedo_sampled(m: &Material, wo: Vec3, n: usize, r: &mut Pcg64Mcg) -> Rgb {
     let sum = (0..n).fold(Rgb::BLACK, |acc, _| acc + m.sample(wo, u3(r)).map_or(Rgb::BLACK, |s| s.weight));
@@ -57,10 +94,17 @@ fn albedo_is_at_most_one_and_samplers_agree() {
         for cos_o in [1.0, 0.8, 0.5, 0.2, 0.05] {
             let wo = outgoing(cos_o);
             let sampled = albedo_sampled(&m, wo, 40_000, &mut r);
-            // Importance-sampled weights are bounded (<= ~1), so their mean
-            // has a standard error below 1/sqrt(n) = 0.005; 4 sigma = 0.02.
-            assert!(sampled.max_component() <= 1.0 + 0.02, "{name} cos {cos_o}: albedo {sampled:?}");
-            if name != "phong n=500" && name != "ward aniso" && name != "ward iso 0.1" {
+            if is_reciprocal(name) {
+                // Importance-sampled weights are bounded (<= ~1), so their
+                // mean has a standard error below 1/sqrt(n) = 0.005; 4 sigma.
+                assert!(sampled.max_component() <= 1.0 + 0.02, "{name} cos {cos_o}: albedo {sampled:?}");
+            } else {
+                // Without reciprocity the energy balance is over the viewing
+                // directions for light from a fixed direction (here `wo`).
+                let (forward, se) = forward_albedo_uniform(&m, wo, 200_000, &mut r);
+                assert!(forward <= 1.0 + 4.0 * se, "{name} cos {cos_o}: albedo {forward} +- {se}");
+            }
+            if !NARROW_LOBES.contains(&name) {
                 // Uniform sampling of a peaked lobe has a large variance; only
                 // compare on the broad ones (std error < 0.01 there).
                 let uniform = albedo_uniform(&m, wo, 200_000, &mut r);
@@ -86,7 +130,7 @@ fn lambertian_and_phong_albedo_closed_forms() {
 #[test]
 fn brdfs_are_reciprocal() {
     let mut r = rng(13);
-    for (name, m) in glossy_models() {
+    for (name, m) in glossy_models().into_iter().filter(|(name, _)| is_reciprocal(name)) {
         for _ in 0..500 {
             let a = frame::uniform_hemisphere([r.random(), r.random()]);
             let b = frame::uniform_hemisphere([r.random(), r.random()]);

@@ -10,7 +10,7 @@ use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
 use crate::geom::{Mesh, Vec3};
-use crate::material::{Material, Phong, Rgb, SampledSpectrum, Ward};
+use crate::material::{Material, Phong, Rgb, SampledSpectrum, SandfordRobertson, Ward, WardNormalisation};
 use crate::render::{Camera, FovAxis};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -72,6 +72,15 @@ struct MaterialDesc {
     alpha_x: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     alpha_y: Option<f64>,
+    /// Ward: `"bounded"` (default) or `"ward1992"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    normalisation: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    epsilon: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    b: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    e: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     spectrum: Option<SpectrumDesc>,
 }
@@ -248,10 +257,26 @@ fn build_material(m: &MaterialDesc) -> Result<Material, String> {
         "ward" => {
             let ax = need(m.alpha_x, "alpha_x", k)?;
             let ay = m.alpha_y.unwrap_or(ax);
+            let normalisation = match m.normalisation.as_deref() {
+                None | Some("bounded") => WardNormalisation::BoundedAlbedo,
+                Some("ward1992") => WardNormalisation::Ward1992,
+                Some(other) => return Err(format!("unknown Ward normalisation {other:?} (bounded, ward1992)")),
+            };
             Ward::new(rgb(need(m.rho_d, "rho_d", k)?), rgb(need(m.rho_s, "rho_s", k)?), ax, ay)
-                .map(Material::Ward)
+                .map(|w| Material::Ward(w.with_normalisation(normalisation)))
         }
-        _ => return Err(format!("unknown material type {k:?} (diffuse, mirror, dielectric, phong, ward)")),
+        "sandford-robertson" => SandfordRobertson::new(
+            rgb(need(m.rho_d, "rho_d", k)?),
+            rgb(need(m.epsilon, "epsilon", k)?),
+            need(m.b, "b", k)?,
+            need(m.e, "e", k)?,
+        )
+        .map(Material::SandfordRobertson),
+        _ => {
+            return Err(format!(
+                "unknown material type {k:?} (diffuse, mirror, dielectric, phong, ward, sandford-robertson)"
+            ));
+        }
     };
     result.map_err(|e| e.to_string())
 }
@@ -482,7 +507,15 @@ fn material_desc(m: &NamedMaterial) -> MaterialDesc {
             rho_s: Some(w.rho_s().to_array()),
             alpha_x: Some(w.alpha().0),
             alpha_y: Some(w.alpha().1),
+            normalisation: (w.normalisation() == WardNormalisation::Ward1992).then(|| "ward1992".into()),
             ..base("ward")
+        },
+        Material::SandfordRobertson(m) => MaterialDesc {
+            rho_d: Some(m.rho_d().to_array()),
+            epsilon: Some(m.epsilon().to_array()),
+            b: Some(m.b()),
+            e: Some(m.e()),
+            ..base("sandford-robertson")
         },
     }
 }

@@ -150,3 +150,21 @@ fn writing_then_reading_gives_the_same_scene() {
         assert_same_scene(&scene, &back);
     }
 }
+
+#[test]
+fn fitted_reflectance_models_load_and_round_trip() {
+    let text = EXAMPLE.replace(
+        "alpha_x = 0.1\n",
+        "alpha_x = 0.1\nnormalisation = \"ward1992\"\n\n[materials.paint]\ntype = \"sandford-robertson\"\n\
+         rho_d = [0.2, 0.1, 0.05]\nepsilon = [0.3, 0.3, 0.3]\nb = 0.8\ne = 0.2\n",
+    )
+    .replace("material = \"white\"", "material = \"paint\"");
+    let scene = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let Material::Ward(w) = scene.material_of(1).material else { panic!("{:?}", scene.material_of(1)) };
+    assert_eq!(w.normalisation(), WardNormalisation::Ward1992);
+    let Material::SandfordRobertson(sr) = scene.material_of(0).material else { panic!("{:?}", scene.material_of(0)) };
+    assert_eq!((sr.b(), sr.e(), sr.epsilon()), (0.8, 0.2, Rgb::splat(0.3)));
+    assert_same_scene(&scene, &parse(&write_scene(&scene)).unwrap());
+    let bad = text.replace("normalisation = \"ward1992\"", "normalisation = \"ward1993\"");
+    assert!(parse(&bad).unwrap_err().to_string().contains("unknown Ward normalisation \"ward1993\""));
+}
