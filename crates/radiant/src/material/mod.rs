@@ -37,7 +37,7 @@ pub use lambertian::Lambertian;
 pub use mirror::Mirror;
 pub use phong::Phong;
 pub use rgb::Rgb;
-pub use sandford_robertson::{SandfordRobertson, grazing, grazing_mean};
+pub use sandford_robertson::{SandfordRobertson, grazing_mean};
 pub use spectrum::{SampledSpectrum, SpectrumError};
 pub use ward::{Ward, WardNormalisation};
 

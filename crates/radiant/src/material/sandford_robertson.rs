@@ -56,10 +56,6 @@ use std::f64::consts::{FRAC_1_PI, PI};
 const TABLE_NODES: usize = 64;
 /// Gauss-Legendre points of the normalisation integral.
 const RULE_POINTS: usize = 64;
-/// Narrowest lobe accepted (an almost mirror-like lobe is better a mirror).
-pub const MIN_LOBE_WIDTH: f64 = 0.01;
-/// Largest grazing-angle parameter accepted (`G(20) = 0.014`).
-pub const MAX_GRAZING: f64 = 20.0;
 
 /// Sandford-Robertson BRDF: hemispherical diffuse reflectance `rho_d`,
 /// hemispherical emissivity `epsilon` (per band), grazing-angle parameter
@@ -77,6 +73,12 @@ pub struct SandfordRobertson {
 }
 
 impl SandfordRobertson {
+    /// Narrowest lobe accepted (an almost mirror-like lobe is better a
+    /// mirror).
+    pub const MIN_LOBE_WIDTH: f64 = 0.01;
+    /// Largest grazing-angle parameter accepted (`G(20) = 0.014`).
+    pub const MAX_GRAZING: f64 = 20.0;
+
     /// Checks `rho_d, epsilon` in [0, 1], `0 <= b <= 20`, `0.01 <= e <= 1`
     /// and `rho_d + epsilon <= G(b)` in every band (no negative specular
     /// reflectance at normal incidence).
@@ -86,14 +88,16 @@ impl SandfordRobertson {
                 return Err(MaterialError::Reflectance(c.to_array()));
             }
         }
-        if !(0.0..=MAX_GRAZING).contains(&b) {
+        if !(0.0..=Self::MAX_GRAZING).contains(&b) {
             return Err(MaterialError::Parameter(format!(
-                "Sandford-Robertson grazing parameter b must be in [0, {MAX_GRAZING}], got {b}"
+                "Sandford-Robertson grazing parameter b must be in [0, {}], got {b}",
+                Self::MAX_GRAZING
             )));
         }
-        if !(MIN_LOBE_WIDTH..=1.0).contains(&e) {
+        if !(Self::MIN_LOBE_WIDTH..=1.0).contains(&e) {
             return Err(MaterialError::Parameter(format!(
-                "Sandford-Robertson lobe width e must be in [{MIN_LOBE_WIDTH}, 1], got {e}"
+                "Sandford-Robertson lobe width e must be in [{}, 1], got {e}",
+                Self::MIN_LOBE_WIDTH
             )));
         }
         let grazing_mean = grazing_mean(b);
@@ -169,7 +173,9 @@ impl SandfordRobertson {
         let k = k as isize;
         let (p0, p1, p2, p3) = (at(k - 1), at(k), at(k + 1), at(k + 2));
         let t2 = t * t;
-        0.5 * (2.0 * p1 + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2
+        0.5 * (2.0 * p1
+            + (p2 - p0) * t
+            + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2
             + (3.0 * p1 - p0 - 3.0 * p2 + p3) * t2 * t)
     }
 
@@ -345,7 +351,7 @@ mod tests {
     #[test]
     fn table_interpolation_matches_direct_integral() {
         let rule = GaussRule::new(RULE_POINTS);
-        for e in [MIN_LOBE_WIDTH, 0.03, 0.1, 0.5, 1.0] {
+        for e in [SandfordRobertson::MIN_LOBE_WIDTH, 0.03, 0.1, 0.5, 1.0] {
             let m = SandfordRobertson::new(Rgb::splat(0.2), Rgb::splat(0.3), 1.0, e).unwrap();
             let mut worst: f64 = 0.0;
             for k in 0..997 {

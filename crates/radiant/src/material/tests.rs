@@ -50,8 +50,14 @@ fn is_reciprocal(name: &str) -> bool {
 }
 
 /// Lobes too narrow for the uniform-sampling albedo to be precise.
-const NARROW_LOBES: [&str; 6] =
-    ["phong n=500", "ward aniso", "ward iso 0.1", "ward1992 iso 0.1", "ward1992 aniso", "sandford-robertson e=0.1"];
+const NARROW_LOBES: [&str; 6] = [
+    "phong n=500",
+    "ward aniso",
+    "ward iso 0.1",
+    "ward1992 iso 0.1",
+    "ward1992 aniso",
+    "sandford-robertson e=0.1",
+];
 
 fn outgoing(cos_theta: f64) -> Vec3 {
     spherical(cos_theta, 0.7)

@@ -260,7 +260,9 @@ fn build_material(m: &MaterialDesc) -> Result<Material, String> {
             let normalisation = match m.normalisation.as_deref() {
                 None | Some("bounded") => WardNormalisation::BoundedAlbedo,
                 Some("ward1992") => WardNormalisation::Ward1992,
-                Some(other) => return Err(format!("unknown Ward normalisation {other:?} (bounded, ward1992)")),
+                Some(other) => {
+                    return Err(format!("unknown Ward normalisation {other:?} (bounded, ward1992)"));
+                }
             };
             Ward::new(rgb(need(m.rho_d, "rho_d", k)?), rgb(need(m.rho_s, "rho_s", k)?), ax, ay)
                 .map(|w| Material::Ward(w.with_normalisation(normalisation)))

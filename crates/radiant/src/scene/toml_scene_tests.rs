@@ -162,7 +162,9 @@ fn fitted_reflectance_models_load_and_round_trip() {
     let scene = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
     let Material::Ward(w) = scene.material_of(1).material else { panic!("{:?}", scene.material_of(1)) };
     assert_eq!(w.normalisation(), WardNormalisation::Ward1992);
-    let Material::SandfordRobertson(sr) = scene.material_of(0).material else { panic!("{:?}", scene.material_of(0)) };
+    let Material::SandfordRobertson(sr) = scene.material_of(0).material else {
+        panic!("{:?}", scene.material_of(0))
+    };
     assert_eq!((sr.b(), sr.e(), sr.epsilon()), (0.8, 0.2, Rgb::splat(0.3)));
     assert_same_scene(&scene, &parse(&write_scene(&scene)).unwrap());
     let bad = text.replace("normalisation = \"ward1992\"", "normalisation = \"ward1993\"");
