@@ -6,6 +6,7 @@ mod bench;
 mod camera;
 mod engines;
 mod failure;
+mod fit_brdf;
 mod heat;
 mod progress;
 mod radiosity;
@@ -39,6 +40,10 @@ enum Command {
     /// Renders a scene (default: the built-in Cornell box) to EXR and PNG.
     #[command(after_help = render::EXAMPLES)]
     Render(Box<render::Args>),
+    /// Fits Ward's or Sandford-Robertson's BRDF to measured samples, point by
+    /// point and by lobe features.
+    #[command(after_help = fit_brdf::EXAMPLES)]
+    FitBrdf(Box<fit_brdf::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
     Bench(bench::Args),
@@ -79,6 +84,7 @@ fn main() {
         Command::Heat(args) => heat::run(*args),
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
+        Command::FitBrdf(args) => fit_brdf::run(*args),
         Command::Bench(args) => bench::run(args),
     };
     if let Err(error) = result {

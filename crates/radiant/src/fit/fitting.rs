@@ -106,6 +106,18 @@ pub fn fit(
     criterion: Criterion,
     options: FitOptions,
 ) -> Result<Fit, FitError> {
+    fit_until(problem, kind, criterion, options, &|| false)
+}
+
+/// [`fit`], asking `stop` before every iteration; [`FitError::Stopped`]
+/// when it says so.
+pub fn fit_until(
+    problem: &Problem,
+    kind: ModelKind,
+    criterion: Criterion,
+    options: FitOptions,
+    stop: &dyn Fn() -> bool,
+) -> Result<Fit, FitError> {
     if criterion == Criterion::Lobe && problem.scans.is_empty() {
         return Err(FitError::NoScans);
     }
@@ -115,14 +127,17 @@ pub fn fit(
     let short = LmOptions { max_iterations: options.start_iterations, ..options.lm };
     let mut best: Option<LmResult> = None;
     for start in &starts {
-        if let Some(r) = minimise(&f, &start.pack(kind, bands), short)
+        if let Some(r) = minimise(&f, &start.pack(kind, bands), short, stop)
             && best.as_ref().is_none_or(|b| r.cost < b.cost)
         {
             best = Some(r);
         }
     }
     let best = best.ok_or(FitError::NoStart)?;
-    let result = minimise(&f, &best.x, options.lm).ok_or(FitError::NoStart)?;
+    let result = minimise(&f, &best.x, options.lm, stop).ok_or(FitError::NoStart)?;
+    if stop() {
+        return Err(FitError::Stopped);
+    }
     report(problem, kind, criterion, &result)
 }
 

@@ -14,8 +14,8 @@ use nalgebra::{DMatrix, DVector};
 pub struct LmOptions {
     /// Jacobian evaluations at most.
     pub max_iterations: usize,
-    /// Stop when an accepted step lowers the cost by less than this
-    /// fraction.
+    /// Stop when [`STALLED_STEPS`] accepted steps in a row each lower the
+    /// cost by less than this fraction.
     pub relative_tolerance: f64,
     /// Central-difference step in the (unconstrained) parameters.
     pub step: f64,
@@ -42,6 +42,11 @@ pub struct LmResult {
     pub iterations: usize,
 }
 
+/// Accepted steps in a row with a gain below the tolerance before stopping
+/// (a single small gain is common while the damping is still large in a
+/// narrow valley).
+pub const STALLED_STEPS: usize = 4;
+
 fn cost_of(r: &[f64]) -> f64 {
     r.iter().map(|v| v * v).sum()
 }
@@ -65,7 +70,14 @@ fn jacobian(f: &dyn Fn(&[f64]) -> Option<Vec<f64>>, x: &[f64], m: usize, h: f64)
 
 /// Minimises `|f(x)|^2` from `x0`. `f` returns `None` where `x` is not
 /// admissible (such steps are refused). Returns `None` if `f(x0)` is not.
-pub fn minimise(f: &dyn Fn(&[f64]) -> Option<Vec<f64>>, x0: &[f64], options: LmOptions) -> Option<LmResult> {
+/// `stop` is asked before every iteration; when it says so, the best point
+/// so far is returned.
+pub fn minimise(
+    f: &dyn Fn(&[f64]) -> Option<Vec<f64>>,
+    x0: &[f64],
+    options: LmOptions,
+    stop: &dyn Fn() -> bool,
+) -> Option<LmResult> {
     let n = x0.len();
     let mut x = x0.to_vec();
     let mut r = f(&x)?;
@@ -73,7 +85,8 @@ pub fn minimise(f: &dyn Fn(&[f64]) -> Option<Vec<f64>>, x0: &[f64], options: LmO
     let mut cost = cost_of(&r);
     let mut lambda = 1e-3;
     let mut iterations = 0;
-    while iterations < options.max_iterations && cost > 0.0 {
+    let mut stalled = 0;
+    while iterations < options.max_iterations && cost > 0.0 && !stop() {
         iterations += 1;
         let Some(j) = jacobian(f, &x, m, options.step) else { break };
         let normal = j.transpose() * &j;
@@ -102,7 +115,8 @@ pub fn minimise(f: &dyn Fn(&[f64]) -> Option<Vec<f64>>, x0: &[f64], options: LmO
         let gain = (cost - new_cost) / cost;
         (x, r, cost) = (trial, rt, new_cost);
         lambda = (lambda / 3.0).max(1e-12);
-        if gain < options.relative_tolerance {
+        stalled = if gain < options.relative_tolerance { stalled + 1 } else { 0 };
+        if stalled >= STALLED_STEPS {
             break;
         }
     }
@@ -147,7 +161,7 @@ mod tests {
     #[test]
     fn finds_the_rosenbrock_minimum() {
         let f = |x: &[f64]| Some(vec![10.0 * (x[1] - x[0] * x[0]), 1.0 - x[0]]);
-        let r = minimise(&f, &[-1.2, 1.0], LmOptions::default()).unwrap();
+        let r = minimise(&f, &[-1.2, 1.0], LmOptions::default(), &|| false).unwrap();
         assert!((r.x[0] - 1.0).abs() < 1e-6 && (r.x[1] - 1.0).abs() < 1e-6, "{r:?}");
     }
 
@@ -164,7 +178,7 @@ mod tests {
             let y: Vec<f64> =
                 t.iter().map(|t| 2.0 * (-0.5 * t).exp() + 0.02 * (rng.random::<f64>() - 0.5)).collect();
             let f = |x: &[f64]| Some(t.iter().zip(&y).map(|(t, y)| x[0] * (-x[1] * t).exp() - y).collect());
-            let r = minimise(&f, &[1.0, 1.0], LmOptions::default()).unwrap();
+            let r = minimise(&f, &[1.0, 1.0], LmOptions::default(), &|| false).unwrap();
             rates.push(r.x[1]);
             predicted += covariance(&r).unwrap()[(1, 1)].sqrt() / 40.0;
         }

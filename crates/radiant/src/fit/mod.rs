@@ -27,7 +27,7 @@ mod tests;
 
 pub use albedo::{EnergyCheck, HemisphereEntry, directional_albedo, energy_check, reflectance_hemisphere};
 pub use data::{BrdfSample, Measurements, parse_csv};
-pub use fitting::{Fit, FitOptions, fit, flatten};
+pub use fitting::{Fit, FitOptions, fit, fit_until, flatten};
 pub use lm::LmOptions;
 pub use lobe::{LobeFeatures, Scan, features, find_scans, in_plane_directions};
 pub use merl::{MerlTable, read_merl, write_merl_bytes};
@@ -52,6 +52,8 @@ pub enum FitError {
          and phi_o within 0.5 degrees of the plane of incidence"
     )]
     NoScans,
+    #[error("stopped before the fit converged")]
+    Stopped,
     #[error("no starting point gives a valid model")]
     NoStart,
     #[error("fitted model is invalid: {0}")]

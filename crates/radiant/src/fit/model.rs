@@ -5,7 +5,10 @@
 //! model is [`Ward`] with [`WardNormalisation::Ward1992`], Sandford-Robertson
 //! is [`SandfordRobertson`], so what is fitted is what renders.
 //!
-//! Bounds by reparametrisation with the logistic `s(x) = 1 / (1 + e^-x)`:
+//! Bounds by MINUIT's reparametrisation `s(x) = (1 + sin x) / 2` (James &
+//! Roos 1975, "MINUIT", Comput. Phys. Commun. 10): unlike a logistic map it
+//! does not flatten out near a bound, so a parameter driven to a bound by
+//! an early step can come back:
 //! - Ward, per band: `rho_d + rho_s = s(x_1)` (at most 1, as the material
 //!   requires) split by `s(x_2)`; `alpha = 0.005 + 0.995 s(x)`;
 //! - Sandford-Robertson, per band: `rho_d + epsilon = G(b) s(x_1)` (the
@@ -76,13 +79,14 @@ pub enum ParamValue {
     Bands(Vec<f64>),
 }
 
-fn logistic(x: f64) -> f64 {
-    1.0 / (1.0 + (-x).exp())
+/// `[0, 1]` from any real.
+fn bounded(x: f64) -> f64 {
+    0.5 * (1.0 + x.sin())
 }
 
-fn logit(p: f64) -> f64 {
-    let p = p.clamp(1e-9, 1.0 - 1e-9);
-    (p / (1.0 - p)).ln()
+/// The inverse of [`bounded`] on `[-pi/2, pi/2]`.
+fn unbounded(p: f64) -> f64 {
+    (2.0 * p.clamp(0.0, 1.0) - 1.0).asin()
 }
 
 fn band(c: Rgb, b: usize) -> f64 {
@@ -95,8 +99,8 @@ fn split(x: &[f64], bands: usize, scale: f64) -> (Rgb, Rgb) {
     let mut b = [0.0; 3];
     for k in 0..3 {
         let j = k.min(bands - 1);
-        let total = scale * INSIDE * logistic(x[2 * j]);
-        let share = logistic(x[2 * j + 1]);
+        let total = scale * INSIDE * bounded(x[2 * j]);
+        let share = bounded(x[2 * j + 1]);
         (a[k], b[k]) = (total * share, total * (1.0 - share));
     }
     (Rgb::from_array(a), Rgb::from_array(b))
@@ -106,8 +110,8 @@ fn unsplit(a: Rgb, b: Rgb, bands: usize, scale: f64) -> Vec<f64> {
     let mut x = Vec::with_capacity(2 * bands);
     for k in 0..bands {
         let total = band(a, k) + band(b, k);
-        x.push(logit(total / (scale * INSIDE)));
-        x.push(logit(if total > 0.0 { band(a, k) / total } else { 0.5 }));
+        x.push(unbounded(total / (scale * INSIDE)));
+        x.push(unbounded(if total > 0.0 { band(a, k) / total } else { 0.5 }));
     }
     x
 }
@@ -116,7 +120,7 @@ impl ModelParams {
     /// Unpacks unconstrained parameters.
     pub fn unpack(kind: ModelKind, bands: usize, x: &[f64]) -> ModelParams {
         let tail = &x[2 * bands..];
-        let alpha = |v: f64| (MIN_ALPHA + (1.0 - MIN_ALPHA) * logistic(v)).min(1.0);
+        let alpha = |v: f64| (MIN_ALPHA + (1.0 - MIN_ALPHA) * bounded(v)).min(1.0);
         match kind {
             ModelKind::Ward | ModelKind::WardAniso => {
                 let (rho_d, rho_s) = split(x, bands, 1.0);
@@ -125,13 +129,13 @@ impl ModelParams {
                 ModelParams::Ward { rho_d, rho_s, alpha_x, alpha_y }
             }
             ModelKind::SandfordRobertson => {
-                let b = MAX_B * logistic(tail[0]);
+                let b = MAX_B * bounded(tail[0]);
                 let (rho_d, epsilon) = split(x, bands, grazing_mean(b));
                 ModelParams::SandfordRobertson {
                     rho_d,
                     epsilon,
                     b,
-                    e: (MIN_E + (1.0 - MIN_E) * logistic(tail[1])).min(1.0),
+                    e: (MIN_E + (1.0 - MIN_E) * bounded(tail[1])).min(1.0),
                 }
             }
         }
@@ -140,7 +144,7 @@ impl ModelParams {
     /// The unconstrained parameters of `self` (inverse of [`Self::unpack`],
     /// values clamped into the bounds).
     pub fn pack(&self, kind: ModelKind, bands: usize) -> Vec<f64> {
-        let inner = |v: f64, lo: f64, hi: f64| logit((v - lo) / (hi - lo));
+        let inner = |v: f64, lo: f64, hi: f64| unbounded((v - lo) / (hi - lo));
         match *self {
             ModelParams::Ward { rho_d, rho_s, alpha_x, alpha_y } => {
                 let mut x = unsplit(rho_d, rho_s, bands, 1.0);

@@ -1,6 +1,7 @@
 //! Polar lobe plots: for several incidence angles, the measured in-plane
 //! scan (dots) against fitted models (curves), radius proportional to the
-//! BRDF (band mean, linear, each panel scaled to its largest value), angle
+//! BRDF (band mean, linear, each panel scaled to its largest measured value;
+//! model curves beyond it are clipped at the rim), angle
 //! from the normal (up; the specular side to the right, the light's side
 //! to the left with its direction drawn dashed). As SVG text (labelled) or
 //! an RGB raster (unlabelled, the same geometry) for PNG.
@@ -85,8 +86,7 @@ fn position(k: usize, angle: f64, value: f64, scale: f64) -> (f64, f64) {
 }
 
 fn scale_of(p: &Panel) -> f64 {
-    let values = p.data.iter().map(|d| d.1).chain(p.curves.iter().flat_map(|c| c.points.iter().map(|q| q.1)));
-    values.fold(0.0_f64, f64::max).max(1e-12)
+    p.data.iter().map(|d| d.1).fold(0.0_f64, f64::max).max(1e-12)
 }
 
 /// Line segments of the frame: surface, outer arc, normal, light direction.

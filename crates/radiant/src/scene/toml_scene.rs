@@ -549,6 +549,17 @@ fn emitter_desc(e: &Emitter, mesh: &Mesh) -> EmitterDesc {
     }
 }
 
+/// Material blocks `[materials.NAME]` for a scene file, e.g. to paste a
+/// fitted reflectance model into a scene (`radiant fit-brdf --material`).
+pub fn write_materials(materials: &[NamedMaterial]) -> String {
+    #[derive(Serialize)]
+    struct Blocks {
+        materials: BTreeMap<String, MaterialDesc>,
+    }
+    let blocks = Blocks { materials: materials.iter().map(|m| (m.name.clone(), material_desc(m))).collect() };
+    toml::to_string(&blocks).unwrap_or_else(|e| format!("# could not write the materials: {e}\n"))
+}
+
 /// The scene in this format: one `polygons` shape per surface (its patches,
 /// world space), every material and emitter. Numbers are written in their
 /// shortest round-trip form, so reading the text back gives the same scene.
