@@ -10,6 +10,7 @@ use radiant::fit::{
     Criterion, Fit, FitError, FitOptions, Measurements, ModelKind, ParamValue, Problem, Weighting, fit_until,
     parse_csv, plot, read_merl, reflectance_hemisphere,
 };
+use radiant::limits::Limits;
 use radiant::material::Material;
 use radiant::scene::NamedMaterial;
 use serde_json::{Map, Value, json};
@@ -89,7 +90,8 @@ pub struct Args {
     pub common: Common,
 }
 
-/// Largest data file read (a MERL table is 35 MB).
+/// Largest data file read (a MERL table is 35 MB), and at most the memory
+/// budget of [`radiant::io::input::read`].
 const MAX_FILE_BYTES: u64 = 256 << 20;
 
 fn validate(args: &Args) -> Result<()> {
@@ -134,26 +136,30 @@ fn is_merl(path: &Path, bytes: &[u8]) -> bool {
 
 fn load(args: &Args) -> Result<Measurements> {
     let path = &args.data;
-    let size =
-        std::fs::metadata(path).with_context(|| format!("cannot read {}", path.display())).input()?.len();
-    if size > MAX_FILE_BYTES {
-        return Err(bad_input_msg(format!(
-            "{}: {size} bytes, more than the {MAX_FILE_BYTES} read",
-            path.display()
-        )));
-    }
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display())).input()?;
+    let bytes = radiant::io::input::read_within(path, MAX_FILE_BYTES.min(Limits::default().memory_bytes))
+        .with_context(|| format!("cannot read {}", path.display()))
+        .input()?;
     if is_merl(path, &bytes) {
         return read_merl(&bytes, path, args.merl_step).input();
     }
     let text = std::str::from_utf8(&bytes).map_err(|e| {
-        bad_input_msg(format!(
-            "{}: not UTF-8 text (byte {}), nor a MERL table",
-            path.display(),
-            e.valid_up_to()
-        ))
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        bad_input_msg(format!("{}:{line}: not UTF-8 text, nor a MERL table", path.display()))
     })?;
     parse_csv(text, path).input()
+}
+
+/// Every output file the flags name (both fits' files with --criterion
+/// both), checked writable before any work.
+fn outputs(args: &Args) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = args.plot.iter().chain(&args.material).cloned().collect();
+    if let Some(h) = &args.hemisphere {
+        match args.criterion {
+            CriterionArg::Both => paths.extend(["rms", "lobe"].map(|s| suffixed(h, s))),
+            _ => paths.push(h.clone()),
+        }
+    }
+    paths
 }
 
 fn criteria(args: &Args) -> Vec<Criterion> {
@@ -185,6 +191,7 @@ fn short_name(c: Criterion) -> &'static str {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    crate::preflight::writable(outputs(&args).iter().map(|p| p.as_path()))?;
     let data = load(&args)?;
     let problem = Problem::new(&data);
     let kind = kind(args.model);
