@@ -152,3 +152,27 @@ fn bad_input_exits_2_naming_file_and_line() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(!dir.join("p.jpg").exists());
 }
+
+#[test]
+fn unreadable_data_and_unwritable_outputs_are_refused_before_the_fit() {
+    let dir = scratch("preflight");
+    let truth =
+        ModelParams::Ward { rho_d: Rgb::splat(0.3), rho_s: Rgb::splat(0.1), alpha_x: 0.15, alpha_y: 0.15 };
+    write_csv(&dir.join("d.csv"), &truth.material().unwrap(), 1);
+    // An output in a directory that does not exist: exit 2 naming it, and
+    // no other output written.
+    let out = radiant(&["fit-brdf", "d.csv", "--plot", "l.svg", "--material", "no/m.toml"], &dir);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("the directory no does not exist"), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("rms error"), "the fit ran: {}", stderr(&out));
+    assert!(!dir.join("l.svg").exists());
+    // A directory given as the data, and bytes that are not UTF-8 text.
+    let out = radiant(&["fit-brdf", "."], &dir);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("only regular files are read"), "{}", stderr(&out));
+    std::fs::write(dir.join("latin1.csv"), b"theta_i,phi_i,theta_o,phi_o,value\n0,0,0.1,0,0.3 \xb0\n")
+        .unwrap();
+    let out = radiant(&["fit-brdf", "latin1.csv"], &dir);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("latin1.csv:2: not UTF-8 text"), "{}", stderr(&out));
+}

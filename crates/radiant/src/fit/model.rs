@@ -205,6 +205,7 @@ impl ModelParams {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fit::flatten;
 
     #[test]
     fn pack_and_unpack_are_inverse_inside_the_bounds() {
@@ -244,31 +245,9 @@ mod tests {
             let x = p.pack(kind, bands);
             assert_eq!(x.len(), kind.dimension(bands));
             let q = ModelParams::unpack(kind, bands, &x);
-            let (a, b) = (format!("{p:?}"), format!("{q:?}"));
-            let close = match (p, q) {
-                (
-                    ModelParams::Ward { rho_d: a, rho_s: b, alpha_x: c, alpha_y: d },
-                    ModelParams::Ward { rho_d: e, rho_s: f, alpha_x: g, alpha_y: h },
-                ) => {
-                    (a - e).max_component().abs()
-                        + (b - f).max_component().abs()
-                        + (c - g).abs()
-                        + (d - h).abs()
-                        < 1e-9
-                }
-                (
-                    ModelParams::SandfordRobertson { rho_d: a, epsilon: b, b: c, e: d },
-                    ModelParams::SandfordRobertson { rho_d: e, epsilon: f, b: g, e: h },
-                ) => {
-                    (a - e).max_component().abs()
-                        + (b - f).max_component().abs()
-                        + (c - g).abs()
-                        + (d - h).abs()
-                        < 1e-9
-                }
-                _ => false,
-            };
-            assert!(close, "{a} vs {b}");
+            let (want, got) = (flatten(&p.named(kind, bands)), flatten(&q.named(kind, bands)));
+            let gap = want.iter().zip(&got).map(|(w, g)| (w - g).abs()).fold(0.0, f64::max);
+            assert!(gap < 1e-9, "{p:?} vs {q:?}");
             assert!(q.material().is_ok());
         }
     }

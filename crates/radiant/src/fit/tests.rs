@@ -99,8 +99,10 @@ fn fitted_models_conserve_energy() {
     // albedo at most 1; the check measures it.
     for kind in ModelKind::ALL {
         let (d, _) = data(kind, 0.03, 5);
-        let (f, _) = fitted(kind, Criterion::Lobe, &d);
-        assert!(f.energy.max_albedo <= 1.0 + 2e-3, "{kind:?}: {:?}", f.energy);
+        for criterion in [Criterion::PointWise(Weighting::Plain), Criterion::Lobe] {
+            let (f, _) = fitted(kind, criterion, &d);
+            assert!(f.energy.max_albedo <= 1.0 + 2e-3, "{kind:?} {criterion:?}: {:?}", f.energy);
+        }
     }
 }
 

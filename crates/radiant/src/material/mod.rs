@@ -70,6 +70,35 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+impl BsdfSample {
+    /// A sample of a mixture of the cosine distribution and a glossy lobe
+    /// (Ward's, Sandford-Robertson's): with probability `p_lobe` the lobe's
+    /// half vector `half_vector(u[1..])` reflected about `wo`, else a
+    /// cosine-distributed direction; weighted by `f cos(theta_i) / pdf` of
+    /// the mixture (`f` and `pdf` as functions of `wi`). `None` below the
+    /// surface or where the density vanishes.
+    pub(crate) fn glossy_mixture(
+        wo: Vec3,
+        u: [f64; 3],
+        p_lobe: f64,
+        half_vector: impl FnOnce([f64; 2]) -> Vec3,
+        f: impl FnOnce(Vec3) -> Rgb,
+        pdf: impl FnOnce(Vec3) -> f64,
+    ) -> Option<BsdfSample> {
+        let wi = if u[0] < p_lobe {
+            let h = half_vector([u[1], u[2]]);
+            2.0 * wo.dot(h) * h - wo
+        } else {
+            frame::cosine_hemisphere([u[1], u[2]])
+        };
+        let pdf = pdf(wi);
+        if wi.z <= 0.0 || pdf <= 0.0 || !pdf.is_finite() {
+            return None;
+        }
+        Some(BsdfSample { wi, weight: f(wi) * (wi.z / pdf), pdf, delta: false })
+    }
+}
+
 /// The split `rho_bd = rho_l + rho_h` (Chen, Rushmeier, Miller & Turner 1991, eq. 5) as the hemispherical
 /// reflectance (normal incidence) of each part.
 #[derive(Clone, Copy, Debug, PartialEq)]

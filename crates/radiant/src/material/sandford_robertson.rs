@@ -46,7 +46,6 @@
 //! from the Trowbridge-Reitz distribution (`tan^2 alpha = e^2 u / (1 - u)`)
 //! reflected about `w_o`.
 
-use super::frame::cosine_hemisphere;
 use super::{BsdfSample, MaterialError, Rgb};
 use crate::formfactor::rules::GaussRule;
 use crate::geom::Vec3;
@@ -218,19 +217,20 @@ impl SandfordRobertson {
         if wo.z <= 0.0 || (self.rho_d.is_black() && self.rho_s().is_black()) {
             return None;
         }
-        let wi = if u[0] < self.specular_probability() {
-            let tan2 = self.e * self.e * u[1] / (1.0 - u[1]);
-            let phi = 2.0 * PI * u[2];
-            let h = Vec3::new(tan2.sqrt() * phi.cos(), tan2.sqrt() * phi.sin(), 1.0).normalize();
-            2.0 * wo.dot(h) * h - wo
-        } else {
-            cosine_hemisphere([u[1], u[2]])
+        // Trowbridge-Reitz half vectors: tan^2 alpha = e^2 u / (1 - u).
+        let half_vector = |v: [f64; 2]| {
+            let tan = (self.e * self.e * v[0] / (1.0 - v[0])).sqrt();
+            let phi = 2.0 * PI * v[1];
+            Vec3::new(tan * phi.cos(), tan * phi.sin(), 1.0).normalize()
         };
-        let pdf = self.pdf(wo, wi);
-        if wi.z <= 0.0 || pdf <= 0.0 || !pdf.is_finite() {
-            return None;
-        }
-        Some(BsdfSample { wi, weight: self.eval(wo, wi) * (wi.z / pdf), pdf, delta: false })
+        BsdfSample::glossy_mixture(
+            wo,
+            u,
+            self.specular_probability(),
+            half_vector,
+            |wi| self.eval(wo, wi),
+            |wi| self.pdf(wo, wi),
+        )
     }
 }
 

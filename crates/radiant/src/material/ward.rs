@@ -22,7 +22,6 @@
 //!
 //! `f_r = rho_d / pi + f_s`; the local `x` axis is the `a_x` direction.
 
-use super::frame::cosine_hemisphere;
 use super::{BsdfSample, MaterialError, Rgb};
 use crate::geom::Vec3;
 use std::f64::consts::{FRAC_1_PI, PI};
@@ -140,16 +139,13 @@ impl Ward {
         if wo.z <= 0.0 || (self.rho_d.is_black() && self.rho_s.is_black()) {
             return None;
         }
-        let wi = if u[0] < self.specular_probability() {
-            let h = self.sample_half_vector([u[1], u[2]]);
-            2.0 * wo.dot(h) * h - wo
-        } else {
-            cosine_hemisphere([u[1], u[2]])
-        };
-        let pdf = self.pdf(wo, wi);
-        if wi.z <= 0.0 || pdf <= 0.0 || !pdf.is_finite() {
-            return None;
-        }
-        Some(BsdfSample { wi, weight: self.eval(wo, wi) * (wi.z / pdf), pdf, delta: false })
+        BsdfSample::glossy_mixture(
+            wo,
+            u,
+            self.specular_probability(),
+            |v| self.sample_half_vector(v),
+            |wi| self.eval(wo, wi),
+            |wi| self.pdf(wo, wi),
+        )
     }
 }
