@@ -176,3 +176,31 @@ fn unreadable_data_and_unwritable_outputs_are_refused_before_the_fit() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("latin1.csv:2: not UTF-8 text"), "{}", stderr(&out));
 }
+
+#[test]
+fn every_output_is_the_same_bytes_on_1_and_2_threads() {
+    let dir = scratch("threads");
+    let truth = ModelParams::SandfordRobertson {
+        rho_d: Rgb::new(0.2, 0.15, 0.1),
+        epsilon: Rgb::new(0.2, 0.25, 0.3),
+        b: 0.5,
+        e: 0.2,
+    };
+    write_csv(&dir.join("d.csv"), &truth.material().unwrap(), 3);
+    let files = ["l.svg", "m.toml", "h-rms.csv", "h-lobe.csv"];
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let args =
+            ["fit-brdf", "d.csv", "--model", "sandford-robertson", "--json", "-q", "--threads", threads];
+        let extra =
+            ["--plot", "l.svg", "--material", "m.toml", "--hemisphere", "h.csv", "--hemisphere-step", "15"];
+        let out = radiant(&[&args[..], &extra[..]].concat(), &dir);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let mut bytes = vec![out.stdout];
+        bytes.extend(files.map(|f| std::fs::read(dir.join(f)).unwrap()));
+        outputs.push(bytes);
+    }
+    for (k, name) in ["stdout"].iter().chain(&files).enumerate() {
+        assert!(outputs[0][k] == outputs[1][k], "{name} differs between 1 and 2 threads");
+    }
+}
