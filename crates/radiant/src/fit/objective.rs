@@ -102,11 +102,11 @@ impl<'a> Problem<'a> {
         let mut out = Vec::with_capacity(bands * model.len());
         for (s, m) in self.data.samples.iter().zip(&model) {
             let w = s.weight.sqrt();
-            for b in 0..bands {
+            for (fm, fd) in m[..bands].iter().zip(&s.value[..bands]) {
                 out.push(match weighting {
-                    Weighting::Plain => w * (m[b] - s.value[b]),
-                    Weighting::Cosine => w * s.wi.z * (m[b] - s.value[b]),
-                    Weighting::Log => w * ((m[b] + c).ln() - (s.value[b] + c).ln()),
+                    Weighting::Plain => w * (fm - fd),
+                    Weighting::Cosine => w * s.wi.z * (fm - fd),
+                    Weighting::Log => w * ((fm + c).ln() - (fd + c).ln()),
                 });
             }
         }

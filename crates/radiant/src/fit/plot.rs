@@ -89,8 +89,11 @@ fn scale_of(p: &Panel) -> f64 {
     p.data.iter().map(|d| d.1).fold(0.0_f64, f64::max).max(1e-12)
 }
 
+/// A line segment between two points of the picture (pixels).
+type Segment = [(f64, f64); 2];
+
 /// Line segments of the frame: surface, outer arc, normal, light direction.
-fn frame_segments(k: usize, theta_i: f64) -> (Vec<[(f64, f64); 2]>, [(f64, f64); 2]) {
+fn frame_segments(k: usize, theta_i: f64) -> (Vec<Segment>, Segment) {
     let mut lines = vec![[position(k, -FRAC_PI_2, 1.0, 1.0), position(k, FRAC_PI_2, 1.0, 1.0)]];
     lines.push([position(k, 0.0, 0.0, 1.0), position(k, 0.0, 1.0, 1.0)]);
     let arc: Vec<(f64, f64)> =

@@ -112,6 +112,10 @@ pub struct DirectionalSplit {
 
 /// A reflectance model.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "Sandford-Robertson carries its 64-node lobe normalisation table inline so that a material stays Copy"
+)]
 pub enum Material {
     Lambertian(Lambertian),
     Mirror(Mirror),
