@@ -1,15 +1,15 @@
-//! [`HemicubeEngine`]: rows of form factors by the hemi-cube, with the
-//! coherence variants of [`Coherence`].
+//! [`HemicubeEngine`]: rows of form factors by the hemi-cube, in any of
+//! the variants of [`Coherence`].
 //!
 //! One row: put the hemi-cube frame on the eye; take the candidate
-//! polygons (all of them, or those listed in grid cells in front of the
-//! eye), transform each once into the frame and back-face eliminate it
-//! (in parallel over fixed chunks of the candidate list, into a compact
+//! polygons (all of them, or with SC those listed in grid cells in front
+//! of the eye), transform each once into the frame and back-face eliminate
+//! it (in parallel over fixed chunks of the candidate list, into a compact
 //! array in list order); for each face, clear the buffers and draw the
-//! front candidates (with face culling only those not wholly outside one
-//! of the face's frustum planes); then sum delta factors over the item
-//! buffer ([`Coherence::None`], [`Coherence::Spatial`]) or the visible
-//! segments of the span buffer ([`Coherence::Pixel`], [`Coherence::Both`]).
+//! front candidates (with FC only those not wholly outside one of the
+//! face's frustum planes); then sum delta factors over the item buffer,
+//! per pixel or with PC by runs ([`sum`]), or over the visible segments of
+//! the span buffer with SB.
 //!
 //! The span buffer's five faces are independent (each has its own scan
 //! lines and scratch) and are drawn in parallel; each face records which
@@ -24,14 +24,10 @@
 //! lists have grown to the scene's size.
 //!
 //! [`Coherence`]: super::Coherence
-//! [`Coherence::None`]: super::Coherence::None
-//! [`Coherence::Spatial`]: super::Coherence::Spatial
-//! [`Coherence::Pixel`]: super::Coherence::Pixel
-//! [`Coherence::Both`]: super::Coherence::Both
 
 use super::clip::{FacePolygon, clip_to_frustum};
 use super::frame::{Face, HemicubeFrame, frustum_mask};
-use super::grid::{FrontCells, UniformGrid, auto_cells};
+use super::grid::{FrontCells, SpatialGrid, auto_cells};
 use super::raster::{DepthPlane, FaceTarget, ItemBuffer, ScreenPolygon};
 use super::spans::{FaceSpans, SpanBuffer};
 use super::{DeltaFormFactors, HemicubeError, HemicubeOptions, sum};
@@ -56,7 +52,7 @@ pub struct HemicubeEngine<'m> {
     mesh: &'m Mesh,
     options: HemicubeOptions,
     delta: DeltaFormFactors,
-    grid: Option<UniformGrid>,
+    grid: Option<SpatialGrid>,
     all: Vec<u32>,
     near: f64,
     tolerance: f64,
@@ -77,10 +73,7 @@ const SKIP_ALL: u16 = u16::MAX;
 /// Where the faces are drawn.
 #[derive(Clone, Debug)]
 enum Buffers {
-    /// Depth and item buffers ([`Coherence::None`], [`Coherence::Spatial`]).
-    ///
-    /// [`Coherence::None`]: super::Coherence::None
-    /// [`Coherence::Spatial`]: super::Coherence::Spatial
+    /// Depth and item buffers (without SB).
     Raster(ItemBuffer),
     /// Segment lists ([`super::spans`]), and the item buffer painted from
     /// them when asked for (reset every row).
@@ -108,9 +101,7 @@ pub struct HemicubeWorkspace {
     buffers: Buffers,
     front: FrontCells,
     generation: u32,
-    /// Per patch: generation at which it was last put in a candidate list,
-    /// and first drawn.
-    listed: Vec<u32>,
+    /// Per patch: generation (row) at which it was first drawn.
     drawn_at: Vec<u32>,
     /// The candidate ids of the row (grid cells in front of the eye).
     list: Vec<u32>,
@@ -130,7 +121,7 @@ pub struct HemicubeWorkspace {
 
 impl HemicubeWorkspace {
     /// The item buffer of the last row (ids per pixel, for inspection).
-    /// The pixel-coherent variants keep segment lists instead; for them
+    /// The span buffer (SB) keeps segment lists instead; for it
     /// the buffer is painted from the segments on the first call after a
     /// row (O(pixels), once), identical pixel for pixel to the depth
     /// buffer's ([`super::spans`]).
@@ -141,19 +132,20 @@ impl HemicubeWorkspace {
         }
     }
 
-    /// The stamp of a new row; the stamp arrays are reset before the
-    /// counter could wrap within a row (a row takes at most 6 stamps).
-    fn begin_row(&mut self) -> u32 {
-        if self.generation > u32::MAX - 8 {
-            self.generation = 0;
-            for stamps in [&mut self.listed, &mut self.drawn_at] {
-                stamps.fill(0);
-            }
-        }
-        self.next_generation()
+    /// The polygons the last row sent to the faces with spatial
+    /// coherence (those listed in grid cells in front of the eye, before
+    /// back-face elimination; ascending without SB); empty without SC.
+    pub fn candidates(&self) -> &[u32] {
+        &self.list
     }
 
-    fn next_generation(&mut self) -> u32 {
+    /// The stamp of a new row; the stamps are reset before the counter
+    /// wraps.
+    fn begin_row(&mut self) -> u32 {
+        if self.generation == u32::MAX {
+            self.generation = 0;
+            self.drawn_at.fill(0);
+        }
         self.generation += 1;
         self.generation
     }
@@ -176,7 +168,7 @@ impl<'m> HemicubeEngine<'m> {
             None => auto_cells(n),
         };
         let delta = DeltaFormFactors::new(options.resolution)?;
-        let grid = options.coherence.spatial().then(|| UniformGrid::new(mesh, cells));
+        let grid = options.coherence.spatial.then(|| SpatialGrid::new(mesh, cells));
         let diagonal = mesh.bounds().extent().length();
         Ok(HemicubeEngine {
             mesh,
@@ -201,7 +193,7 @@ impl<'m> HemicubeEngine<'m> {
 
     /// Grid cells per axis in use (`None` without spatial coherence).
     pub fn grid_cells(&self) -> Option<usize> {
-        self.grid.as_ref().map(UniformGrid::cells_per_axis)
+        self.grid.as_ref().map(SpatialGrid::cells_per_axis)
     }
 
     /// Row i into `visible`, and into `unoccluded` the factor of every
@@ -268,21 +260,11 @@ impl<'m> HemicubeEngine<'m> {
     }
 
     /// The ids of patches listed in cells in front of the eye, ascending
-    /// for the depth buffer (whose ties then resolve as in `None`); the
-    /// span buffer's result does not depend on the order.
-    fn collect(&self, grid: &UniformGrid, ws: &mut HemicubeWorkspace, list: &mut Vec<u32>) {
-        let stamp = ws.next_generation();
+    /// for the depth buffer (whose ties then resolve as in SW); the span
+    /// buffer's result does not depend on the order.
+    fn collect(&self, grid: &SpatialGrid, ws: &mut HemicubeWorkspace, list: &mut Vec<u32>) {
         list.clear();
-        for (k, &front) in ws.front.cells().iter().enumerate() {
-            if front {
-                for &j in grid.cell(k) {
-                    if ws.listed[j as usize] != stamp {
-                        ws.listed[j as usize] = stamp;
-                        list.push(j);
-                    }
-                }
-            }
-        }
+        grid.front_patches(&ws.front, list);
         if matches!(ws.buffers, Buffers::Raster(_)) {
             list.sort_unstable();
         }
@@ -297,7 +279,7 @@ impl<'m> HemicubeEngine<'m> {
         exclude: Option<usize>,
         ws: &mut HemicubeWorkspace,
     ) {
-        let cull = self.grid.is_some() && self.options.face_culling;
+        let cull = self.options.coherence.face_culling;
         ws.local.resize(ids.len(), LocalPolygon::default());
         ws.skip.resize(ids.len(), SKIP_ALL);
         let chunk = |((local, skip), ids): ((&mut [LocalPolygon], &mut [u16]), &[u32])| {
@@ -382,7 +364,7 @@ impl<'m> HemicubeEngine<'m> {
         drawn: &mut Vec<(u32, f64)>,
     ) {
         let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
-        let runs = matches!(target, Target::Spans(_));
+        let pixel = self.options.coherence.pixel;
         let bits = face.frustum_bits();
         drawn.clear();
         for (k, &skip) in candidates.skip.iter().enumerate() {
@@ -395,7 +377,7 @@ impl<'m> HemicubeEngine<'m> {
             let on_span = |start, end| {
                 hit = true;
                 if candidates.coverage {
-                    covered += sum::span(delta, cumulative, start, end, runs);
+                    covered += sum::span(delta, cumulative, start, end, pixel);
                 }
             };
             match &mut target {
@@ -453,15 +435,16 @@ impl<'m> HemicubeEngine<'m> {
         Some((screen, plane))
     }
 
-    /// Adds the face's delta factors into the workspace's visible sums.
+    /// Adds the face's delta factors into the workspace's visible sums:
+    /// per pixel, by runs (PC), or per segment (SB).
     fn sum_face(&self, face: Face, ws: &mut HemicubeWorkspace) {
+        let (delta, cumulative) = (self.delta.face(face), self.delta.cumulative(face));
+        let pixel = self.options.coherence.pixel;
+        let acc = &mut ws.visible;
         match &ws.buffers {
-            Buffers::Raster(buffer) => {
-                sum::per_pixel(buffer.items(face), self.delta.face(face), &mut ws.visible)
-            }
-            Buffers::Spans(spans, _) => {
-                sum::by_segments(spans, face, self.delta.cumulative(face), &mut ws.visible)
-            }
+            Buffers::Raster(buffer) if pixel => sum::runs(buffer.items(face), cumulative, |j, f| acc[j] += f),
+            Buffers::Raster(buffer) => sum::per_pixel(buffer.items(face), delta, |j, f| acc[j] += f),
+            Buffers::Spans(spans, _) => sum::by_segments(spans, face, (delta, cumulative), pixel, acc),
         }
     }
 
@@ -500,14 +483,13 @@ impl FormFactorEngine for HemicubeEngine<'_> {
     fn workspace(&self) -> HemicubeWorkspace {
         let (n, r) = (self.mesh.patches().len(), self.delta.resolution() as usize);
         HemicubeWorkspace {
-            buffers: if self.options.coherence.pixel() {
+            buffers: if self.options.coherence.span_buffer {
                 Buffers::Spans(SpanBuffer::new(r), OnceLock::new())
             } else {
                 Buffers::Raster(ItemBuffer::new(r))
             },
             front: FrontCells::default(),
             generation: 0,
-            listed: vec![0; n],
             drawn_at: vec![0; n],
             list: Vec::with_capacity(n),
             local: Vec::with_capacity(n),
