@@ -64,7 +64,7 @@ enum Command {
     FitBrdf(Box<fit_brdf::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
-    Bench(bench::Args),
+    Bench(Box<bench::Args>),
 }
 
 /// Options every subcommand shares.
@@ -139,7 +139,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
         Command::FitBrdf(args) => fit_brdf::run(*args),
-        Command::Bench(args) => bench::run(args),
+        Command::Bench(args) => bench::run(*args),
     }
 }
 
