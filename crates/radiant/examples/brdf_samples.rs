@@ -15,13 +15,16 @@ use radiant::geom::Vec3;
 use radiant::material::Rgb;
 use std::fmt::Write;
 
-fn brdf(kind: &str) -> Option<Box<dyn Fn(Vec3, Vec3) -> [f64; 3]>> {
-    let model = |p: ModelParams| -> Option<Box<dyn Fn(Vec3, Vec3) -> [f64; 3]>> {
+/// A BRDF `f(w_i, w_o)` per band (1/sr).
+type Brdf = Box<dyn Fn(Vec3, Vec3) -> [f64; 3]>;
+
+fn brdf(kind: &str) -> Option<Brdf> {
+    let model = |p: ModelParams| -> Option<Brdf> {
         eprintln!("{kind}: {p:?}");
         let m = p.material().ok()?;
         Some(Box::new(move |wi, wo| m.eval(wo, wi).to_array()))
     };
-    let microfacet = |m: ReferenceMicrofacet| -> Option<Box<dyn Fn(Vec3, Vec3) -> [f64; 3]>> {
+    let microfacet = |m: ReferenceMicrofacet| -> Option<Brdf> {
         eprintln!("{kind}: {m:?}");
         Some(Box::new(move |wi, wo| m.eval(wi, wo).to_array()))
     };
