@@ -24,6 +24,7 @@ mod lambertian;
 mod mirror;
 mod phong;
 mod rgb;
+mod sandford_robertson;
 mod spectrum;
 mod ward;
 
@@ -36,8 +37,9 @@ pub use lambertian::Lambertian;
 pub use mirror::Mirror;
 pub use phong::Phong;
 pub use rgb::Rgb;
+pub use sandford_robertson::{SandfordRobertson, grazing_mean};
 pub use spectrum::{SampledSpectrum, SpectrumError};
-pub use ward::Ward;
+pub use ward::{Ward, WardNormalisation};
 
 use crate::geom::Vec3;
 use thiserror::Error;
@@ -68,6 +70,35 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+impl BsdfSample {
+    /// A sample of a mixture of the cosine distribution and a glossy lobe
+    /// (Ward's, Sandford-Robertson's): with probability `p_lobe` the lobe's
+    /// half vector `half_vector(u[1..])` reflected about `wo`, else a
+    /// cosine-distributed direction; weighted by `f cos(theta_i) / pdf` of
+    /// the mixture (`f` and `pdf` as functions of `wi`). `None` below the
+    /// surface or where the density vanishes.
+    pub(crate) fn glossy_mixture(
+        wo: Vec3,
+        u: [f64; 3],
+        p_lobe: f64,
+        half_vector: impl FnOnce([f64; 2]) -> Vec3,
+        f: impl FnOnce(Vec3) -> Rgb,
+        pdf: impl FnOnce(Vec3) -> f64,
+    ) -> Option<BsdfSample> {
+        let wi = if u[0] < p_lobe {
+            let h = half_vector([u[1], u[2]]);
+            2.0 * wo.dot(h) * h - wo
+        } else {
+            frame::cosine_hemisphere([u[1], u[2]])
+        };
+        let pdf = pdf(wi);
+        if wi.z <= 0.0 || pdf <= 0.0 || !pdf.is_finite() {
+            return None;
+        }
+        Some(BsdfSample { wi, weight: f(wi) * (wi.z / pdf), pdf, delta: false })
+    }
+}
+
 /// The split `rho_bd = rho_l + rho_h` (Chen, Rushmeier, Miller & Turner 1991, eq. 5) as the hemispherical
 /// reflectance (normal incidence) of each part.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,12 +112,17 @@ pub struct DirectionalSplit {
 
 /// A reflectance model.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "Sandford-Robertson carries its 64-node lobe normalisation table inline so that a material stays Copy"
+)]
 pub enum Material {
     Lambertian(Lambertian),
     Mirror(Mirror),
     Dielectric(Dielectric),
     Phong(Phong),
     Ward(Ward),
+    SandfordRobertson(SandfordRobertson),
 }
 
 impl Material {
@@ -116,6 +152,7 @@ impl Material {
             Material::Lambertian(m) => m.eval(wo, wi),
             Material::Phong(m) => m.eval(wo, wi),
             Material::Ward(m) => m.eval(wo, wi),
+            Material::SandfordRobertson(m) => m.eval(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) => Rgb::BLACK,
         }
     }
@@ -127,6 +164,7 @@ impl Material {
             Material::Lambertian(m) => m.pdf(wo, wi),
             Material::Phong(m) => m.pdf(wo, wi),
             Material::Ward(m) => m.pdf(wo, wi),
+            Material::SandfordRobertson(m) => m.pdf(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) => 0.0,
         }
     }
@@ -139,6 +177,7 @@ impl Material {
             Material::Dielectric(m) => m.sample(wo, u[0]),
             Material::Phong(m) => m.sample(wo, u),
             Material::Ward(m) => m.sample(wo, u),
+            Material::SandfordRobertson(m) => m.sample(wo, u),
         }
     }
 
@@ -152,9 +191,9 @@ impl Material {
         matches!(self, Material::Dielectric(_))
     }
 
-    /// The `rho_l + rho_h` decomposition of Chen, Rushmeier, Miller & Turner 1991 (eq. 5). Diffuse
-    /// lobes are weakly
-    /// directional; glossy lobes (Phong, Ward), mirrors and dielectrics are
+    /// The `rho_l + rho_h` decomposition of Chen, Rushmeier, Miller & Turner
+    /// 1991 (eq. 5). Diffuse lobes are weakly directional; glossy lobes
+    /// (Phong, Ward, Sandford-Robertson), mirrors and dielectrics are
     /// strongly directional.
     pub fn split(&self) -> DirectionalSplit {
         let (weak, strong) = match self {
@@ -163,6 +202,7 @@ impl Material {
             Material::Dielectric(_) => (Rgb::BLACK, Rgb::WHITE),
             Material::Phong(m) => (m.kd(), m.ks()),
             Material::Ward(m) => (m.rho_d(), m.rho_s()),
+            Material::SandfordRobertson(m) => (m.diffuse_reflectance(1.0), m.specular_reflectance(1.0)),
         };
         DirectionalSplit { weak, strong }
     }

@@ -33,4 +33,4 @@ pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use pmm_rooms::{PMM_ROOMS, pmm_recipe, pmm_room};
 pub use recipe::{Part, Recipe, Shape, Spot};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};
+pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_materials, write_scene};
