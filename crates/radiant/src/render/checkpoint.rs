@@ -112,6 +112,10 @@ fn material_numbers(m: &Material) -> (&'static str, Vec<f64>) {
             let (ax, ay) = w.alpha();
             ("ward", [w.rho_d().to_array(), w.rho_s().to_array(), [ax, ay, 0.0]].concat())
         }
+        Material::SandfordRobertson(m) => (
+            "sandford-robertson",
+            [m.rho_d().to_array(), m.epsilon().to_array(), [m.b(), m.e(), 0.0]].concat(),
+        ),
     }
 }
 

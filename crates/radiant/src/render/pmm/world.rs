@@ -114,6 +114,12 @@ pub(crate) fn strong_part(m: &Material) -> Option<Material> {
             let (ax, ay) = w.alpha();
             Material::Ward(Ward::new(Rgb::BLACK, w.rho_s(), ax, ay).ok()?)
         }
+        // Its specular reflectance is 1 - rho_D - epsilon: moving rho_D into
+        // epsilon keeps the lobe and removes the diffuse part.
+        Material::SandfordRobertson(sr) => Material::SandfordRobertson(
+            crate::material::SandfordRobertson::new(Rgb::BLACK, sr.epsilon() + sr.rho_d(), sr.b(), sr.e())
+                .ok()?,
+        ),
     };
     (!m.split().strong.is_black()).then_some(part)
 }
