@@ -50,6 +50,10 @@ pub(crate) struct Walk {
 }
 
 /// How a path goes on after a vertex.
+// A `Material` by value (large since the Sandford-Robertson table): one
+// `Next` per path vertex lives on the stack; boxing it would allocate per
+// bounce in the hottest loop.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum Next {
     /// Sample `material` for the next direction and multiply the
     /// throughput by its weight times `scale` (a Russian-roulette or

@@ -38,6 +38,8 @@ use crate::render::{LightSet, RenderScene, Sampler};
 use std::f64::consts::PI;
 
 /// Eq. 11's choice at a vertex: the part and its probability.
+// A stack temporary per vertex (see `Next`): not boxed.
+#[allow(clippy::large_enum_variant)]
 enum Part {
     Weak(f64),
     Strong(Material, f64),
