@@ -7,6 +7,7 @@
 //! the file system.
 
 pub mod accel;
+pub mod animation;
 pub mod formfactor;
 pub mod geom;
 pub mod heat;

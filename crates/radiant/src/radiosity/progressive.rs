@@ -144,22 +144,22 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
         self.state.unshot[patch * bands..][..bands].iter_mut().for_each(|u| *u = 0.0);
         self.blocks.touch(patch);
         self.shooter.receiver_factors(scene, patch, &mut self.workspace, &mut self.received);
-        let elements = scene.elements().patches();
-        let patches = scene.patches().patches();
-        for (e, factor) in self.received.nonzeros() {
-            let owner = scene.patch_of(e);
-            let share = elements[e].area / patches[owner].area;
-            let rho = scene.reflectance(e);
-            for b in 0..bands {
-                let delta = rho[b] * shot[b] * factor;
-                self.state.radiosity[e * bands + b] += delta;
-                self.state.unshot[owner * bands + b] += delta * share;
-            }
-            self.blocks.touch(owner);
-        }
-        self.blocks.refresh(scene, &self.state);
+        deliver(scene, &mut self.state, &mut self.blocks, &shot, &mut self.received);
         self.state.shots += 1;
         shot
+    }
+
+    /// Adds to every element e the radiosity ρ_e X F_{e→p} that a shot of
+    /// X = `amount` (ΔB per band, W/m², either sign) delivers through the
+    /// receiver factors `received` (F_{e→p} of some patch p, as
+    /// [`Shooter::receiver_factors`] gives them), and its area-weighted
+    /// share to the unshot radiosity of e's patch. The shooting patch's
+    /// own unshot radiosity and the shot count are left alone: with a
+    /// negative amount and the factors of an earlier geometry this takes
+    /// back what a shot delivered there, with a positive amount and the
+    /// new factors it delivers it again (Chen 1990, incremental radiosity).
+    pub fn deliver(&mut self, amount: &[f64], received: &mut FormFactorRow) {
+        deliver(self.scene, &mut self.state, &mut self.blocks, amount, received);
     }
 
     /// Why to stop now, if the rule says so (checked before every shot).
@@ -215,6 +215,31 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
     pub fn display_radiosity(&self) -> Vec<f64> {
         self.state.display_radiosity(self.scene)
     }
+}
+
+/// [`ProgressiveRefinement::deliver`] on the parts of a solver.
+fn deliver(
+    scene: &RadiosityScene,
+    state: &mut ProgressiveState,
+    blocks: &mut UnshotBlocks,
+    amount: &[f64],
+    received: &mut FormFactorRow,
+) {
+    let bands = scene.bands();
+    let elements = scene.elements().patches();
+    let patches = scene.patches().patches();
+    for (e, factor) in received.nonzeros() {
+        let owner = scene.patch_of(e);
+        let share = elements[e].area / patches[owner].area;
+        let rho = scene.reflectance(e);
+        for b in 0..bands {
+            let delta = rho[b] * amount[b] * factor;
+            state.radiosity[e * bands + b] += delta;
+            state.unshot[owner * bands + b] += delta * share;
+        }
+        blocks.touch(owner);
+    }
+    blocks.refresh(scene, state);
 }
 
 impl ProgressiveState {

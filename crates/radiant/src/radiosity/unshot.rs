@@ -15,10 +15,16 @@ use super::{ProgressiveState, RadiosityScene};
 /// Patches per block.
 pub(super) const BLOCK: usize = 64;
 
-/// Unshot power of patch `p`, summed over bands (W).
+/// Unshot power of patch `p`, summed over bands (W): A_p Σ_b |ΔB_pb|.
+/// Unshot radiosity is negative where a progressive update took back more
+/// than a patch had received (Chen 1990); shooting it is as urgent as
+/// shooting positive radiosity, so the choice of shooter and the unshot
+/// fraction count its magnitude. For the non-negative values of a plain
+/// run this is the plain sum.
 pub(super) fn patch_power(scene: &RadiosityScene, state: &ProgressiveState, p: usize) -> f64 {
     let bands = scene.bands();
-    scene.patches().patches()[p].area * state.unshot[p * bands..][..bands].iter().sum::<f64>()
+    scene.patches().patches()[p].area
+        * state.unshot[p * bands..][..bands].iter().map(|u| u.abs()).sum::<f64>()
 }
 
 /// Σ A_p ΔB_p over all patches (W), by blocks.

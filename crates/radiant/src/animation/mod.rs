@@ -1,0 +1,22 @@
+//! Animated scenes and their progressive solutions (Rushmeier 1990's
+//! progress report: "progressive refinement solutions can also be generated
+//! for animated sequences"; temporal filtering lets each frame use a
+//! coarser spatial sampling).
+//!
+//! - [`track`], [`motion`]: keyframed transforms of surfaces, point and
+//!   spot lights and the camera;
+//! - [`pose`]: a scene and its radiosity system at a time;
+//! - [`update`], [`rows`]: each frame's solution from the previous one by
+//!   shooting only the change.
+
+pub mod motion;
+pub mod pose;
+pub mod rows;
+pub mod track;
+pub mod update;
+
+pub use motion::{Animation, Local, Motion, Target, Trs, TrsTracks};
+pub use pose::{AnimatedScene, PoseError, PosedSystem};
+pub use rows::{CachedShooter, RowCache};
+pub use track::{Interpolation, Track, TrackError};
+pub use update::{CachedSystem, UpdateReport, carry_over, changed_rows, emitted_power, shot_radiosity};
