@@ -17,10 +17,8 @@ use radiant::heat::{
     SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
-use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
 use std::io::Write;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 pub const EXAMPLES: &str = "Examples:
@@ -147,14 +145,21 @@ fn output_format(path: &Path) -> Result<Format> {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    crate::preflight::writable(args.output.iter().chain(&args.picture.image).map(|p| p.as_path()))?;
     let case = HeatCase::read(&args.case).input()?;
-    let mesh = scene::load_obj(&case.mesh.value, SurfaceMode::Groups)
-        .map_err(|e| bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line)))?;
+    let mesh_error = |e: &dyn std::fmt::Display| {
+        bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line))
+    };
+    let mesh_path =
+        radiant::io::input::resolve(Path::new(""), &case.mesh.value).map_err(|e| mesh_error(&e))?;
+    let mesh = scene::load_obj(&mesh_path, SurfaceMode::Groups).map_err(|e| mesh_error(&e))?;
     let mut problem = case.problem(&mesh).input()?;
     if args.require_closed {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };
     }
-    let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: None });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: None };
+    crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide")?;
+    let patches = mesh.subdivided(subdivision);
     if args.picture.image.is_some() {
         args.picture.camera(&patches)?;
     }
@@ -243,9 +248,10 @@ fn solve_with(problem: &HeatProblem, engine: &AnyEngine, args: &Args) -> Result<
     engine.visit(Solve(problem, args))
 }
 
-/// Runs the solver. Ctrl-C stops it after the current sweep or shot (the
-/// factor pass before the first sweep, and the dense cache matrix, run to
-/// their end first); the caller writes that iterate as a partial result.
+/// Runs the solver. Ctrl-C stops it after the current sweep or shot; the
+/// caller writes that iterate as a partial result (during the factor pass
+/// before the first sweep, or the dense cache matrix, which do not ask,
+/// Ctrl-C ends the program with nothing written: `progress`).
 fn solve_generic<E: FormFactorEngine>(
     problem: &HeatProblem,
     engine: &E,
@@ -253,10 +259,7 @@ fn solve_generic<E: FormFactorEngine>(
 ) -> Result<HeatSolution> {
     let bar = Bar::heat(engine.mesh().patches().len(), args.common.quiet);
     let counted = CountedRows::new(engine, &bar);
-    let mut observer = |p: &heat::Progress<'_>| match bar.iteration(p.iteration, p.residual) {
-        Flow::Stop => ControlFlow::Break(()),
-        Flow::Continue => ControlFlow::Continue(()),
-    };
+    let mut observer = |p: &heat::Progress<'_>| bar.iteration(p.iteration, p.residual);
     let solution = heat::solve(problem, &counted, &args.solve_options(), &mut observer);
     bar.finish();
     let solution = solution.map_err(|e| match e {
@@ -265,6 +268,7 @@ fn solve_generic<E: FormFactorEngine>(
         | SolveError::TooLargeForDirect { .. }
         | SolveError::NotClosed { .. }
         | SolveError::Undetermined
+        | SolveError::NotFinite(_)
         | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
         other => anyhow::Error::new(other),
     })?;

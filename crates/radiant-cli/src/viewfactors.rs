@@ -52,7 +52,7 @@ pub struct Args {
     pub no_face_culling: bool,
     /// K: with --method exact, the emitter is split into K x K cells for
     /// the occluded part's quadrature (4 reaches View3D's accuracy on the
-    /// seed's geometry 2); with --method hybrid, rows with partly occluded
+    /// hemi-cube paper's geometry 2); with --method hybrid, rows with partly occluded
     /// pairs re-estimate visibility from K x K sub-emitters (1 = never).
     #[arg(long, default_value_t = 2)]
     pub emitter_subdivide: u32,
@@ -155,15 +155,21 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    if let Some(path) = &args.output {
+        MatrixFormat::from_path(path).input()?;
+    }
+    crate::preflight::writable(
+        args.output.iter().chain(&args.plot).chain(&args.write_mesh).map(|p| p.as_path()),
+    )?;
     let mesh = load_mesh(args.mesh.as_ref(), args.builtin.as_deref(), args.surfaces)?;
     mesh.validate().input()?;
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;
     }
-    if let Some(path) = &args.output {
-        MatrixFormat::from_path(path).input()?;
-    }
-    let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: args.max_area });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: args.max_area };
+    crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide/--max-area")?;
+    crate::preflight::dense_matrix(mesh.surfaces().len())?;
+    let patches = mesh.subdivided(subdivision);
     let engine = AnyEngine::new(&patches, &args.method_options())?;
     let start = Instant::now();
     let bar = Bar::new(patches.patches().len(), "patch rows", args.common.quiet);

@@ -17,7 +17,7 @@ use super::result::{HeatSolution, Method, NodeResult, Termination};
 use super::shooting::shoot;
 use super::temperature::{FluxSplit, flux_temperature};
 use crate::formfactor::FormFactorEngine;
-use std::ops::ControlFlow;
+use crate::progress::Flow;
 use std::time::Instant;
 use thiserror::Error;
 
@@ -146,13 +146,13 @@ impl NodeSetup<'_> {
 }
 
 /// Solves `problem` with the rows of `engine`, calling `observer` after
-/// every sweep or shot; the observer returns `ControlFlow::Break(())` to
+/// every sweep or shot; the observer returns `Flow::Stop` to
 /// stop early (the solution then says [`Termination::Stopped`]).
 pub fn solve<E: FormFactorEngine>(
     problem: &HeatProblem,
     engine: &E,
     options: &SolveOptions,
-    observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+    observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
 ) -> Result<HeatSolution, SolveError> {
     let start = Instant::now();
     problem.validate(engine.mesh())?;
@@ -170,11 +170,23 @@ pub fn solve<E: FormFactorEngine>(
     }
     let open: Vec<f64> = factors.row_sums().iter().map(|s| (1.0 - s).max(0.0)).collect();
     let has_temperature = problem.surfaces.iter().any(|s| matches!(s.boundary, Boundary::Temperature(_)));
-    if !has_temperature && open.iter().zip(factors.areas()).all(|(o, a)| o * a <= 1e-12 * a) {
+    // Openings below the closure tolerance are the factors' closure error,
+    // not a way out: an all-flux enclosure is then closed, and ill-posed.
+    let closed = match problem.openings {
+        Openings::RequireClosed { tolerance } => tolerance,
+        _ => crate::heat::DEFAULT_CLOSURE_TOLERANCE,
+    };
+    if !has_temperature && open.iter().all(|o| *o <= closed) {
         return Err(SolveError::Undetermined);
     }
     let setup = NodeSetup { problem, surface_of: factors.surface_of().to_vec(), open };
     let mut solution = Banded { setup: &setup, factors: &factors, options }.run(observer)?;
+    let finite = |r: &crate::heat::NodeResult| {
+        [r.temperature, r.heat_flux, r.heat_rate, r.radiosity, r.irradiance].iter().all(|x| x.is_finite())
+    };
+    if let Some(bad) = solution.node_results.iter().find(|r| !finite(r)) {
+        return Err(SolveError::NotFinite(solution.surface_names[bad.surface as usize].clone()));
+    }
     solution.elapsed = start.elapsed();
     Ok(solution)
 }
@@ -220,10 +232,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         self.setup.problem.band_count()
     }
 
-    fn run(
-        &self,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
-    ) -> Result<HeatSolution, SolveError> {
+    fn run(&self, observer: &mut dyn FnMut(&Progress<'_>) -> Flow) -> Result<HeatSolution, SolveError> {
         let mut split = FluxSplit::initial(self.setup);
         let mut temperatures = self.setup_temperatures(&split);
         let mut iterations = 0;
@@ -266,7 +275,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         &self,
         split: &FluxSplit,
         outer: usize,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+        observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
     ) -> Result<BandSums, SolveError> {
         let n = self.setup.surface_of.len();
         let mut sums = BandSums {
@@ -296,7 +305,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         system: &GraySystem,
         band: usize,
         outer: usize,
-        observer: &mut dyn FnMut(&Progress<'_>) -> ControlFlow<()>,
+        observer: &mut dyn FnMut(&Progress<'_>) -> Flow,
     ) -> Result<GrayOutcome, SolveError> {
         let (method, band_count) = (self.options.method, self.band_count());
         let mut observe = |iteration: usize, residual: f64, state: &GrayState| {
