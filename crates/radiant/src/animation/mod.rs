@@ -4,19 +4,29 @@
 //! coarser spatial sampling).
 //!
 //! - [`track`], [`motion`]: keyframed transforms of surfaces, point and
-//!   spot lights and the camera;
+//!   spot lights and the camera; [`keys`]: their TOML format;
 //! - [`pose`]: a scene and its radiosity system at a time;
 //! - [`update`], [`rows`]: each frame's solution from the previous one by
-//!   shooting only the change.
+//!   shooting only the change; [`sequence`]: frames solved in turn;
+//! - [`filter`]: temporal filters of element radiosities or pixels;
+//! - [`slide`]: the `cornell-slide` built-in.
 
+pub mod filter;
+pub mod keys;
 pub mod motion;
 pub mod pose;
 pub mod rows;
+pub mod sequence;
+pub mod slide;
 pub mod track;
 pub mod update;
 
+pub use filter::{FilterKind, TemporalFilter};
+pub use keys::{load_animated_scene, parse_animated_scene};
 pub use motion::{Animation, Local, Motion, Target, Trs, TrsTracks};
 pub use pose::{AnimatedScene, PoseError, PosedSystem};
 pub use rows::{CachedShooter, RowCache};
+pub use sequence::{FrameReport, Sequence, SequenceError, SequenceOptions, Start};
+pub use slide::{BUILTIN_ANIMATIONS, builtin_animation, cornell_slide};
 pub use track::{Interpolation, Track, TrackError};
 pub use update::{CachedSystem, UpdateReport, carry_over, changed_rows, emitted_power, shot_radiosity};

@@ -199,4 +199,4 @@ impl CachedSystem {
 
 #[cfg(test)]
 #[path = "update_tests.rs"]
-mod tests;
+pub(crate) mod tests;

@@ -11,18 +11,10 @@ use crate::radiosity::{HemicubeShooter, StopReason, StopRule};
 use crate::scene::SurfaceMode;
 use glam::DVec3;
 
-/// Outward quads of the box [min, max].
+/// Adds the box [min, max] as surface `name`, faces outward.
 fn add_block(mesh: &mut Mesh, name: &str, min: Vec3, max: Vec3) {
-    let c = |x: usize, y: usize, z: usize| Vec3::new([min.x, max.x][x], [min.y, max.y][y], [min.z, max.z][z]);
     let s = mesh.add_surface(name);
-    for quad in [
-        [c(0, 0, 0), c(0, 1, 0), c(1, 1, 0), c(1, 0, 0)],
-        [c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)],
-        [c(0, 0, 0), c(0, 0, 1), c(0, 1, 1), c(0, 1, 0)],
-        [c(1, 0, 0), c(1, 1, 0), c(1, 1, 1), c(1, 0, 1)],
-        [c(0, 0, 0), c(1, 0, 0), c(1, 0, 1), c(0, 0, 1)],
-        [c(0, 1, 0), c(0, 1, 1), c(1, 1, 1), c(1, 1, 0)],
-    ] {
+    for quad in crate::scene::box_polygons(min, max) {
         mesh.add_polygon(s, &quad).unwrap();
     }
 }
@@ -30,7 +22,7 @@ fn add_block(mesh: &mut Mesh, name: &str, min: Vec3, max: Vec3) {
 /// The unit room (walls inward, the ceiling y = 1 emitting), a still
 /// block near +x and a block on the floor that slides 0.3 along +x over
 /// one second; grey ρ = 0.6 (two bands: 0.6 and 0.3).
-fn sliding() -> (PosedSystem, Animation) {
+pub(crate) fn sliding() -> (PosedSystem, Animation) {
     let mut mesh = crate::scene::cube(SurfaceMode::Groups);
     add_block(&mut mesh, "still", Vec3::new(0.75, 0.0, 0.4), Vec3::new(0.9, 0.3, 0.6));
     add_block(&mut mesh, "slider", Vec3::new(0.1, 0.0, 0.3), Vec3::new(0.3, 0.2, 0.5));
@@ -57,7 +49,7 @@ fn sliding() -> (PosedSystem, Animation) {
     (posed, animation)
 }
 
-fn options() -> HemicubeOptions {
+pub(crate) fn options() -> HemicubeOptions {
     HemicubeOptions { resolution: 40, ..HemicubeOptions::default() }
 }
 
@@ -95,7 +87,7 @@ fn updated(
 }
 
 /// Σ_e A_e Σ_b |x_eb - y_eb| (W).
-fn power_difference(system: &RadiosityScene, x: &[f64], y: &[f64]) -> f64 {
+pub(crate) fn power_difference(system: &RadiosityScene, x: &[f64], y: &[f64]) -> f64 {
     let bands = system.bands();
     let elements = system.elements().patches();
     (0..elements.len())
@@ -106,7 +98,7 @@ fn power_difference(system: &RadiosityScene, x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// Σ_p A_p Σ_b |ΔB_pb| (W).
-fn unshot_power(system: &RadiosityScene, state: &ProgressiveState) -> f64 {
+pub(crate) fn unshot_power(system: &RadiosityScene, state: &ProgressiveState) -> f64 {
     (0..system.patches().patches().len()).map(|p| state.unshot_power(system, p)).sum()
 }
 

@@ -29,4 +29,4 @@ pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};
+pub use toml_scene::{TomlSceneError, box_polygons, load_scene, parse_scene, write_scene};

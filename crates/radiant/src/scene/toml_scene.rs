@@ -155,6 +155,10 @@ struct SceneDesc {
     shape: Vec<Spanned<ShapeDesc>>,
     #[serde(default)]
     emitter: Vec<Spanned<EmitterDesc>>,
+    /// Keyframes, read by [`crate::animation::parse_animated_scene`]; the
+    /// scene itself is the rest pose, as loaded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    animation: Vec<toml::Table>,
 }
 
 /// Turns byte offsets into `file:line` errors.
@@ -287,9 +291,10 @@ fn transform(s: &ShapeDesc) -> Result<impl Fn(Vec3) -> Vec3 + use<>, String> {
     Ok(move |p: Vec3| rotation * (p * scale) + translate)
 }
 
-pub(super) fn box_polygons(min: Vec3, max: Vec3) -> Vec<Vec<Vec3>> {
+/// The six faces of the box [min, max], counter-clockwise seen from
+/// outside (fronts outward).
+pub fn box_polygons(min: Vec3, max: Vec3) -> Vec<Vec<Vec3>> {
     let c = |x: usize, y: usize, z: usize| Vec3::new([min.x, max.x][x], [min.y, max.y][y], [min.z, max.z][z]);
-    // Counter-clockwise seen from outside.
     vec![
         vec![c(0, 0, 0), c(0, 1, 0), c(1, 1, 0), c(1, 0, 0)],
         vec![c(0, 0, 1), c(1, 0, 1), c(1, 1, 1), c(0, 1, 1)],
@@ -562,6 +567,7 @@ pub fn write_scene(scene: &Scene) -> String {
         materials: scene.materials().iter().map(|m| (m.name.clone(), spanned(material_desc(m)))).collect(),
         shape,
         emitter: scene.emitters().iter().map(|e| spanned(emitter_desc(e, mesh))).collect(),
+        animation: Vec::new(),
     };
     toml::to_string(&desc).unwrap_or_else(|e| format!("# could not write the scene: {e}\n"))
 }
