@@ -19,6 +19,7 @@ macro_rules! eprintln {
     ($($arg:tt)*) => { $crate::failure::print_stderr(format_args!($($arg)*)) };
 }
 
+mod animate;
 mod bench;
 mod camera;
 mod engines;
@@ -57,6 +58,10 @@ enum Command {
     /// Renders a scene (default: the built-in Cornell box) to EXR and PNG.
     #[command(after_help = render::EXAMPLES)]
     Render(Box<render::Args>),
+    /// Solves and renders an animated scene frame by frame, each frame
+    /// from the previous one's solution (interruptible, resumable).
+    #[command(after_help = animate::EXAMPLES)]
+    Animate(Box<animate::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
     Bench(bench::Args),
@@ -114,6 +119,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
     let (common, served, scene) = match command {
         Command::Render(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
         Command::Radiosity(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
+        Command::Animate(a) => (&a.common, false, a.scene.as_ref()),
         Command::Viewfactors(a) => (&a.common, false, None),
         Command::Heat(a) => (&a.common, false, None),
         Command::Bench(a) => (&a.common, false, None),
@@ -132,6 +138,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Heat(args) => heat::run(*args),
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
+        Command::Animate(args) => animate::run(*args),
         Command::Bench(args) => bench::run(args),
     }
 }

@@ -2,7 +2,7 @@
 //! interruptible and resumable, with VTU/PLY/EXR/PNG outputs and a
 //! convergence log.
 
-mod output;
+pub(crate) mod output;
 
 use crate::Common;
 use crate::engines::gpu_error;

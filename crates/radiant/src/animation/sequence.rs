@@ -15,8 +15,8 @@ use super::update::{CachedSystem, UpdateReport, carry_over};
 use crate::formfactor::hemicube::{HemicubeError, HemicubeOptions};
 use crate::progress::Flow;
 use crate::radiosity::{
-    HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, ShotReport, StopReason,
-    StopRule,
+    HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, Shooter, ShotReport,
+    StopReason, StopRule,
 };
 use std::time::Instant;
 use thiserror::Error;

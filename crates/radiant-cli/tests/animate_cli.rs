@@ -1,0 +1,177 @@
+//! End-to-end runs of `radiant animate`: frames written, incremental
+//! frames cheaper than frames from scratch, a resumed sequence giving the
+//! same files, filters, and bad input (exit code 2, nothing written).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn radiant(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_radiant")).args(args).current_dir(dir).output().unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("radiant-animate-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small, quick cornell-slide: 4 frames a quarter second apart.
+const SLIDE: &[&str] = &[
+    "animate",
+    "--builtin",
+    "cornell-slide",
+    "--threads",
+    "2",
+    "-r",
+    "32",
+    "--subdivide",
+    "2",
+    "--elements",
+    "1",
+    "--width",
+    "32",
+    "--height",
+    "32",
+    "--fps",
+    "4",
+];
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn frames_are_written_and_incremental_frames_cost_less_than_fresh_ones() {
+    let dir = scratch("frames");
+    std::fs::create_dir_all(dir.join("a")).unwrap();
+    std::fs::create_dir_all(dir.join("b")).unwrap();
+    let a = json(&radiant(&[SLIDE, &["--frames", "0..3", "-o", "a/%02d.png", "--json"]].concat(), &dir));
+    let b = json(&radiant(
+        &[SLIDE, &["--frames", "0..3", "-o", "b/%02d.png", "--json", "--from-scratch"]].concat(),
+        &dir,
+    ));
+    for k in 0..4 {
+        for d in ["a", "b"] {
+            assert!(dir.join(format!("{d}/{k:02}.png")).metadata().unwrap().len() > 100);
+        }
+    }
+    assert_eq!(a["frames_written"], 4);
+    let frames = a["per_frame"].as_array().unwrap();
+    assert!(frames[0]["reshot_patches"].is_null());
+    assert!(frames[1]["reshot_patches"].as_u64().unwrap() > 0);
+    let rows = |v: &serde_json::Value| -> u64 {
+        v["per_frame"].as_array().unwrap()[1..].iter().map(|f| f["rows_rasterised"].as_u64().unwrap()).sum()
+    };
+    assert!(rows(&a) < rows(&b), "incremental {} rows, from scratch {}", rows(&a), rows(&b));
+    for f in a["per_frame"].as_array().unwrap().iter().chain(b["per_frame"].as_array().unwrap()) {
+        assert!(f["unshot_fraction"].as_f64().unwrap() <= 0.01, "{f}");
+    }
+    // Frame 0 is a solve from scratch either way: the same image.
+    assert_eq!(std::fs::read(dir.join("a/00.png")).unwrap(), std::fs::read(dir.join("b/00.png")).unwrap());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_resumed_sequence_writes_the_same_frames() {
+    let dir = scratch("resume");
+    for d in ["whole", "parts"] {
+        std::fs::create_dir_all(dir.join(d)).unwrap();
+    }
+    let whole = radiant(&[SLIDE, &["--frames", "0..3", "-o", "whole/%d.exr", "-q"]].concat(), &dir);
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    let first = radiant(&[SLIDE, &["--frames", "0..1", "-o", "parts/%d.exr", "-q"]].concat(), &dir);
+    assert!(first.status.success(), "{}", stderr(&first));
+    assert!(!dir.join("parts/2.exr").exists());
+    let rest =
+        radiant(&[SLIDE, &["--frames", "0..3", "-o", "parts/%d.exr", "-q", "--resume"]].concat(), &dir);
+    assert!(rest.status.success(), "{}", stderr(&rest));
+    for k in 0..4 {
+        let (x, y) = (dir.join(format!("whole/{k}.exr")), dir.join(format!("parts/{k}.exr")));
+        assert_eq!(std::fs::read(x).unwrap(), std::fs::read(y).unwrap(), "frame {k}");
+    }
+    // Other options (here R = 48) do not resume this checkpoint.
+    let finer: Vec<&str> = SLIDE.iter().map(|a| if *a == "32" { "48" } else { a }).collect();
+    let other =
+        radiant(&[&finer[..], &["--frames", "0..5", "-o", "parts/%d.exr", "-q", "--resume"]].concat(), &dir);
+    assert_eq!(other.status.code(), Some(2), "{}", stderr(&other));
+    assert!(stderr(&other).contains("animate.ckpt"), "{}", stderr(&other));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn filters_write_every_frame() {
+    let dir = scratch("filters");
+    for (k, filter) in
+        [["--filter", "box"], ["--filter", "gaussian"], ["--filter", "exponential"]].iter().enumerate()
+    {
+        for space in ["elements", "pixels"] {
+            let out = format!("{k}{space}%d.png");
+            let o = json(&radiant(
+                &[SLIDE, &["--frames", "0..3", "-o", &out, "--json", "--filter-space", space], filter]
+                    .concat(),
+                &dir,
+            ));
+            assert_eq!(o["frames_written"], 4, "{filter:?} {space}");
+            for f in 0..4 {
+                assert!(dir.join(format!("{k}{space}{f}.png")).exists(), "{filter:?} {space} frame {f}");
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_is_refused_before_any_work() {
+    let dir = scratch("bad");
+    let scene = dir.join("s.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\neye = [0, 0, -3]\ntarget = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n\n\
+         [materials.m]\ntype = \"diffuse\"\nreflectance = [0.5, 0.5, 0.5]\n\n\
+         [[shape]]\ntype = \"box\"\nname = \"b\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nmaterial = \"m\"\n\n\
+         [[animation]]\nsurfaces = [\"c\"]\ntimes = [0]\ntranslate = [[0, 0, 0]]\n",
+    )
+    .unwrap();
+    let cases: &[(&[&str], &str)] = &[
+        (&["animate", "s.toml", "-o", "f%d.png"], "s.toml:19:"),
+        (&["animate", "--builtin", "nope", "-o", "f%d.png"], "valid names: cornell-slide"),
+        (&["animate", "--builtin", "cornell-slide", "-o", "f.png"], "%d"),
+        (&["animate", "--builtin", "cornell-slide", "-o", "f%d.jpg"], ".png or .exr"),
+        (&["animate", "--builtin", "cornell-slide", "-o", "f%d.png", "--frames", "9..2"], "--frames"),
+        (&["animate", "--builtin", "cornell-slide", "-o", "f%d.png", "--fps", "0"], "--fps"),
+        (
+            &[
+                "animate",
+                "--builtin",
+                "cornell-slide",
+                "-o",
+                "f%d.png",
+                "--filter",
+                "gaussian",
+                "--filter-width",
+                "-1",
+            ],
+            "sigma",
+        ),
+        (
+            &["animate", "--builtin", "cornell-slide", "-o", "f%d.png", "--filter", "box", "--resume"],
+            "--resume",
+        ),
+        (&["animate", "--builtin", "cornell-slide", "-o", "no/dir/f%d.png"], "does not exist"),
+        (&["animate", "--builtin", "cornell-slide", "-o", "f%d.png", "--resume"], "animate.ckpt"),
+    ];
+    for (args, expected) in cases {
+        let o = radiant(args, &dir);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
+    }
+    let written: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(written, vec![std::ffi::OsString::from("s.toml")]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
