@@ -67,7 +67,8 @@ impl TrsTracks {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Local {
     Fixed(DAffine3),
-    Keyed(TrsTracks),
+    /// Boxed: tracks are large beside a fixed link.
+    Keyed(Box<TrsTracks>),
 }
 
 /// A chain of local transforms and the inverse of its rest value (module
@@ -85,7 +86,7 @@ impl Motion {
         Motion {
             chain: vec![
                 Local::Fixed(DAffine3::from_translation(pivot)),
-                Local::Keyed(tracks),
+                Local::Keyed(Box::new(tracks)),
                 Local::Fixed(DAffine3::from_translation(-pivot)),
             ],
             rest_inverse: DAffine3::IDENTITY,
@@ -200,7 +201,7 @@ mod tests {
         let child = DAffine3::from_translation(DVec3::new(2.0, 0.0, 0.0));
         let rest = child;
         let motion = Motion {
-            chain: vec![Local::Keyed(keyed_rotation()), Local::Fixed(child)],
+            chain: vec![Local::Keyed(Box::new(keyed_rotation())), Local::Fixed(child)],
             rest_inverse: rest.inverse(),
         };
         assert_relative_eq!(

@@ -172,7 +172,7 @@ impl<V: Keyed> Track<V> {
     /// The value at time `t` (s); the end values hold outside the keys.
     pub fn at(&self, t: f64) -> V {
         let last = self.times.len() - 1;
-        if !(t > self.times[0]) {
+        if t.is_nan() || t <= self.times[0] {
             return self.values[0];
         }
         if t >= self.times[last] {
