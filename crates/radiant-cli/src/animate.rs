@@ -271,9 +271,8 @@ pub fn run(args: Args) -> Result<()> {
     let options = SequenceOptions {
         hemicube: HemicubeOptions {
             resolution: args.resolution,
-            coherence: Coherence::Both,
+            coherence: Coherence::default(),
             grid_cells: None,
-            face_culling: true,
         },
         stop: StopRule { unshot_fraction: args.stop, max_shots: args.max_shots, max_seconds: args.time },
         start: if args.from_scratch { Start::FromScratch } else { Start::Incremental },

@@ -64,7 +64,7 @@ enum Command {
     Animate(Box<animate::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
-    Bench(bench::Args),
+    Bench(Box<bench::Args>),
 }
 
 /// Options every subcommand shares.
@@ -139,7 +139,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
         Command::Animate(args) => animate::run(*args),
-        Command::Bench(args) => bench::run(args),
+        Command::Bench(args) => bench::run(*args),
     }
 }
 

@@ -61,11 +61,11 @@ impl Lookup<'_> {
 /// reader would otherwise reinterpret.
 fn check_accessor_types(primitive: &gltf::Primitive) -> Result<(), String> {
     use gltf::accessor::{DataType, Dimensions};
-    if let Some(a) = primitive.get(&gltf::Semantic::Positions) {
-        if (a.dimensions(), a.data_type()) != (Dimensions::Vec3, DataType::F32) {
-            let found = format!("{:?} of {:?}", a.dimensions(), a.data_type());
-            return Err(format!("POSITION accessor {} is {found}; glTF requires Vec3 of F32", a.index()));
-        }
+    if let Some(a) = primitive.get(&gltf::Semantic::Positions)
+        && (a.dimensions(), a.data_type()) != (Dimensions::Vec3, DataType::F32)
+    {
+        let found = format!("{:?} of {:?}", a.dimensions(), a.data_type());
+        return Err(format!("POSITION accessor {} is {found}; glTF requires Vec3 of F32", a.index()));
     }
     if let Some(a) = primitive.indices() {
         let unsigned = matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32);
