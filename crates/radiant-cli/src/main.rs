@@ -24,6 +24,7 @@ mod bench;
 mod camera;
 mod engines;
 mod failure;
+mod fit_brdf;
 mod heat;
 mod preflight;
 mod progress;
@@ -62,6 +63,10 @@ enum Command {
     /// from the previous one's solution (interruptible, resumable).
     #[command(after_help = animate::EXAMPLES)]
     Animate(Box<animate::Args>),
+    /// Fits Ward's or Sandford-Robertson's BRDF to measured samples, point by
+    /// point and by lobe features.
+    #[command(after_help = fit_brdf::EXAMPLES)]
+    FitBrdf(Box<fit_brdf::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
     Bench(Box<bench::Args>),
@@ -122,6 +127,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
         Command::Animate(a) => (&a.common, false, a.scene.as_ref()),
         Command::Viewfactors(a) => (&a.common, false, None),
         Command::Heat(a) => (&a.common, false, None),
+        Command::FitBrdf(a) => (&a.common, false, None),
         Command::Bench(a) => (&a.common, false, None),
     };
     let scene_dir = || scene.and_then(|s| s.parent()).filter(|d| !d.as_os_str().is_empty());
@@ -139,6 +145,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
         Command::Animate(args) => animate::run(*args),
+        Command::FitBrdf(args) => fit_brdf::run(*args),
         Command::Bench(args) => bench::run(*args),
     }
 }

@@ -8,6 +8,7 @@
 
 pub mod accel;
 pub mod animation;
+pub mod fit;
 pub mod formfactor;
 pub mod geom;
 pub mod heat;
