@@ -21,10 +21,7 @@ macro_rules! eprintln {
 
 mod bench;
 mod camera;
-mod engines;
-mod failure;
 mod heat;
-mod preflight;
 mod progress;
 mod radiosity;
 mod render;
@@ -33,6 +30,7 @@ mod serve;
 mod viewfactors;
 
 use clap::{Parser, Subcommand};
+use radiant_cli::{engines, failure, preflight};
 
 /// Progressive radiant energy transfer: form factors, radiosity, radiation
 /// heat transfer and image synthesis.
