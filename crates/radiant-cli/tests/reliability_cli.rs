@@ -111,7 +111,8 @@ fn regression_row02_gltf_accessor_out_of_range() {
     let dir = scratch("row02");
     triangle_bin(&dir.join("m.bin"), 36);
     std::fs::write(dir.join("pos7.gltf"), gltf(7, "VEC3", "m.bin")).unwrap();
-    let message = "pos7.gltf: mesh 0 primitive 0: POSITION refers to accessor 7, but the file has 1 accessors";
+    let message =
+        "pos7.gltf: mesh 0 primitive 0: POSITION refers to accessor 7, but the file has 1 accessors";
     fails(&dir, &with(&["render", "pos7.gltf"], TINY), 2, message);
     std::fs::remove_dir_all(&dir).unwrap();
 }
