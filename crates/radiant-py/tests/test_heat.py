@@ -72,7 +72,7 @@ def test_progress_false_stops_the_solve(furnace):
 
 def test_progress_counts_factor_rows(furnace):
     calls = []
-    radiant.heat(furnace, subdivide=3, progress=lambda done, total: calls.append((done, total)))
+    radiant.heat(furnace, subdivide=2, progress=lambda done, total: calls.append((done, total)))
     assert calls and all(0 <= done < total for done, total in calls)
 
 

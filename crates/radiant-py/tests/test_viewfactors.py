@@ -171,3 +171,20 @@ def test_a_dense_matrix_that_would_not_fit_is_a_memory_error(monkeypatch):
     mesh = radiant.builtin_mesh("geometry2", surfaces="faces")
     with pytest.raises(MemoryError, match="more than the limit"):
         radiant.view_factors(mesh)
+
+
+def test_ctrl_c_stops_the_run_with_keyboard_interrupt():
+    import os
+    import signal
+
+    seen = []
+
+    def interrupt_once(done, total):
+        seen.append((done, total))
+        if len(seen) == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C in a terminal
+
+    with pytest.raises(KeyboardInterrupt):
+        radiant.view_factors(radiant.builtin_mesh("cube"), subdivide=12, progress=interrupt_once)
+    # Stopped early: the run did not reach its last row.
+    assert seen and seen[-1][0] < seen[-1][1] == 864
