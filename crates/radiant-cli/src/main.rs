@@ -22,11 +22,8 @@ macro_rules! eprintln {
 mod animate;
 mod bench;
 mod camera;
-mod engines;
-mod failure;
 mod fit_brdf;
 mod heat;
-mod preflight;
 mod progress;
 mod radiosity;
 mod render;
@@ -35,6 +32,7 @@ mod serve;
 mod viewfactors;
 
 use clap::{Parser, Subcommand};
+use radiant_cli::{engines, failure, preflight};
 
 /// Progressive radiant energy transfer: form factors, radiosity, radiation
 /// heat transfer and image synthesis.
