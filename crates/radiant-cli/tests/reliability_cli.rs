@@ -310,7 +310,10 @@ fn regression_row09_checkpoint_failure_keeps_the_run() {
             .spawn()
             .unwrap();
         wait_for(&dir.join("ck/run.ckpt"));
-        std::fs::remove_dir_all(dir.join("ck")).unwrap();
+        // Moved away in one step (a removal can race the writer's next
+        // temporary file), so every later checkpoint write fails.
+        std::fs::rename(dir.join("ck"), dir.join("ck.gone")).unwrap();
+        std::fs::remove_dir_all(dir.join("ck.gone")).ok();
         let out = child.wait_with_output().unwrap();
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
