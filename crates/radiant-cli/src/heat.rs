@@ -5,16 +5,17 @@ mod cache;
 mod image;
 
 use crate::Common;
-use crate::engines::{AnyEngine, CoherenceArg, EngineVisitor, Method as FfMethod, MethodOptions};
+use crate::engines::{
+    AnyEngine, Choice, CoherenceArg, EngineFlags, EngineVisitor, FlagNames, Method as FfMethod, MethodOptions,
+};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::{Bar, CountedRows};
 use anyhow::Result;
-use radiant::formfactor::hemicube::HemicubeOptions;
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::heat::{
-    self, DEFAULT_CLOSURE_TOLERANCE, HeatCase, HeatProblem, HeatSolution, Method, Nodes, Openings,
-    SolveError, SolveOptions, SurfaceRow,
+    self, CorrectionOutcome, DEFAULT_CLOSURE_TOLERANCE, HeatCase, HeatProblem, HeatSolution, Method, Nodes,
+    Openings, SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
 use radiant::progress::Flow;
@@ -53,22 +54,29 @@ pub struct Args {
     /// Splits every polygon into K x K patches and solves per patch (K > 1).
     #[arg(long, default_value_t = 1)]
     pub subdivide: u32,
-    /// Form-factor engine.
-    #[arg(long, value_enum, default_value_t = FfMethod::Hybrid)]
-    pub ff_method: FfMethod,
-    /// Hemi-cube resolution R.
-    #[arg(long, short = 'r', default_value_t = 150)]
-    pub resolution: u32,
-    #[arg(long, value_enum, default_value_t = CoherenceArg::Both)]
-    pub coherence: CoherenceArg,
-    /// Shooter subdivision for rows with partly occluded pairs (hybrid).
-    #[arg(long, default_value_t = 2)]
-    pub emitter_subdivide: u32,
-    /// Rays per patch for --ff-method raycast.
-    #[arg(long, default_value_t = 10_000)]
-    pub samples: u32,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Form-factor engine [default: auto: exact up to 2,000 patches, the
+    /// hemi-cube beyond].
+    #[arg(long, value_enum)]
+    pub ff_method: Option<FfMethod>,
+    /// Exact engine: each occluded pair refined to this fraction of its
+    /// unoccluded factor [default: 1e-3, View3D's default accuracy].
+    #[arg(long)]
+    pub ff_tolerance: Option<f64>,
+    /// Hemi-cube resolution R [default: 150].
+    #[arg(long, short = 'r')]
+    pub resolution: Option<u32>,
+    /// Hemi-cube coherence [default: both].
+    #[arg(long, value_enum)]
+    pub coherence: Option<CoherenceArg>,
+    /// Shooter subdivision for rows with partly occluded pairs (hybrid) [default: 2].
+    #[arg(long)]
+    pub emitter_subdivide: Option<u32>,
+    /// Rays per patch for --ff-method raycast [default: 10000].
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Seed of the ray-casting streams [default: 1].
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Iterations stop at this relative change.
     #[arg(long, default_value_t = 1e-10)]
     pub tolerance: f64,
@@ -87,17 +95,18 @@ pub struct Args {
     pub common: Common,
 }
 
+const FLAG_NAMES: FlagNames = FlagNames { method: "--ff-method", tolerance: "--ff-tolerance" };
+
 impl Args {
-    fn method_options(&self) -> MethodOptions {
-        MethodOptions {
+    fn flags(&self) -> EngineFlags {
+        EngineFlags {
             method: self.ff_method,
-            hemicube: HemicubeOptions {
-                resolution: self.resolution,
-                coherence: self.coherence.into(),
-                grid_cells: None,
-                face_culling: true,
-            },
-            emitter_subdivision: self.emitter_subdivide,
+            tolerance: self.ff_tolerance,
+            resolution: self.resolution,
+            coherence: self.coherence,
+            grid: None,
+            no_face_culling: false,
+            emitter_subdivide: self.emitter_subdivide,
             samples: self.samples,
             seed: self.seed,
         }
@@ -158,7 +167,10 @@ pub fn run(args: Args) -> Result<()> {
     if args.picture.image.is_some() {
         args.picture.camera(&patches)?;
     }
-    let options = args.method_options();
+    let (options, choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
+    if !args.common.quiet {
+        eprintln!("{}", choice.reason);
+    }
     let (solution, cache_note) = match &args.cache {
         Some(dir) => solve_cached(&problem, &patches, &options, &args, dir)?,
         None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &args)?, None),
@@ -176,7 +188,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    Summary::new(&solution, &args, cache_note, picture).print(
+    Summary::new(&solution, &args, &choice, cache_note, picture).print(
         &solution,
         args.common.json,
         args.common.quiet,
@@ -264,6 +276,7 @@ fn solve_generic<E: FormFactorEngine>(
         | SolveError::Options(_)
         | SolveError::TooLargeForDirect { .. }
         | SolveError::NotClosed { .. }
+        | SolveError::NotFinite(_)
         | SolveError::Undetermined
         | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
         other => anyhow::Error::new(other),
@@ -317,23 +330,94 @@ struct Summary {
     surfaces: usize,
     nodes: usize,
     method: String,
+    /// The form-factor engine and why it was chosen.
+    form_factors: String,
     iterations: usize,
     temperature_iterations: usize,
     termination: String,
     /// (Σ Q_i - Q_open) / (Σ |Q_i| + |Q_open|).
     energy_residual: f64,
     open_heat_rate: f64,
+    /// max |1 - Σ_j F_ij| of the raw patch rows.
     closure_max_deviation: f64,
+    correction: CorrectionSummary,
     seconds: f64,
     cache: Option<String>,
     output: Option<String>,
     image: Option<image::ImageReport>,
 }
 
+/// The factor correction as reported.
+#[derive(serde::Serialize)]
+struct CorrectionSummary {
+    /// The geometry is a closed enclosure.
+    closed: bool,
+    /// "applied", "open", "rows recomputed" or "failed: ...".
+    outcome: String,
+    /// max and area-weighted mean |1 - Σ_j F_ij| of the raw node rows.
+    closure_before: f64,
+    closure_mean_before: f64,
+    reciprocity_before: f64,
+    max_change: Option<f64>,
+    /// W the raw matrix would have left unbalanced at the solution.
+    raw_imbalance: f64,
+    /// raw_imbalance over the largest |Q_i|.
+    raw_imbalance_relative: f64,
+}
+
+impl CorrectionSummary {
+    fn new(s: &HeatSolution) -> CorrectionSummary {
+        let c = &s.correction;
+        let largest = s.surface_rows().iter().map(|r| r.heat_rate.abs()).fold(0.0, f64::max);
+        let (outcome, max_change) = match &c.outcome {
+            CorrectionOutcome::Applied { max_change } => ("applied".to_string(), Some(*max_change)),
+            CorrectionOutcome::Open => ("open".to_string(), None),
+            CorrectionOutcome::RowsRecomputed => ("rows recomputed".to_string(), None),
+            CorrectionOutcome::Failed(why) => (format!("failed: {why}"), None),
+            CorrectionOutcome::Pending => ("pending".to_string(), None),
+        };
+        CorrectionSummary {
+            closed: c.closed,
+            outcome,
+            closure_before: c.closure_before,
+            closure_mean_before: c.closure_mean_before,
+            reciprocity_before: c.reciprocity_before,
+            max_change,
+            raw_imbalance: c.raw_imbalance,
+            raw_imbalance_relative: if largest > 0.0 { c.raw_imbalance.abs() / largest } else { 0.0 },
+        }
+    }
+
+    /// The lines the report prints, with a warning above 1 % closure error.
+    fn print(&self) {
+        if !self.closed {
+            return;
+        }
+        let raw = format!(
+            "the raw factors miss closure by up to {:.2e} (area-weighted {:.2e}); reciprocity {:.2e}",
+            self.closure_before, self.closure_mean_before, self.reciprocity_before
+        );
+        match (self.outcome.as_str(), self.max_change) {
+            ("applied", Some(change)) => eprintln!(
+                "closed enclosure: {raw}; corrected by the least change (max |ΔF| = {change:.2e}) so the heat rates balance; uncorrected they would be off by {:.3e} W ({:.2e} of the largest heat rate)",
+                self.raw_imbalance, self.raw_imbalance_relative
+            ),
+            (outcome, _) => eprintln!("closed enclosure: {raw}; not corrected ({outcome})"),
+        }
+        if self.closure_before > 0.01 {
+            eprintln!(
+                "WARNING: the view factors miss closure by {:.1} % in some row: the heat rates are only as good as that; refine the method (--ff-tolerance, --resolution) or the mesh",
+                100.0 * self.closure_before
+            );
+        }
+    }
+}
+
 impl Summary {
     fn new(
         s: &HeatSolution,
         args: &Args,
+        choice: &Choice,
         cache: Option<String>,
         image: Option<image::ImageReport>,
     ) -> Summary {
@@ -341,12 +425,14 @@ impl Summary {
             surfaces: s.surface_names.len(),
             nodes: s.node_results.len(),
             method: format!("{:?}", s.method),
+            form_factors: choice.reason.clone(),
             iterations: s.iterations,
             temperature_iterations: s.temperature_iterations,
             termination: format!("{:?}", s.termination),
             energy_residual: s.energy_residual,
             open_heat_rate: s.open_heat_rate,
             closure_max_deviation: s.closure.max_deviation,
+            correction: CorrectionSummary::new(s),
             seconds: s.elapsed.as_secs_f64(),
             cache,
             output: args.output.as_ref().map(|p| p.display().to_string()),
@@ -368,17 +454,16 @@ impl Summary {
                 r.surface, r.temperature, r.heat_flux, r.heat_rate
             );
         }
+        let open = if self.correction.closed {
+            String::new()
+        } else {
+            format!(", open {:.3e} W", self.open_heat_rate)
+        };
         eprintln!(
-            "{} nodes, {}: {} iterations ({}), energy residual {:.3e}, open {:.3e} W, closure {:.2e}, {:.3} s",
-            self.nodes,
-            self.method,
-            self.iterations,
-            self.termination,
-            self.energy_residual,
-            self.open_heat_rate,
-            self.closure_max_deviation,
-            self.seconds
+            "{} nodes, {}: {} iterations ({}), energy residual {:.3e}{open}, {:.3} s",
+            self.nodes, self.method, self.iterations, self.termination, self.energy_residual, self.seconds
         );
+        self.correction.print();
         if let Some(note) = &self.cache {
             eprintln!("{note}");
         }

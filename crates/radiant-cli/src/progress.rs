@@ -124,6 +124,21 @@ impl<E: FormFactorEngine> FormFactorEngine for CountedRows<'_, E> {
 
     fn row(&self, shooter: usize, workspace: &mut E::Workspace, row: &mut FormFactorRow) {
         self.engine.row(shooter, workspace, row);
+        self.count();
+    }
+
+    fn reciprocal(&self) -> bool {
+        self.engine.reciprocal()
+    }
+
+    fn upper_row(&self, shooter: usize, workspace: &mut E::Workspace, row: &mut FormFactorRow) {
+        self.engine.upper_row(shooter, workspace, row);
+        self.count();
+    }
+}
+
+impl<E: FormFactorEngine> CountedRows<'_, E> {
+    fn count(&self) {
         let done = self.rows.fetch_add(1, Ordering::Relaxed) + 1;
         let n = self.engine.mesh().patches().len().max(1) as u64;
         self.bar.bar.set_position(done % n);

@@ -1,18 +1,19 @@
 //! `radiant viewfactors`: the view-factor matrix of a mesh.
 
 use crate::Common;
-use crate::engines::{AnyEngine, CoherenceArg, Method, MethodOptions};
+use crate::engines::{self, AnyEngine, CoherenceArg, EngineFlags, FlagNames, Method};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::Bar;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
-use radiant::formfactor::hemicube::HemicubeOptions;
-use radiant::formfactor::{self, MatrixStats};
+use radiant::formfactor::{self, MatrixStats, SurfaceMatrix};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::io::{MatrixFormat, MatrixOptions, plot};
 use radiant::scene::{self, SurfaceMode};
 use std::path::PathBuf;
 use std::time::Instant;
+
+mod stream;
 
 pub const EXAMPLES: &str = "Examples:
   radiant viewfactors --builtin geometry1
@@ -37,25 +38,31 @@ pub struct Args {
     /// A built-in geometry: geometry1, geometry2, cube, ...
     #[arg(long, conflicts_with = "mesh")]
     pub builtin: Option<String>,
-    #[arg(long, value_enum, default_value_t = Method::Exact)]
-    pub method: Method,
-    /// Hemi-cube resolution R: top face R x R pixels, side faces R x R/2.
-    #[arg(long, short = 'r', default_value_t = 150)]
-    pub resolution: u32,
-    #[arg(long, value_enum, default_value_t = CoherenceArg::Both)]
-    pub coherence: CoherenceArg,
+    /// Form-factor method [default: auto: exact up to 2,000 patches, the
+    /// hemi-cube beyond, with its accuracy checked on sampled rows].
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// Exact method: each occluded pair's hidden part is refined until its
+    /// estimated error is at most this fraction of its unoccluded factor
+    /// [default: 1e-3, View3D's default accuracy on the seed's geometries].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Hemi-cube resolution R: top face R x R pixels, side faces R x R/2 [default: 150].
+    #[arg(long, short = 'r')]
+    pub resolution: Option<u32>,
+    /// Hemi-cube coherence [default: both].
+    #[arg(long, value_enum)]
+    pub coherence: Option<CoherenceArg>,
     /// Spatial grid cells per axis (default: chosen from the patch count).
     #[arg(long)]
     pub grid: Option<u32>,
     /// Skip the per-face frustum culling of grid cells.
     #[arg(long)]
     pub no_face_culling: bool,
-    /// K: with --method exact, the emitter is split into K x K cells for
-    /// the occluded part's quadrature (4 reaches View3D's accuracy on the
-    /// seed's geometry 2); with --method hybrid, rows with partly occluded
-    /// pairs re-estimate visibility from K x K sub-emitters (1 = never).
-    #[arg(long, default_value_t = 2)]
-    pub emitter_subdivide: u32,
+    /// K: with --method hybrid, rows with partly occluded pairs re-estimate
+    /// visibility from K x K sub-emitters (1 = never) [default: 2].
+    #[arg(long)]
+    pub emitter_subdivide: Option<u32>,
     #[arg(long, value_enum, default_value_t = SurfacesArg::Groups)]
     pub surfaces: SurfacesArg,
     /// Splits every polygon into K x K patches.
@@ -64,12 +71,20 @@ pub struct Args {
     /// Splits polygons further until no patch is larger than this area.
     #[arg(long)]
     pub max_area: Option<f64>,
-    /// Rays per patch for --method raycast.
-    #[arg(long, default_value_t = 10_000)]
-    pub samples: u32,
-    /// Seed of the random streams (--method raycast).
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Rays per patch for --method raycast [default: 10000].
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// Seed of the random streams (--method raycast) [default: 1].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Rows computed again with the exact engine to state the accuracy of
+    /// a fast method [default: 8 when auto chose one, else 0].
+    #[arg(long)]
+    pub check_rows: Option<usize>,
+    /// Memory (GiB) a dense matrix may take [default: 80 % of the memory
+    /// available now]; beyond it dense output is refused and .npz streamed.
+    #[arg(long)]
+    pub max_memory: Option<f64>,
     /// Output file: .csv, .npy, .txt (dense) or .npz (sparse CSR).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
@@ -97,8 +112,12 @@ fn validate(args: &Args) -> Result<()> {
     if args.mesh.is_none() && args.builtin.is_none() {
         return Err(bad_input_msg("give a mesh file or --builtin NAME (see --help)"));
     }
-    // Checked whatever the method, so an absurd value is never silently ignored.
-    radiant::formfactor::hemicube::validate_resolution(args.resolution).map_err(bad_input)?;
+    if let Some(r) = args.resolution {
+        radiant::formfactor::hemicube::validate_resolution(r).map_err(bad_input)?;
+    }
+    if let Some(m) = args.max_memory.filter(|m| !(m.is_finite() && *m > 0.0)) {
+        return Err(bad_input_msg(format!("--max-memory {m}: give a positive number of GiB")));
+    }
     if args.subdivide == 0 || args.subdivide > 1000 {
         return Err(bad_input_msg(format!("--subdivide {}: give a number from 1 to 1000", args.subdivide)));
     }
@@ -112,9 +131,6 @@ fn validate(args: &Args) -> Result<()> {
         args.plot.as_ref().filter(|p| !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")))
     {
         return Err(bad_input_msg(format!("--plot {}: the picture is a PNG; name it .png", path.display())));
-    }
-    if args.samples == 0 {
-        return Err(bad_input_msg("--samples 0: give at least one ray per patch"));
     }
     if !(args.threshold.is_finite() && args.threshold >= 0.0) {
         return Err(bad_input_msg(format!("--threshold {}: give a non-negative number", args.threshold)));
@@ -136,21 +152,22 @@ pub fn load_mesh(mesh: Option<&PathBuf>, builtin: Option<&str>, surfaces: Surfac
 }
 
 impl Args {
-    fn method_options(&self) -> MethodOptions {
-        MethodOptions {
+    fn flags(&self) -> EngineFlags {
+        EngineFlags {
             method: self.method,
-            hemicube: HemicubeOptions {
-                resolution: self.resolution,
-                coherence: self.coherence.into(),
-                grid_cells: self.grid,
-                face_culling: !self.no_face_culling,
-            },
-            emitter_subdivision: self.emitter_subdivide,
+            tolerance: self.tolerance,
+            resolution: self.resolution,
+            coherence: self.coherence,
+            grid: self.grid,
+            no_face_culling: self.no_face_culling,
+            emitter_subdivide: self.emitter_subdivide,
             samples: self.samples,
             seed: self.seed,
         }
     }
 }
+
+const FLAG_NAMES: FlagNames = FlagNames { method: "--method", tolerance: "--tolerance" };
 
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
@@ -160,59 +177,138 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;
     }
-    if let Some(path) = &args.output {
-        MatrixFormat::from_path(path).input()?;
-    }
+    let format = args.output.as_ref().map(|p| MatrixFormat::from_path(p)).transpose().input()?;
     let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: args.max_area });
-    let engine = AnyEngine::new(&patches, &args.method_options())?;
+    let (options, choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
+    let streamed = plan_memory(&args, &patches, format)?;
+    if !args.common.quiet {
+        eprintln!("{}", choice.reason);
+    }
+    let engine = AnyEngine::new(&patches, &options)?;
     let start = Instant::now();
     let bar = Bar::new(patches.patches().len(), "patch rows", args.common.quiet);
-    let result = engine.surface_matrix(&bar);
+    let computed = match (&args.output, streamed) {
+        (Some(path), true) => {
+            stream::to_npz(&engine, &patches, path, args.threshold, &bar).map(|r| r.map(Computed::Streamed))
+        }
+        _ => engine.surface_matrix(&bar).map(|m| Ok(Computed::Dense(m))),
+    };
     bar.finish();
-    let mut matrix =
-        result.map_err(|e| Stopped(format!("interrupted: view factors {e}; nothing was written")))?;
+    let computed =
+        computed.map_err(|e| Stopped(format!("interrupted: view factors {e}; nothing was written")))??;
     let seconds = start.elapsed().as_secs_f64();
-    let repair = if args.repair {
-        Some(formfactor::repair_closure(&mut matrix).context("--repair failed")?)
+    let check_rows = args.check_rows.unwrap_or(if args.method.is_none() && choice.method != Method::Exact {
+        8
     } else {
-        None
-    };
-    let stats = formfactor::matrix_stats(&matrix, &patches);
-    let dropped = match &args.output {
-        Some(path) => {
-            let options = MatrixOptions { sparse_threshold: args.threshold };
-            let report = radiant::io::write_matrix(path, matrix.names(), matrix.values(), options).input()?;
-            Some(report.dropped.iter().copied().fold(0.0, f64::max))
-        }
-        None => None,
-    };
-    let plot = match &args.plot {
-        Some(path) => {
-            let scale =
-                plot::write_matrix_png(path, matrix.values(), matrix.len(), args.plot_floor, PLOT_SIDE)
-                    .input()?;
-            Some(PlotReport {
-                path: path.display().to_string(),
-                log10_low: scale.low,
-                log10_high: scale.high,
-            })
-        }
-        None => None,
-    };
-    let summary = Summary {
-        surfaces: matrix.len(),
+        0
+    });
+    let accuracy =
+        (check_rows > 0).then(|| engines::sampled_accuracy(&engine, &patches, check_rows, options.tolerance));
+    let mut summary = Summary {
+        surfaces: patches.surfaces().len(),
         patches: patches.patches().len(),
-        method: args.method,
-        resolution: args.resolution,
+        method: choice.method,
+        choice: choice.reason.clone(),
+        resolution: options.hemicube.resolution,
         seconds,
         threads: rayon::current_num_threads(),
-        stats: &stats,
-        repair: repair.as_ref(),
-        dropped_mass_max: dropped,
+        stats: None,
+        estimated_row_error: None,
+        sampled_accuracy: accuracy,
+        repair: None,
+        dropped_mass_max: None,
+        streamed: None,
         output: args.output.as_ref().map(|p| p.display().to_string()),
-        plot,
+        plot: None,
     };
+    match computed {
+        Computed::Dense(matrix) => finish_dense(&args, matrix, &patches, &mut summary)?,
+        Computed::Streamed(report) => {
+            summary.dropped_mass_max = Some(report.dropped_max);
+            summary.streamed = Some(report);
+        }
+    }
     summary.print(args.common.json, args.common.quiet)
+}
+
+/// What the computation produced.
+enum Computed {
+    Dense(SurfaceMatrix),
+    Streamed(stream::StreamReport),
+}
+
+/// Decides whether the matrix can be held densely: returns true when it
+/// is to be streamed to a .npz, and refuses (exit code 2, with the
+/// estimate) a dense output or picture that would not fit.
+fn plan_memory(args: &Args, patches: &Mesh, format: Option<MatrixFormat>) -> Result<bool> {
+    let s = patches.surfaces().len() as u64;
+    let bytes = 8 * s * s;
+    let limit = args.max_memory.map_or_else(memory_limit, |g| (g * GIB) as u64);
+    if bytes <= limit {
+        return Ok(false);
+    }
+    let need = format!(
+        "a dense {s} x {s} view-factor matrix needs {:.1} GiB, more than the {:.1} GiB allowed (--max-memory)",
+        bytes as f64 / GIB,
+        limit as f64 / GIB
+    );
+    if format != Some(MatrixFormat::Npz) {
+        return Err(bad_input_msg(format!(
+            "{need}; write it sparse instead: --output F.npz (rows are streamed to the file), with --threshold 1e-6 to drop small factors"
+        )));
+    }
+    if args.plot.is_some() || args.repair {
+        return Err(bad_input_msg(format!(
+            "{need}: --plot and --repair need it whole; leave them out to stream the .npz"
+        )));
+    }
+    if !stream::surfaces_contiguous(patches) {
+        return Err(bad_input_msg(format!(
+            "{need}, and its surfaces' polygons are not consecutive in the mesh, so rows cannot be streamed; use --surfaces faces"
+        )));
+    }
+    Ok(true)
+}
+
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// 80 % of the memory available now (Linux `MemAvailable`), or 8 GiB when
+/// unknown.
+fn memory_limit() -> u64 {
+    let available = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
+        let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+        line.split_whitespace().nth(1)?.parse::<u64>().ok()
+    });
+    available.map_or(8 << 30, |kib| kib * 1024 / 10 * 8)
+}
+
+/// The statistics, repair, output and picture of a dense matrix.
+fn finish_dense(args: &Args, mut matrix: SurfaceMatrix, patches: &Mesh, summary: &mut Summary) -> Result<()> {
+    if args.repair {
+        summary.repair = Some(formfactor::repair_closure(&mut matrix).context("--repair failed")?);
+    }
+    summary.stats = Some(formfactor::matrix_stats(&matrix, patches));
+    let errors = matrix.row_errors();
+    if errors.iter().any(|&e| e > 0.0) {
+        let total: f64 = matrix.areas().iter().sum();
+        let mean = errors.iter().zip(matrix.areas()).map(|(e, a)| e * a).sum::<f64>() / total;
+        summary.estimated_row_error = Some((mean, errors.iter().copied().fold(0.0, f64::max)));
+    }
+    if let Some(path) = &args.output {
+        let options = MatrixOptions { sparse_threshold: args.threshold };
+        let report = radiant::io::write_matrix(path, matrix.names(), matrix.values(), options).input()?;
+        summary.dropped_mass_max = Some(report.dropped.iter().copied().fold(0.0, f64::max));
+    }
+    if let Some(path) = &args.plot {
+        let scale = plot::write_matrix_png(path, matrix.values(), matrix.len(), args.plot_floor, PLOT_SIDE)
+            .input()?;
+        summary.plot = Some(PlotReport {
+            path: path.display().to_string(),
+            log10_low: scale.low,
+            log10_high: scale.high,
+        });
+    }
+    Ok(())
 }
 
 /// Largest side of a --plot picture in pixels (entries are scaled up to
@@ -229,22 +325,51 @@ struct PlotReport {
 
 /// What a run reports.
 #[derive(serde::Serialize)]
-struct Summary<'a> {
+struct Summary {
     surfaces: usize,
     patches: usize,
     method: Method,
+    /// The engine chosen and why, as shown to the user.
+    choice: String,
     resolution: u32,
     seconds: f64,
     threads: usize,
-    stats: &'a MatrixStats,
-    repair: Option<&'a formfactor::RepairReport>,
+    stats: Option<MatrixStats>,
+    /// The engine's own estimate of Σ_J |error of F_IJ|: (area-weighted
+    /// mean over rows, largest row).
+    estimated_row_error: Option<(f64, f64)>,
+    /// The chosen engine against the exact one on sampled rows.
+    sampled_accuracy: Option<engines::SampledAccuracy>,
+    repair: Option<formfactor::RepairReport>,
     /// Largest row mass dropped by the .npz threshold.
     dropped_mass_max: Option<f64>,
+    streamed: Option<stream::StreamReport>,
     output: Option<String>,
     plot: Option<PlotReport>,
 }
 
-impl Summary<'_> {
+fn print_stats(st: &MatrixStats) {
+    if st.open {
+        eprintln!(
+            "open scene: {:.4} of the energy escapes (area-weighted mean); row sums {:.6} .. {:.6}",
+            st.escaping, st.row_sum_min, st.row_sum_max
+        );
+    } else {
+        eprintln!(
+            "closure: row sums {:.6} .. {:.6}, max |1 - sum| = {:.2e}",
+            st.row_sum_min, st.row_sum_max, st.closure_max_error
+        );
+    }
+    eprintln!("reciprocity: max |A_i F_ij - A_j F_ji| / max A_i F_ij = {:.2e}", st.reciprocity);
+    if st.out_of_range_count > 0 {
+        eprintln!("WARNING: {} entries outside [0, 1], e.g. {:?}", st.out_of_range_count, st.out_of_range);
+    }
+    for (i, f) in &st.planar_self_view {
+        eprintln!("WARNING: planar surface {i} sees itself: F_ii = {f:.3e}");
+    }
+}
+
+impl Summary {
     fn print(&self, json: bool, quiet: bool) -> Result<()> {
         if json {
             println!("{}", serde_json::to_string(self)?);
@@ -252,33 +377,31 @@ impl Summary<'_> {
         if quiet {
             return Ok(());
         }
-        let st = self.stats;
         eprintln!(
-            "{} surfaces ({} patches), {:?}, R = {}: {:.3} s on {} threads",
-            self.surfaces, self.patches, self.method, self.resolution, self.seconds, self.threads
+            "{} surfaces ({} patches), {}: {:.3} s on {} threads",
+            self.surfaces, self.patches, self.choice, self.seconds, self.threads
         );
-        if st.open {
+        if let Some((mean, max)) = self.estimated_row_error {
             eprintln!(
-                "open scene: {:.4} of the energy escapes (area-weighted mean); row sums {:.6} .. {:.6}",
-                st.escaping, st.row_sum_min, st.row_sum_max
-            );
-        } else {
-            eprintln!(
-                "closure: row sums {:.6} .. {:.6}, max |1 - sum| = {:.2e}",
-                st.row_sum_min, st.row_sum_max, st.closure_max_error
+                "estimated error (the engine's own): Σ_j |ΔF_ij| {mean:.1e} per row on average (area-weighted), {max:.1e} at most"
             );
         }
-        eprintln!("reciprocity: max |A_i F_ij - A_j F_ji| / max A_i F_ij = {:.2e}", st.reciprocity);
-        if st.out_of_range_count > 0 {
+        if let Some(a) = &self.sampled_accuracy {
             eprintln!(
-                "WARNING: {} entries outside [0, 1], e.g. {:?}",
-                st.out_of_range_count, st.out_of_range
+                "accuracy: {} patch rows recomputed exactly differ by Σ_j |ΔF_ij| = {:.2e} on average, |ΔF_ij| <= {:.2e} ({:.1} s)",
+                a.rows, a.mean_row_l1, a.max_entry, a.seconds
             );
         }
-        for (i, f) in &st.planar_self_view {
-            eprintln!("WARNING: planar surface {i} sees itself: F_ii = {f:.3e}");
+        if let Some(st) = &self.stats {
+            print_stats(st);
         }
-        if let Some(r) = self.repair {
+        if let Some(r) = &self.streamed {
+            eprintln!(
+                "streamed {} rows, {} entries kept; row sums {:.6} .. {:.6}",
+                r.rows, r.kept, r.row_sum_min, r.row_sum_max
+            );
+        }
+        if let Some(r) = &self.repair {
             eprintln!(
                 "repaired closure (reciprocity kept): max |1 - sum| {:.2e} -> {:.2e}, max change {:.2e}",
                 r.closure_before, r.closure_after, r.max_change

@@ -111,6 +111,16 @@ fn cases() -> Vec<Case> {
     all
 }
 
+/// A convex body inside an enclosure, two surfaces, closed form with the
+/// meshed areas: F_12 = 1 and reciprocity fix F_21 and F_22, so the
+/// closure and reciprocity correction of a closed enclosure's factors
+/// makes any engine's heat rates exact (to rounding): these cases no longer
+/// show the hemi-cube's factor errors. (The cylinders' closed form uses the
+/// circles' areas, so they keep their faceting error.)
+fn nested(name: &str) -> bool {
+    name == "concentric cubes" || name == "concentric spheres"
+}
+
 fn error(case: &Case, k: u32, resolution: u32) -> f64 {
     (flux(&(case.mesh)(k), &case.problem, resolution, case.surface) / case.exact - 1.0).abs()
 }
@@ -122,6 +132,10 @@ fn hemicube_errors_shrink_with_mesh_and_resolution() {
         let middle = error(&case, 2, 128);
         let fine = error(&case, 4, 256);
         eprintln!("{}: {coarse:.3e} -> {middle:.3e} -> {fine:.3e}", case.name);
+        if nested(case.name) {
+            assert!(coarse < 1e-9 && middle < 1e-9 && fine < 1e-9, "{}: {coarse} {middle} {fine}", case.name);
+            continue;
+        }
         assert!(fine < middle && middle < coarse, "{}: {coarse} {middle} {fine}", case.name);
         // At K = 4 the patches are 1/4 wide. Across the unit box that is
         // small and the error is ~1e-3; between the concentric cubes the

@@ -1,7 +1,7 @@
 //! The exact engine against closed forms, closure, reciprocity and View3D.
 
 use radiant::formfactor::analytic::{point_to_polygon, polygon_to_polygon};
-use radiant::formfactor::exact::{ExactEngine, ExactOptions, ExactWorkspace};
+use radiant::formfactor::exact::{ExactEngine, ExactOptions, ExactWorkspace, HiddenRule};
 use radiant::formfactor::{FormFactorEngine, FormFactorRow, matrix_error, surface_matrix};
 use radiant::geom::{Mesh, Vec3};
 use radiant::progress::Silent;
@@ -131,8 +131,10 @@ fn enclosure_with_blocker_closes_and_is_reciprocal() {
     let mut mesh = Mesh::new();
     add_box(&mut mesh, "room", Vec3::ZERO, Vec3::ONE, false, 2);
     add_box(&mut mesh, "block", Vec3::new(0.3, 0.35, 0.25), Vec3::new(0.6, 0.7, 0.55), true, 1);
-    let engine =
-        ExactEngine::new(&mesh, ExactOptions { hidden_cells: 4, hidden_order: 3, ..ExactOptions::default() });
+    let engine = ExactEngine::new(
+        &mesh,
+        ExactOptions { hidden: HiddenRule::Fixed { cells: 4, order: 3 }, ..ExactOptions::default() },
+    );
     assert_eq!(engine.occluders().bodies.len(), 1, "the room is an enclosure, the block an occluder");
     let patches = mesh.patches();
     let rows: Vec<Vec<f64>> = (0..patches.len()).map(|i| engine_row(&engine, i).values().to_vec()).collect();
@@ -152,19 +154,76 @@ fn enclosure_with_blocker_closes_and_is_reciprocal() {
     assert!((rows[floor][wall] - exact).abs() < 1e-6, "{} vs {exact}", rows[floor][wall]);
 }
 
+/// The default engine's matrix of builtin `name` against View3D's tight
+/// one (tests/fixtures/viewfactors/README.md), with the engine's own
+/// estimate of the mean row error.
+fn against_view3d(name: &str, fixture: &str) -> (radiant::formfactor::MatrixError, f64) {
+    let mesh = radiant::scene::builtin_mesh(name, radiant::scene::SurfaceMode::Faces).unwrap();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/viewfactors").join(fixture);
+    let (_, reference) = radiant::io::read_npy_f64(&path).unwrap();
+    let m = surface_matrix(&ExactEngine::new(&mesh, ExactOptions::default()), &Silent).unwrap();
+    let total: f64 = m.areas().iter().sum();
+    let estimate = m.row_errors().iter().zip(m.areas()).map(|(e, a)| e * a).sum::<f64>() / total;
+    (matrix_error(m.values(), &reference, m.areas()), estimate)
+}
+
 #[test]
-#[ignore = "reads shared/reference/viewfactors; several seconds"]
-fn geometry2_meets_view3d_accuracy() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/viewfactors");
-    let mesh =
-        radiant::scene::load_obj(dir.join("geometry2_n4.obj"), radiant::scene::SurfaceMode::Faces).unwrap();
-    let (_, reference) = radiant::io::read_npy_f64(&dir.join("geometry2_n4.view3d_tight.npy")).unwrap();
-    let engine =
-        ExactEngine::new(&mesh, ExactOptions { hidden_cells: 4, hidden_order: 3, ..ExactOptions::default() });
-    let m = surface_matrix(&engine, &Silent).unwrap();
+fn geometry2_default_meets_view3d_accuracy() {
+    // View3D's own default matrix: 1.27e-4 and 2.24e-4 from the tight one.
+    let (e, estimate) = against_view3d("geometry2-n4", "geometry2_n4.view3d_tight.npy");
+    assert!(e.mean_row_l1 <= 1.27e-4 && e.max_entry <= 2.24e-4, "{e:?}");
+    // The engine's estimate bounds the error it makes (View3D's tight
+    // matrix is itself about 1e-5 from converged).
+    assert!(estimate >= e.mean_row_l1 - 2e-5, "estimate {estimate} for {e:?}");
+}
+
+#[test]
+#[ignore = "about 25 CPU seconds"]
+fn geometry1_default_meets_view3d_accuracy() {
+    // View3D's own default matrix: 3.14e-4 and 4.03e-5 from the tight one.
+    let (e, estimate) = against_view3d("geometry1-n4", "geometry1_n4.view3d_tight.npy");
+    assert!(e.mean_row_l1 <= 3.14e-4, "{e:?}");
+    assert!(estimate >= e.mean_row_l1 - 5e-5, "estimate {estimate} for {e:?}");
+}
+
+#[test]
+fn fixed_rule_converges_to_view3d_on_geometry2() {
+    // The slow twin: the composite K x K rule of order 3 (K = 4).
+    let mesh = radiant::scene::builtin_mesh("geometry2-n4", radiant::scene::SurfaceMode::Faces).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/viewfactors/geometry2_n4.view3d_tight.npy");
+    let (_, reference) = radiant::io::read_npy_f64(&path).unwrap();
+    let fixed = ExactOptions { hidden: HiddenRule::Fixed { cells: 4, order: 3 }, ..ExactOptions::default() };
+    let m = surface_matrix(&ExactEngine::new(&mesh, fixed), &Silent).unwrap();
     let e = matrix_error(m.values(), &reference, m.areas());
-    // View3D's own default matrix: 1.3e-4 and 2.2e-4 from the tight one.
-    assert!(e.mean_row_l1 <= 1.3e-4 && e.max_entry <= 2.2e-4, "{e:?}");
+    assert!(e.mean_row_l1 <= 6e-5 && e.max_entry <= 1.3e-4, "{e:?}");
+}
+
+#[test]
+fn upper_rows_mirrored_are_the_full_rows() {
+    // The reciprocal path (pairs j > i, mirrored) against full rows.
+    let mut mesh = Mesh::new();
+    add_box(&mut mesh, "room", Vec3::ZERO, Vec3::ONE, false, 2);
+    add_box(&mut mesh, "block", Vec3::new(0.3, 0.35, 0.25), Vec3::new(0.6, 0.7, 0.55), true, 1);
+    let engine = ExactEngine::new(&mesh, ExactOptions::default());
+    let n = mesh.patches().len();
+    let patches = mesh.patches();
+    for i in 0..n {
+        let full = engine_row(&engine, i);
+        for j in 0..n {
+            let mirrored = if j > i {
+                full.values()[j]
+            } else {
+                engine_row(&engine, j).values()[i] * patches[j].area / patches[i].area
+            };
+            assert!(
+                (full.values()[j] - mirrored).abs() <= 1e-15,
+                "({i}, {j}): {} vs {mirrored}",
+                full.values()[j]
+            );
+        }
+    }
 }
 
 /// A regular n-gon of radius r at height z, facing +z or −z, as a fan of

@@ -109,6 +109,7 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
             emitter_subdivision: emitter_subdivide,
             samples: samples.max(1),
             seed: 1,
+            tolerance: radiant::formfactor::exact::DEFAULT_TOLERANCE,
         };
         let (matrix, seconds) = timed(args.bench_threads, || -> Result<_> {
             let engine = AnyEngine::new(&patches, &options)?;

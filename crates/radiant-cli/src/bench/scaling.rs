@@ -65,6 +65,7 @@ pub fn run(args: Args, common: &Common) -> Result<()> {
             emitter_subdivision: 1,
             samples: 1000,
             seed: 1,
+            tolerance: radiant::formfactor::exact::DEFAULT_TOLERANCE,
         };
         let (matrix, seconds) = timed(threads, || -> Result<_> {
             let engine = AnyEngine::new(&patches, &options)?;

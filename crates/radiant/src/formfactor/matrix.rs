@@ -7,9 +7,9 @@
 //! F_IJ = Σ_{i∈I} (A_i / A_I) Σ_{j∈J} F_ij.
 //!
 //! Rows are computed in blocks; inside a block in parallel, and the block is
-//! added to the surface matrix in patch order, so the result does not depend
-//! on the number of threads. Memory: one patch row and one surface row per
-//! thread, one block of sparse surface rows, and the S x S output.
+//! added to the surface matrix in a fixed order, so the result does not
+//! depend on the number of threads. Memory: one block of patch rows and the
+//! S x S output.
 
 use super::{FormFactorEngine, FormFactorRow};
 use crate::progress::{Flow, Progress};
@@ -25,6 +25,9 @@ pub struct SurfaceMatrix {
     names: Vec<String>,
     areas: Vec<f64>,
     values: Vec<f64>,
+    /// Per row: the engine's own estimate of Σ_J |error of F_IJ| (zeros
+    /// for engines that give none).
+    row_errors: Vec<f64>,
 }
 
 /// The computation was stopped before every row was done.
@@ -40,7 +43,14 @@ impl SurfaceMatrix {
     pub fn from_values(names: Vec<String>, areas: Vec<f64>, values: Vec<f64>) -> SurfaceMatrix {
         assert_eq!(names.len(), areas.len());
         assert_eq!(values.len(), names.len() * names.len());
-        SurfaceMatrix { names, areas, values }
+        let row_errors = vec![0.0; names.len()];
+        SurfaceMatrix { names, areas, values, row_errors }
+    }
+
+    /// Per row I, the engine's estimate of Σ_J |error of F_IJ| (0 where
+    /// the engine gives none).
+    pub fn row_errors(&self) -> &[f64] {
+        &self.row_errors
     }
 
     /// Number of surfaces S.
@@ -91,8 +101,81 @@ impl SurfaceMatrix {
     }
 }
 
+/// The order rows are computed in: a fixed permutation that mixes rows
+/// from all over the mesh, so that every block costs about the same (the
+/// upper rows of reciprocal engines shrink from N - 1 pairs to none, and
+/// neighbouring patches are alike) and progress is even from the start.
+/// Row k is (k · stride) mod N with stride coprime to N, near N / φ.
+pub fn row_order(n: usize) -> impl Iterator<Item = usize> {
+    let mut stride = ((n as f64) * 0.618_033_988_749_895) as usize;
+    while n > 1 && gcd(stride.max(1), n) != 1 {
+        stride += 1;
+    }
+    let stride = stride.max(1);
+    (0..n).map(move |k| ((k as u128 * stride as u128) % n as u128) as usize)
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+/// Computes every row of `engine` (only the entries j > i when `upper`)
+/// in parallel blocks in [`row_order`], and hands each to `visit` on the
+/// calling thread, block by block in that order, so what `visit` builds
+/// does not depend on the number of threads. Reports progress in rows.
+/// Memory: one block of rows (16 per thread).
+pub fn visit_rows<E: FormFactorEngine>(
+    engine: &E,
+    upper: bool,
+    progress: &dyn Progress,
+    visit: &mut dyn FnMut(usize, &mut FormFactorRow),
+) -> Result<(), Interrupted> {
+    let order: Vec<usize> = row_order(engine.mesh().patches().len()).collect();
+    visit_rows_in(engine, upper, &order, progress, visit)
+}
+
+/// [`visit_rows`] over the rows `order` (each at most once), in that order
+/// (streamed output needs patch order).
+pub fn visit_rows_in<E: FormFactorEngine>(
+    engine: &E,
+    upper: bool,
+    order: &[usize],
+    progress: &dyn Progress,
+    visit: &mut dyn FnMut(usize, &mut FormFactorRow),
+) -> Result<(), Interrupted> {
+    let n = engine.mesh().patches().len();
+    let total = order.len();
+    let block = ROWS_PER_THREAD_PER_BLOCK * rayon::current_num_threads();
+    let mut rows: Vec<FormFactorRow> = Vec::new();
+    for (b, chunk) in order.chunks(block.max(1)).enumerate() {
+        rows.resize_with(chunk.len().max(rows.len()), || FormFactorRow::new(n));
+        rows[..chunk.len()].par_iter_mut().zip(chunk.par_iter()).for_each_init(
+            || engine.workspace(),
+            |workspace, (row, &i)| {
+                if upper {
+                    engine.upper_row(i, workspace, row);
+                } else {
+                    engine.row(i, workspace, row);
+                }
+            },
+        );
+        for (row, &i) in rows.iter_mut().zip(chunk) {
+            visit(i, row);
+        }
+        let done = (b * block + chunk.len()).min(total);
+        if done < total && progress.advance(done, total) == Flow::Stop {
+            return Err(Interrupted { rows_done: done, rows_total: total });
+        }
+    }
+    progress.advance(total, total);
+    Ok(())
+}
+
 /// Computes the surface matrix of `engine`'s mesh with the current rayon
-/// thread pool, reporting progress in patch rows.
+/// thread pool, reporting progress in patch rows. A reciprocal engine
+/// computes each pair once: F_JI gets A_i F_ij / A_J for every j > i.
+/// The engine's error estimates, summed the same way, give each surface
+/// row's estimated L1 error ([`SurfaceMatrix::row_errors`]).
 pub fn surface_matrix<E: FormFactorEngine>(
     engine: &E,
     progress: &dyn Progress,
@@ -100,75 +183,34 @@ pub fn surface_matrix<E: FormFactorEngine>(
     let mesh = engine.mesh();
     let patches = mesh.patches();
     let surfaces = mesh.surfaces();
-    let (n, s) = (patches.len(), surfaces.len());
+    let s = surfaces.len();
+    let area = |i: usize| surfaces[patches[i].surface as usize].area;
     let mut values = vec![0.0; s * s];
-    let block = ROWS_PER_THREAD_PER_BLOCK * rayon::current_num_threads();
-    let mut start = 0;
-    while start < n {
-        let end = (start + block).min(n);
-        let rows: Vec<Vec<(u32, f64)>> = (start..end)
-            .into_par_iter()
-            .map_init(
-                || (engine.workspace(), FormFactorRow::new(n), SurfaceRow::new(s)),
-                |(workspace, row, surface_row), i| {
-                    engine.row(i, workspace, row);
-                    let weight = patches[i].area / surfaces[patches[i].surface as usize].area;
-                    surface_row.aggregate(row, |j| patches[j].surface, weight)
-                },
-            )
-            .collect();
-        for (i, entries) in (start..end).zip(rows) {
-            let target = &mut values[patches[i].surface as usize * s..][..s];
-            for (j, f) in entries {
-                target[j as usize] += f;
+    let mut errors = vec![0.0; s];
+    let upper = engine.reciprocal();
+    visit_rows(engine, upper, progress, &mut |i, row| {
+        let from = patches[i].surface as usize;
+        let a_i = patches[i].area;
+        for (j, f, e) in row.estimates() {
+            if upper && j <= i {
+                continue;
+            }
+            let to = patches[j].surface as usize;
+            let (exchange, error) = (a_i * f, a_i * e);
+            values[from * s + to] += exchange / area(i);
+            errors[from] += error / area(i);
+            if upper {
+                values[to * s + from] += exchange / area(j);
+                errors[to] += error / area(j);
             }
         }
-        start = end;
-        if start < n && progress.advance(start, n) == Flow::Stop {
-            return Err(Interrupted { rows_done: start, rows_total: n });
-        }
-    }
-    progress.advance(n, n);
+    })?;
     Ok(SurfaceMatrix {
         names: surfaces.iter().map(|x| x.name.clone()).collect(),
         areas: surfaces.iter().map(|x| x.area).collect(),
         values,
+        row_errors: errors,
     })
-}
-
-/// Scratch for summing one patch row into surfaces.
-struct SurfaceRow {
-    sums: Vec<f64>,
-    touched: Vec<u32>,
-}
-
-impl SurfaceRow {
-    fn new(surfaces: usize) -> SurfaceRow {
-        SurfaceRow { sums: vec![0.0; surfaces], touched: Vec::new() }
-    }
-
-    /// `weight * Σ_{j∈J} F_ij` for each surface J, sparse, in ascending J.
-    fn aggregate(
-        &mut self,
-        row: &mut FormFactorRow,
-        surface_of: impl Fn(usize) -> u32,
-        weight: f64,
-    ) -> Vec<(u32, f64)> {
-        for (j, f) in row.nonzeros() {
-            let surface = surface_of(j);
-            if self.sums[surface as usize] == 0.0 {
-                self.touched.push(surface);
-            }
-            self.sums[surface as usize] += f;
-        }
-        self.touched.sort_unstable();
-        let out = self.touched.iter().map(|&j| (j, weight * self.sums[j as usize])).collect();
-        for &j in &self.touched {
-            self.sums[j as usize] = 0.0;
-        }
-        self.touched.clear();
-        out
-    }
 }
 
 #[cfg(test)]

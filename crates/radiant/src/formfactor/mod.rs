@@ -31,9 +31,9 @@ pub use compare::{MatrixError, matrix_error};
 pub use dense::{DenseEngine, DenseError};
 pub use exact::{ExactEngine, ExactOptions};
 pub use hemicube::{Coherence, HemicubeEngine, HemicubeError, HemicubeOptions, HemicubeWorkspace};
-pub use matrix::{Interrupted, SurfaceMatrix, surface_matrix};
+pub use matrix::{Interrupted, SurfaceMatrix, row_order, surface_matrix, visit_rows, visit_rows_in};
 pub use raycast::RayCastEngine;
-pub use repair::{RepairError, RepairReport, repair_closure};
+pub use repair::{RepairError, RepairReport, RowRepairError, repair_closure, repair_exchange};
 pub use row::FormFactorRow;
 pub use stats::{MatrixStats, matrix_stats, planar_surfaces};
 
@@ -57,4 +57,18 @@ pub trait FormFactorEngine: Sync {
     /// Computes the row F_i* for `shooter` = i into `row`, which is cleared
     /// first and has one entry per patch of [`FormFactorEngine::mesh`].
     fn row(&self, shooter: usize, workspace: &mut Self::Workspace, row: &mut FormFactorRow);
+
+    /// True when the engine's factors are reciprocal by construction,
+    /// A_i F_ij = A_j F_ji to rounding, so that a full matrix needs only
+    /// the pairs j > i ([`FormFactorEngine::upper_row`]).
+    fn reciprocal(&self) -> bool {
+        false
+    }
+
+    /// The entries F_ij with j > `shooter` of the row (others may be left
+    /// out). Engines that are [`FormFactorEngine::reciprocal`] compute only
+    /// those; the default computes the whole row.
+    fn upper_row(&self, shooter: usize, workspace: &mut Self::Workspace, row: &mut FormFactorRow) {
+        self.row(shooter, workspace, row);
+    }
 }

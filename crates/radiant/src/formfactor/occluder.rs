@@ -225,6 +225,79 @@ impl Polytope {
     }
 }
 
+/// The part of a polytope's silhouette that is the same from every point
+/// of a convex region (an emitter patch): the faces the region lies wholly
+/// in front of or behind, and the edges that can be silhouette edges from
+/// it. From a region on one side of every face plane the silhouette is
+/// fixed, and [`Polytope::hidden_cone_cached`] only takes the cross
+/// products; otherwise it tests just the faces whose plane cuts the region.
+#[derive(Clone, Debug, Default)]
+pub struct SilhouetteCache {
+    /// Per face: whether a point sees its front; current for the last
+    /// point for the faces in `straddled`.
+    facing: Vec<bool>,
+    /// Faces whose plane cuts the region.
+    straddled: Vec<u32>,
+    /// Edges between faces that are not on one side together, in the
+    /// polytope's edge order.
+    edges: Vec<Edge>,
+    /// Some face is seen from the front from every point of the region.
+    seen: bool,
+}
+
+impl Polytope {
+    /// Fills `cache` for the points of the convex region with `vertices`.
+    pub fn silhouette_cache(&self, vertices: &[Vec3], cache: &mut SilhouetteCache) {
+        cache.facing.clear();
+        cache.straddled.clear();
+        cache.edges.clear();
+        cache.seen = false;
+        // 0: behind (or on) from every vertex, 1: in front, 2: both.
+        let mut side = Vec::with_capacity(self.faces.len());
+        for (f, plane) in self.faces.iter().enumerate() {
+            let front = vertices.iter().filter(|v| plane.height(**v) > 0.0).count();
+            let s = match front {
+                0 => 0u8,
+                k if k == vertices.len() => 1,
+                _ => 2,
+            };
+            if s == 2 {
+                cache.straddled.push(f as u32);
+            }
+            cache.seen |= s == 1;
+            cache.facing.push(s == 1);
+            side.push(s);
+        }
+        let fixed_pair = |e: &Edge| {
+            let (a, b) = (side[e.f as usize], side[e.g as usize]);
+            a == b && a != 2
+        };
+        cache.edges.extend(self.edges.iter().filter(|e| !fixed_pair(e)));
+    }
+
+    /// [`Polytope::hidden_cone`] from a point `x` of the region `cache`
+    /// was filled for: the same cone (same planes, same order).
+    pub fn hidden_cone_cached(&self, x: Vec3, cache: &mut SilhouetteCache, cone: &mut Cone) {
+        for &f in &cache.straddled {
+            cache.facing[f as usize] = self.faces[f as usize].height(x) > 0.0;
+        }
+        cone.apex = x;
+        cone.normals.clear();
+        cone.empty = !(cache.seen || cache.straddled.iter().any(|&f| cache.facing[f as usize]));
+        let inside = self.center - x;
+        for e in &cache.edges {
+            if cache.facing[e.f as usize] == cache.facing[e.g as usize] {
+                continue;
+            }
+            let m = (self.vertices[e.a as usize] - x).cross(self.vertices[e.b as usize] - x);
+            let s = m.dot(inside);
+            if s != 0.0 {
+                cone.normals.push(if s > 0.0 { m } else { -m });
+            }
+        }
+    }
+}
+
 /// What a component of the mesh is, for occlusion.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Role {
@@ -373,4 +446,49 @@ fn convex_body(mesh: &Mesh, loops: &[Vec<u32>], positions: &[Vec3], members: &[u
         .collect();
     edges.sort_unstable_by_key(|e| (e.a, e.b));
     Polytope::new(global.iter().map(|&g| positions[g as usize]).collect(), faces, edges)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unit cube [0, 1]³ as a convex body (through the mesh path).
+    fn cube() -> Polytope {
+        let mut mesh = Mesh::new();
+        let s = mesh.add_surface("cube");
+        let e = [Vec3::X, Vec3::Y, Vec3::Z];
+        for d in 0..3 {
+            let (u, v) = (e[(d + 1) % 3], e[(d + 2) % 3]);
+            mesh.add_polygon(s, &[Vec3::ZERO, v, u + v, u]).unwrap();
+            let o = e[d];
+            mesh.add_polygon(s, &[o, o + u, o + u + v, o + v]).unwrap();
+        }
+        let occluders = Occluders::new(&mesh);
+        assert_eq!(occluders.flat_patch, vec![None]);
+        occluders.bodies[0].clone()
+    }
+
+    #[test]
+    fn cached_cones_are_the_plain_ones() {
+        let body = cube();
+        // One region beside the cube (fixed silhouette) and one that
+        // straddles three of its face planes.
+        let regions = [
+            vec![Vec3::new(2.0, 0.2, 0.3), Vec3::new(2.5, 0.2, 0.3), Vec3::new(2.5, 0.6, 0.9)],
+            vec![Vec3::new(-0.5, 2.0, 0.5), Vec3::new(1.5, 2.0, 0.5), Vec3::new(0.5, 3.0, 2.0)],
+        ];
+        let (mut cache, mut facing) = (SilhouetteCache::default(), Vec::new());
+        for (r, region) in regions.iter().enumerate() {
+            body.silhouette_cache(region, &mut cache);
+            assert_eq!(cache.straddled.len(), [0, 3][r], "x = 0, x = 1 and z = 1 cut the second");
+            for (a, b) in [(0.2, 0.3), (0.5, 0.1), (0.1, 0.8), (0.33, 0.33)] {
+                let x = region[0] + a * (region[1] - region[0]) + b * (region[2] - region[0]);
+                let (mut plain, mut cached) = (Cone::default(), Cone::default());
+                body.hidden_cone(x, &mut facing, &mut plain);
+                body.hidden_cone_cached(x, &mut cache, &mut cached);
+                assert_eq!(plain.normals, cached.normals);
+                assert_eq!(plain.empty, cached.empty);
+            }
+        }
+    }
 }

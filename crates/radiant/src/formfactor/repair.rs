@@ -42,25 +42,58 @@ pub enum RepairError {
     NoConvergence(f64),
 }
 
+/// [`repair_exchange`]'s failures, by row index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RowRepairError {
+    EmptyRow(usize),
+    WouldGoNegative(usize),
+    NoConvergence(f64),
+}
+
+impl RowRepairError {
+    /// The error with rows named by `names`.
+    pub fn named(self, names: &[String]) -> RepairError {
+        match self {
+            RowRepairError::EmptyRow(i) => RepairError::EmptyRow(names[i].clone()),
+            RowRepairError::WouldGoNegative(i) => RepairError::WouldGoNegative(names[i].clone()),
+            RowRepairError::NoConvergence(r) => RepairError::NoConvergence(r),
+        }
+    }
+}
+
 /// Enforces closure on `matrix` in place, keeping it reciprocal.
 pub fn repair_closure(matrix: &mut SurfaceMatrix) -> Result<RepairReport, RepairError> {
-    let n = matrix.len();
     let areas = matrix.areas().to_vec();
+    let names = matrix.names().to_vec();
+    let n = matrix.len();
+    let mut values = matrix.values().to_vec();
+    let report = repair_exchange(&areas, &mut values).map_err(|e| e.named(&names))?;
+    for i in 0..n {
+        matrix.row_mut(i).copy_from_slice(&values[i * n..(i + 1) * n]);
+    }
+    Ok(report)
+}
+
+/// Enforces closure on the row-major N x N factors `values` of nodes with
+/// `areas`, keeping them reciprocal (the least change of the module docs).
+/// On failure `values` is left as it was.
+pub fn repair_exchange(areas: &[f64], values: &mut [f64]) -> Result<RepairReport, RowRepairError> {
+    let n = areas.len();
     let closure =
-        |m: &SurfaceMatrix| m.rows().map(|r| (1.0 - r.iter().sum::<f64>()).abs()).fold(0.0, f64::max);
-    let closure_before = closure(matrix);
+        |v: &[f64]| v.chunks_exact(n.max(1)).map(|r| (1.0 - r.iter().sum::<f64>()).abs()).fold(0.0, f64::max);
+    let closure_before = closure(values);
     let symmetric: Vec<f64> = (0..n * n)
         .map(|k| {
             let (i, j) = (k / n, k % n);
             // Weights 1/A²: trust the row of the smaller surface, whose
             // point-sampled factors are the more accurate ones.
             let (wi, wj) = (areas[i].powi(-2), areas[j].powi(-2));
-            (wi * areas[i] * matrix.get(i, j) + wj * areas[j] * matrix.get(j, i)) / (wi + wj)
+            (wi * areas[i] * values[k] + wj * areas[j] * values[j * n + i]) / (wi + wj)
         })
         .collect();
-    let degree: Vec<f64> = symmetric.chunks_exact(n).map(|r| r.iter().sum()).collect();
+    let degree: Vec<f64> = symmetric.chunks_exact(n.max(1)).map(|r| r.iter().sum()).collect();
     if let Some(i) = degree.iter().position(|&d| d <= 0.0) {
-        return Err(RepairError::EmptyRow(matrix.names()[i].clone()));
+        return Err(RowRepairError::EmptyRow(i));
     }
     let rhs: Vec<f64> = (0..n).map(|i| areas[i] - degree[i]).collect();
     let apply = |x: &[f64], out: &mut [f64]| {
@@ -70,18 +103,20 @@ pub fn repair_closure(matrix: &mut SurfaceMatrix) -> Result<RepairReport, Repair
         }
     };
     let (lambda, iterations) = conjugate_gradient(apply, &rhs, 4 * n + 100)?;
+    let mut corrected = vec![0.0; n * n];
     let mut max_change: f64 = 0.0;
     for i in 0..n {
         for j in 0..n {
-            let corrected = symmetric[i * n + j] * (1.0 + lambda[i] + lambda[j]) / areas[i];
-            if corrected < 0.0 {
-                return Err(RepairError::WouldGoNegative(matrix.names()[i].clone()));
+            let f = symmetric[i * n + j] * (1.0 + lambda[i] + lambda[j]) / areas[i];
+            if f < 0.0 {
+                return Err(RowRepairError::WouldGoNegative(i));
             }
-            max_change = max_change.max((corrected - matrix.get(i, j)).abs());
-            matrix.row_mut(i)[j] = corrected;
+            max_change = max_change.max((f - values[i * n + j]).abs());
+            corrected[i * n + j] = f;
         }
     }
-    Ok(RepairReport { max_change, closure_before, closure_after: closure(matrix), iterations })
+    values.copy_from_slice(&corrected);
+    Ok(RepairReport { max_change, closure_before, closure_after: closure(values), iterations })
 }
 
 /// Solves A x = b for a symmetric positive (semi-)definite operator `apply`.
@@ -89,7 +124,7 @@ fn conjugate_gradient(
     apply: impl Fn(&[f64], &mut [f64]),
     b: &[f64],
     max_iterations: usize,
-) -> Result<(Vec<f64>, usize), RepairError> {
+) -> Result<(Vec<f64>, usize), RowRepairError> {
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let n = b.len();
     let norm_b = dot(b, b).sqrt();
@@ -117,7 +152,7 @@ fn conjugate_gradient(
         }
         rr = rr_next;
     }
-    Err(RepairError::NoConvergence(rr.sqrt() / norm_b))
+    Err(RowRepairError::NoConvergence(rr.sqrt() / norm_b))
 }
 
 #[cfg(test)]

@@ -49,6 +49,16 @@ impl GaussRule {
         self.nodes.is_empty()
     }
 
+    /// The nodes in [0, 1].
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// The weights (summing to 1).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
     /// Appends the composite rule's points and weights (summing to the
     /// area) over the convex planar `polygon`, with `cells` × `cells`
     /// sub-squares per square.

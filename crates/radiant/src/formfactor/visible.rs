@@ -86,6 +86,14 @@ fn append_clipped(
     work.clear();
     work.extend_from_slice(p);
     for &m in &cone.normals {
+        // Most planes leave the polygon whole or empty: no copy then.
+        let inside = work.iter().filter(|v| m.dot(**v - cone.apex) >= 0.0).count();
+        if inside == work.len() {
+            continue;
+        }
+        if inside == 0 {
+            return;
+        }
         clip_half(work, cone.apex, m, buffer);
         std::mem::swap(work, buffer);
         if work.is_empty() {

@@ -6,16 +6,18 @@
 //! F_IJ = Σ_{i∈I} A_i Σ_{j∈J} F_ij / A_I,
 //!
 //! computed in one pass over the patch rows and kept (S² doubles). Patch
-//! factors are never stored: every solver asks the engine for the rows it
-//! needs, one per thread (seed lines 650-690: O(N) memory).
+//! factors are kept too when the matrix is small enough; otherwise every
+//! solver asks the engine for the rows it needs, one per thread (seed lines
+//! 650-690: O(N) memory). A reciprocal engine computes each pair once.
+//!
+//! In a closed enclosure the kept matrix is corrected to be exactly
+//! reciprocal and closed ([`crate::formfactor::repair_exchange`], the least
+//! weighted change), so that the heat rates balance; what the raw matrix
+//! lacked is reported ([`FactorCorrection`]).
 
-use super::result::Closure;
-use crate::formfactor::{FormFactorEngine, FormFactorRow};
-use rayon::prelude::*;
-
-/// Patches per parallel work item when summing surface factors; fixed so
-/// that the floating-point sums do not depend on the thread count.
-const CHUNK: usize = 64;
+use super::result::{Closure, CorrectionOutcome, FactorCorrection};
+use crate::formfactor::{FormFactorEngine, FormFactorRow, repair_exchange, visit_rows};
+use crate::progress::Silent;
 
 /// What the unknowns of the problem are.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -27,6 +29,15 @@ pub enum Nodes {
     Patches,
 }
 
+/// How the node factors are kept and corrected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FactorPolicy {
+    /// The geometry is a closed enclosure: correct the kept matrix.
+    pub closed: bool,
+    /// Keep the patch matrix (patch nodes) instead of recomputing rows.
+    pub keep_patch_matrix: bool,
+}
+
 /// One thread's buffers for computing rows.
 pub(crate) struct RowSlot<W> {
     workspace: W,
@@ -36,47 +47,63 @@ pub(crate) struct RowSlot<W> {
 /// Node areas, factor rows and row sums over one engine.
 pub(crate) struct NodeFactors<'e, E: FormFactorEngine> {
     engine: &'e E,
-    /// Dense S x S surface factors (row-major) when nodes are surfaces.
-    surface_factors: Option<Vec<f64>>,
+    /// Dense node factors (row-major) when kept.
+    matrix: Option<Vec<f64>>,
     areas: Vec<f64>,
     surface_of: Vec<u32>,
     row_sums: Vec<f64>,
     closure: Closure,
+    correction: FactorCorrection,
+    /// A_j − Σ_i A_i F_ij of the raw node factors: the exchange area node j
+    /// receives too little (negative: too much) by reciprocity and closure.
+    column_defect: Vec<f64>,
 }
 
 impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
     /// Prepares the nodes: one parallel pass over every patch row (row sums
-    /// for the closure check, and the surface factors when `nodes` are
-    /// surfaces).
-    pub fn new(engine: &'e E, nodes: Nodes) -> NodeFactors<'e, E> {
+    /// for the closure, the surface factors or the patch matrix), then the
+    /// correction of a kept matrix in a closed enclosure.
+    pub fn new(engine: &'e E, nodes: Nodes, policy: FactorPolicy) -> NodeFactors<'e, E> {
         let mesh = engine.mesh();
         let patch_areas: Vec<f64> = mesh.patches().iter().map(|p| p.area).collect();
-        let (patch_sums, weighted) = patch_pass(engine, nodes == Nodes::Surfaces);
-        let closure = Closure::from_row_sums(&patch_sums, &patch_areas);
-        match nodes {
-            Nodes::Patches => NodeFactors {
-                engine,
-                surface_factors: None,
-                surface_of: mesh.patches().iter().map(|p| p.surface).collect(),
-                areas: patch_areas,
-                row_sums: patch_sums,
-                closure,
-            },
-            Nodes::Surfaces => {
-                let areas: Vec<f64> = mesh.surfaces().iter().map(|s| s.area).collect();
-                let s = areas.len();
-                let factors: Vec<f64> = weighted.iter().enumerate().map(|(k, w)| w / areas[k / s]).collect();
-                let row_sums = factors.chunks(s.max(1)).map(|r| r.iter().sum()).collect();
-                NodeFactors {
-                    engine,
-                    surface_factors: Some(factors),
-                    surface_of: (0..s as u32).collect(),
-                    areas,
-                    row_sums,
-                    closure,
-                }
-            }
+        let keep = match nodes {
+            Nodes::Surfaces => Kept::Surfaces,
+            Nodes::Patches if policy.keep_patch_matrix => Kept::Patches,
+            Nodes::Patches => Kept::Nothing,
+        };
+        let pass = patch_pass(engine, keep);
+        let closure = Closure::from_row_sums(&pass.sums, &patch_areas);
+        let (areas, surface_of): (Vec<f64>, Vec<u32>) = match nodes {
+            Nodes::Patches => (patch_areas, mesh.patches().iter().map(|p| p.surface).collect()),
+            Nodes::Surfaces => (
+                mesh.surfaces().iter().map(|s| s.area).collect(),
+                (0..mesh.surfaces().len() as u32).collect(),
+            ),
+        };
+        let mut matrix = pass.matrix;
+        if let (Kept::Surfaces, Some(m)) = (keep, matrix.as_mut()) {
+            // The pass summed exchange areas A_i F_ij; divide by A_I.
+            let s = areas.len();
+            m.iter_mut().enumerate().for_each(|(k, w)| *w /= areas[k / s.max(1)]);
         }
+        let mut correction = FactorCorrection::measure(matrix.as_deref(), &areas, closure, policy.closed);
+        let column_defect = match &matrix {
+            Some(m) => column_defect(m, &areas),
+            None => vec![0.0; areas.len()],
+        };
+        correction.outcome = match (&mut matrix, policy.closed) {
+            (_, false) => CorrectionOutcome::Open,
+            (None, true) => CorrectionOutcome::RowsRecomputed,
+            (Some(m), true) => match repair_exchange(&areas, m) {
+                Ok(report) => CorrectionOutcome::Applied { max_change: report.max_change },
+                Err(e) => CorrectionOutcome::Failed(format!("{e:?}")),
+            },
+        };
+        let row_sums = match &matrix {
+            Some(m) => m.chunks(areas.len().max(1)).map(|r| r.iter().sum()).collect(),
+            None => pass.sums,
+        };
+        NodeFactors { engine, matrix, areas, surface_of, row_sums, closure, correction, column_defect }
     }
 
     pub fn len(&self) -> usize {
@@ -93,14 +120,25 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
         &self.surface_of
     }
 
-    /// Σ_j F_ij per node.
+    /// Σ_j F_ij per node, of the factors the solvers use.
     pub fn row_sums(&self) -> &[f64] {
         &self.row_sums
     }
 
-    /// Closure of the patch rows.
+    /// Closure of the raw patch rows.
     pub fn closure(&self) -> Closure {
         self.closure
+    }
+
+    /// What the correction found and did.
+    pub fn correction(&self) -> &FactorCorrection {
+        &self.correction
+    }
+
+    /// A_j − Σ_i A_i F_ij of the raw node factors (zeros when the matrix is
+    /// not kept).
+    pub fn column_defect(&self) -> &[f64] {
+        &self.column_defect
     }
 
     /// Fresh buffers for one thread.
@@ -110,6 +148,7 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
 
     /// Fills `slots[k].row` with the row of node `nodes[k]`, in parallel.
     pub fn rows(&self, nodes: &[usize], slots: &mut [RowSlot<E::Workspace>]) {
+        use rayon::prelude::*;
         let fill = |(slot, &i): (&mut RowSlot<E::Workspace>, &usize)| self.row(i, slot);
         if nodes.len() == 1 {
             fill((&mut slots[0], &nodes[0]));
@@ -119,7 +158,7 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
     }
 
     fn row(&self, i: usize, slot: &mut RowSlot<E::Workspace>) {
-        match &self.surface_factors {
+        match &self.matrix {
             Some(f) => {
                 slot.row.clear();
                 let s = self.len();
@@ -131,65 +170,83 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
 
     /// The whole node matrix, row-major (N² doubles: callers check memory).
     pub fn dense(&self) -> Vec<f64> {
-        if let Some(f) = &self.surface_factors {
+        if let Some(f) = &self.matrix {
             return f.clone();
         }
-        let n = self.len();
-        let mut out = vec![0.0; n * n];
-        out.par_chunks_mut(n.max(1)).enumerate().for_each_init(
-            || self.slot(),
-            |slot, (i, dst)| {
-                self.row(i, slot);
-                dst.copy_from_slice(slot.row.values());
-            },
-        );
-        out
+        patch_pass(self.engine, Kept::Patches).matrix.unwrap_or_default()
     }
 }
 
-/// One chunk's patch row sums and its (surface, Σ A_i F_i,J) partials.
-type ChunkSums = (Vec<f64>, Vec<(usize, Vec<f64>)>);
+/// A_j − Σ_i A_i F_ij for the row-major matrix `m` over `areas`.
+fn column_defect(m: &[f64], areas: &[f64]) -> Vec<f64> {
+    let n = areas.len();
+    let mut received = vec![0.0; n];
+    for (i, row) in m.chunks(n.max(1)).enumerate() {
+        received.iter_mut().zip(row).for_each(|(r, f)| *r += areas[i] * f);
+    }
+    areas.iter().zip(received).map(|(a, r)| a - r).collect()
+}
 
-/// Every patch row once: the patch row sums and, if `by_surface`, the
-/// surface sums A_i F_ij accumulated into an S x S matrix (row-major).
-fn patch_pass<E: FormFactorEngine>(engine: &E, by_surface: bool) -> (Vec<f64>, Vec<f64>) {
+/// Which matrix the pass keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kept {
+    Nothing,
+    /// S x S sums of A_i F_ij.
+    Surfaces,
+    /// N x N patch factors F_ij.
+    Patches,
+}
+
+/// What one pass over the patch rows gives.
+struct Pass {
+    /// Σ_j F_ij per patch.
+    sums: Vec<f64>,
+    matrix: Option<Vec<f64>>,
+}
+
+/// Every patch row once (the pairs j > i once for a reciprocal engine,
+/// with F_ji = A_i F_ij / A_j), in a fixed order, so the sums do not depend
+/// on the thread count.
+fn patch_pass<E: FormFactorEngine>(engine: &E, keep: Kept) -> Pass {
     let mesh = engine.mesh();
     let patches = mesh.patches();
-    let s = mesh.surfaces().len();
-    let n = patches.len();
-    let chunks: Vec<ChunkSums> = (0..n)
-        .into_par_iter()
-        .chunks(CHUNK)
-        .map_init(
-            || (engine.workspace(), FormFactorRow::new(n)),
-            |(workspace, row), chunk| {
-                let mut sums = Vec::with_capacity(chunk.len());
-                let mut partial: Vec<(usize, Vec<f64>)> = Vec::new();
-                for i in chunk {
-                    engine.row(i, workspace, row);
-                    sums.push(row.sum());
-                    if by_surface {
-                        let from = patches[i].surface as usize;
-                        if partial.last().is_none_or(|(k, _)| *k != from) {
-                            partial.push((from, vec![0.0; s]));
-                        }
-                        if let Some((_, acc)) = partial.last_mut() {
-                            let a = patches[i].area;
-                            row.nonzeros().for_each(|(j, f)| acc[patches[j].surface as usize] += a * f);
-                        }
+    let (n, s) = (patches.len(), mesh.surfaces().len());
+    let mut sums = vec![0.0; n];
+    let mut matrix = match keep {
+        Kept::Nothing => None,
+        Kept::Surfaces => Some(vec![0.0; s * s]),
+        Kept::Patches => Some(vec![0.0; n * n]),
+    };
+    let upper = engine.reciprocal();
+    // Silent: the solvers' bars count the rows the engine computes.
+    let _ = visit_rows(engine, upper, &Silent, &mut |i, row| {
+        let a_i = patches[i].area;
+        for (j, f) in row.nonzeros() {
+            if upper && j <= i {
+                continue;
+            }
+            sums[i] += f;
+            let back = a_i * f / patches[j].area;
+            if upper {
+                sums[j] += back;
+            }
+            match (keep, matrix.as_mut()) {
+                (Kept::Surfaces, Some(m)) => {
+                    let (from, to) = (patches[i].surface as usize, patches[j].surface as usize);
+                    m[from * s + to] += a_i * f;
+                    if upper {
+                        m[to * s + from] += a_i * f;
                     }
                 }
-                (sums, partial)
-            },
-        )
-        .collect();
-    let mut sums = Vec::with_capacity(n);
-    let mut weighted = vec![0.0; if by_surface { s * s } else { 0 }];
-    for (chunk_sums, partial) in chunks {
-        sums.extend(chunk_sums);
-        for (from, v) in partial {
-            weighted[from * s..(from + 1) * s].iter_mut().zip(v).for_each(|(w, x)| *w += x);
+                (Kept::Patches, Some(m)) => {
+                    m[i * n + j] = f;
+                    if upper {
+                        m[j * n + i] = back;
+                    }
+                }
+                _ => {}
+            }
         }
-    }
-    (sums, weighted)
+    });
+    Pass { sums, matrix }
 }

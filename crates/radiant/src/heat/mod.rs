@@ -16,6 +16,7 @@
 mod banded;
 mod case;
 mod direct;
+mod enclosure;
 mod factors;
 mod gauss_seidel;
 mod gray;
@@ -29,9 +30,12 @@ pub mod validation;
 pub use banded::{Bands, BandsError, SECOND_RADIATION_CONSTANT, blackbody_fraction};
 pub use case::{CaseError, DEFAULT_CLOSURE_TOLERANCE, HeatCase, Located, Properties, SurfaceEntry};
 pub use direct::direct_memory_bytes;
+pub use enclosure::{EnclosureShape, enclosure_shape};
 pub use factors::Nodes;
 pub use problem::{Boundary, Emissivity, HeatProblem, Openings, ProblemError, SurfaceCondition};
-pub use result::{Closure, HeatSolution, Method, NodeResult, SurfaceRow, Termination};
+pub use result::{
+    Closure, CorrectionOutcome, FactorCorrection, HeatSolution, Method, NodeResult, SurfaceRow, Termination,
+};
 pub use solve::{Progress, SolveError, SolveOptions, solve};
 
 /// Stefan-Boltzmann constant σ (W m⁻² K⁻⁴), CODATA 2018.

@@ -83,14 +83,34 @@ pub(crate) fn check_emissivity(e: f64) -> Result<(), String> {
     if e > 0.0 && e <= 1.0 { Ok(()) } else { Err(format!("emissivity {e} is outside (0, 1]")) }
 }
 
-/// Checks a temperature: finite and >= 0 K.
+/// Largest emissive power σT⁴ and heat flux accepted (W/m²): far beyond
+/// any physical value (T ≈ 3.6e51 K), and small enough that sums of them
+/// over any mesh stay within the floating-point range.
+pub const MAX_POWER: f64 = 1e200;
+
+/// Checks a temperature: finite, >= 0 K, and σT⁴ within [`MAX_POWER`].
 pub(crate) fn check_temperature(t: f64) -> Result<(), String> {
-    if t.is_finite() && t >= 0.0 { Ok(()) } else { Err(format!("temperature {t} K is not finite and >= 0")) }
+    if !(t.is_finite() && t >= 0.0) {
+        return Err(format!("temperature {t} K is not finite and >= 0"));
+    }
+    let power = super::STEFAN_BOLTZMANN * t.powi(4);
+    if !(power <= MAX_POWER) {
+        return Err(format!(
+            "temperature {t} K is out of range: σT⁴ = {power:.3e} W/m^2 overflows (at most {MAX_POWER:.0e})"
+        ));
+    }
+    Ok(())
 }
 
-/// Checks a heat flux: finite.
+/// Checks a heat flux: finite and within [`MAX_POWER`] in magnitude.
 pub(crate) fn check_heat_flux(q: f64) -> Result<(), String> {
-    if q.is_finite() { Ok(()) } else { Err(format!("heat flux {q} W/m^2 is not finite")) }
+    if !q.is_finite() {
+        return Err(format!("heat flux {q} W/m^2 is not finite"));
+    }
+    if q.abs() > MAX_POWER {
+        return Err(format!("heat flux {q:e} W/m^2 is out of range (at most {MAX_POWER:.0e} in magnitude)"));
+    }
+    Ok(())
 }
 
 /// Checks a band emissivity list against the bands.

@@ -31,6 +31,86 @@ impl Closure {
     }
 }
 
+/// What became of the factor matrix before the solve.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CorrectionOutcome {
+    /// Not decided yet.
+    Pending,
+    /// The geometry is open: rows that do not sum to one see the
+    /// surroundings, nothing is corrected.
+    Open,
+    /// Made exactly reciprocal and closed by the least weighted change;
+    /// `max_change` = max |F'_ij − F_ij|.
+    Applied { max_change: f64 },
+    /// A closed enclosure whose patch rows are recomputed (the matrix is
+    /// not kept), so they are used as computed.
+    RowsRecomputed,
+    /// The correction was impossible (why); the raw matrix is used.
+    Failed(String),
+}
+
+/// How far the raw factors of a closed enclosure were from closure and
+/// reciprocity, and what was done about it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FactorCorrection {
+    /// Solved as a closed enclosure: the geometry is one
+    /// ([`super::enclosure_shape`]), or the case requires it.
+    pub closed: bool,
+    /// max_i |1 − Σ_j F_ij| over the node rows before the correction.
+    pub closure_before: f64,
+    /// Σ_i A_i |1 − Σ_j F_ij| / Σ_i A_i before.
+    pub closure_mean_before: f64,
+    /// max |A_i F_ij − A_j F_ji| / max A_i F_ij before (0 when rows are
+    /// not kept).
+    pub reciprocity_before: f64,
+    pub outcome: CorrectionOutcome,
+    /// Σ_j J_j (A_j − Σ_i A_i F_ij) with the raw factors and the solved
+    /// radiosities (W): the power the raw matrix would have created (> 0)
+    /// or lost, i.e. by how much its heat rates would not balance.
+    pub raw_imbalance: f64,
+}
+
+impl FactorCorrection {
+    /// Measures the raw node `matrix` (row-major over `areas`), or the raw
+    /// patch `closure` when the matrix is not kept.
+    pub(crate) fn measure(
+        matrix: Option<&[f64]>,
+        areas: &[f64],
+        closure: Closure,
+        closed: bool,
+    ) -> FactorCorrection {
+        let n = areas.len();
+        let total: f64 = areas.iter().sum();
+        let (closure_before, closure_mean_before, reciprocity_before) = match matrix {
+            Some(m) => {
+                let deviation: Vec<f64> =
+                    m.chunks(n.max(1)).map(|r| (1.0 - r.iter().sum::<f64>()).abs()).collect();
+                let mean = deviation.iter().zip(areas).map(|(d, a)| d * a).sum::<f64>() / total;
+                let mut largest: f64 = 0.0;
+                let mut worst: f64 = 0.0;
+                for i in 0..n {
+                    for j in 0..n {
+                        let g = areas[i] * m[i * n + j];
+                        largest = largest.max(g);
+                        worst = worst.max((g - areas[j] * m[j * n + i]).abs());
+                    }
+                }
+                let reciprocity = if largest > 0.0 { worst / largest } else { 0.0 };
+                (deviation.iter().copied().fold(0.0, f64::max), mean, reciprocity)
+            }
+            None => (closure.max_deviation, closure.open_fraction.abs(), 0.0),
+        };
+        FactorCorrection {
+            closed,
+            closure_before,
+            closure_mean_before,
+            reciprocity_before,
+            outcome: CorrectionOutcome::Pending,
+            raw_imbalance: 0.0,
+        }
+    }
+}
+
 /// The solver that produced a solution.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
@@ -97,6 +177,8 @@ pub struct HeatSolution {
     /// through openings.
     pub open_heat_rate: f64,
     pub closure: Closure,
+    /// The closure and reciprocity correction of the factors.
+    pub correction: FactorCorrection,
     pub elapsed: Duration,
 }
 

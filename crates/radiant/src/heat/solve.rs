@@ -9,7 +9,8 @@
 use super::STEFAN_BOLTZMANN;
 use super::banded::Bands;
 use super::direct::{direct_memory_bytes, solve_direct};
-use super::factors::{NodeFactors, Nodes};
+use super::enclosure::enclosure_shape;
+use super::factors::{FactorPolicy, NodeFactors, Nodes};
 use super::gauss_seidel::gauss_seidel;
 use super::gray::{GrayOutcome, GrayState, GraySystem};
 use super::problem::{Boundary, HeatProblem, Openings, ProblemError};
@@ -94,7 +95,9 @@ pub enum SolveError {
         "surface {surface:?}: its heat flux needs σT⁴ = {emissive_power:.6e} W/m² < 0: no temperature gives it"
     )]
     Unphysical { surface: String, emissive_power: f64 },
-    #[error("the solution is not finite at surface {0:?} (a node that sees only itself with a known flux?)")]
+    #[error(
+        "the solution is not finite at surface {0:?}: a temperature or heat flux beyond the floating-point range, or a node that sees only itself with a known flux"
+    )]
     NotFinite(String),
 }
 
@@ -157,7 +160,18 @@ pub fn solve<E: FormFactorEngine>(
     let start = Instant::now();
     problem.validate(engine.mesh())?;
     check_options(options, engine)?;
-    let factors = NodeFactors::new(engine, options.nodes);
+    // Closed when the case says so (checked on the factors below), else
+    // when the geometry is (never from the factors alone, whose closure
+    // error would look like an opening).
+    let closed = match problem.openings {
+        Openings::RequireClosed { .. } => true,
+        Openings::Allowed => enclosure_shape(engine.mesh()).closed,
+    };
+    let nodes = node_count(options.nodes, engine);
+    let keep_patch_matrix =
+        options.method == Method::Direct || direct_memory_bytes(nodes) / 2 <= KEEP_MATRIX_BYTES;
+    let policy = FactorPolicy { closed, keep_patch_matrix };
+    let factors = NodeFactors::new(engine, options.nodes, policy);
     let closure = factors.closure();
     if let Openings::RequireClosed { tolerance } = problem.openings
         && closure.max_deviation > tolerance
@@ -168,15 +182,43 @@ pub fn solve<E: FormFactorEngine>(
             tolerance,
         });
     }
-    let open: Vec<f64> = factors.row_sums().iter().map(|s| (1.0 - s).max(0.0)).collect();
+    let open: Vec<f64> = if closed {
+        vec![0.0; factors.len()]
+    } else {
+        factors.row_sums().iter().map(|s| (1.0 - s).max(0.0)).collect()
+    };
     let has_temperature = problem.surfaces.iter().any(|s| matches!(s.boundary, Boundary::Temperature(_)));
     if !has_temperature && open.iter().zip(factors.areas()).all(|(o, a)| o * a <= 1e-12 * a) {
         return Err(SolveError::Undetermined);
     }
     let setup = NodeSetup { problem, surface_of: factors.surface_of().to_vec(), open };
     let mut solution = Banded { setup: &setup, factors: &factors, options }.run(observer)?;
+    check_finite(&solution)?;
     solution.elapsed = start.elapsed();
     Ok(solution)
+}
+
+/// Largest patch matrix kept for the iterative solvers (bytes): beyond it
+/// rows are recomputed every sweep (O(N) memory) and not corrected.
+pub const KEEP_MATRIX_BYTES: u64 = 512 << 20;
+
+fn node_count<E: FormFactorEngine>(nodes: Nodes, engine: &E) -> usize {
+    match nodes {
+        Nodes::Surfaces => engine.mesh().surfaces().len(),
+        Nodes::Patches => engine.mesh().patches().len(),
+    }
+}
+
+/// Refuses a solution with a value that is not finite (an input at the
+/// edge of the floating-point range).
+fn check_finite(solution: &HeatSolution) -> Result<(), SolveError> {
+    let bad = solution.node_results.iter().find(|r| {
+        ![r.temperature, r.heat_flux, r.heat_rate, r.radiosity, r.irradiance].iter().all(|v| v.is_finite())
+    });
+    match bad {
+        Some(r) => Err(SolveError::NotFinite(solution.surface_names[r.surface as usize].clone())),
+        None => Ok(()),
+    }
 }
 
 fn check_options<E: FormFactorEngine>(options: &SolveOptions, engine: &E) -> Result<(), SolveError> {
@@ -186,11 +228,7 @@ fn check_options<E: FormFactorEngine>(options: &SolveOptions, engine: &E) -> Res
     if options.max_iterations == 0 {
         return Err(SolveError::Options("max_iterations is 0".into()));
     }
-    let mesh = engine.mesh();
-    let nodes = match options.nodes {
-        Nodes::Surfaces => mesh.surfaces().len(),
-        Nodes::Patches => mesh.patches().len(),
-    };
+    let nodes = node_count(options.nodes, engine);
     if options.method == Method::Direct && nodes > options.max_direct_nodes {
         let bytes = direct_memory_bytes(nodes);
         return Err(SolveError::TooLargeForDirect { nodes, limit: options.max_direct_nodes, bytes });
@@ -381,8 +419,20 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
             energy_residual: if scale > 0.0 { (net - open_heat_rate) / scale } else { 0.0 },
             open_heat_rate,
             closure: self.factors.closure(),
+            correction: self.correction(sums),
             elapsed: std::time::Duration::ZERO,
         }
+    }
+}
+
+impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
+    /// The factors' correction report, with the imbalance the raw matrix
+    /// would have left at the solved radiosities.
+    fn correction(&self, sums: &BandSums) -> super::result::FactorCorrection {
+        let mut report = self.factors.correction().clone();
+        report.raw_imbalance =
+            self.factors.column_defect().iter().zip(&sums.radiosity).map(|(d, j)| d * j).sum();
+        report
     }
 }
 

@@ -214,6 +214,28 @@ impl RowCounter {
         Ok(self.rows - 1)
     }
 
+    /// Checks the next row given by its column indices (ascending).
+    fn next_sparse(&mut self, columns: impl Iterator<Item = usize>) -> Result<usize, WriteError> {
+        let mut last = None;
+        for j in columns {
+            if j >= self.n || last.is_some_and(|l| j <= l) {
+                let source =
+                    std::io::Error::other(format!("row {}: column {j} out of order or range", self.rows + 1));
+                return Err(WriteError::Io { path: self.path.clone(), source });
+            }
+            last = Some(j);
+        }
+        if self.rows == self.n {
+            return Err(WriteError::RowCount {
+                path: self.path.clone(),
+                got: self.rows + 1,
+                expected: self.n,
+            });
+        }
+        self.rows += 1;
+        Ok(self.rows - 1)
+    }
+
     /// Checks that all rows came.
     fn finish(&self) -> Result<(), WriteError> {
         match self.rows == self.n {

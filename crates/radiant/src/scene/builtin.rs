@@ -26,6 +26,10 @@ pub const BUILTINS: &[Builtin] = &[
         description: "unit cube enclosure and a 4 x 4 x 4 array of cubes of side 0.1 (seed test geometry 1, 390 polygons)",
     },
     Builtin {
+        name: "geometry1-n<K>",
+        description: "geometry 1 with each wall split K x K, K = 1 to 1000 (geometry1-n4: 480 polygons, as in the View3D comparison)",
+    },
+    Builtin {
         name: "geometry2",
         description: "unit cube enclosure and two tilted cylinders of 140 polygons each (seed test geometry 2, 286 polygons)",
     },
@@ -64,9 +68,13 @@ pub fn builtin_mesh(name: &str, mode: SurfaceMode) -> Result<Mesh, UnknownBuilti
         "cube" => Ok(cube(mode)),
         "parallel-plates" => Ok(parallel_plates(mode)),
         "perpendicular-plates" => Ok(perpendicular_plates(mode)),
-        _ => match name.strip_prefix("geometry2-n").and_then(walls) {
-            Some(n) => Ok(geometry2(n, mode)),
-            None => Err(UnknownBuiltin { name: name.to_owned() }),
+        _ => match (
+            name.strip_prefix("geometry1-n").and_then(walls),
+            name.strip_prefix("geometry2-n").and_then(walls),
+        ) {
+            (Some(n), _) => Ok(geometry1_walls(n, mode)),
+            (_, Some(n)) => Ok(geometry2(n, mode)),
+            _ => Err(UnknownBuiltin { name: name.to_owned() }),
         },
     }
 }
@@ -138,13 +146,15 @@ pub fn cube(mode: SurfaceMode) -> Mesh {
 }
 
 /// Seed test geometry 1 (Fig. 4a: "Sixty-four cubes evenly distributed in a
-/// cubical enclosure"): the unit enclosure (one polygon per wall, inward)
-/// and a 4 x 4 x 4 array of cubes of side 0.1 centred at 0.125 + 0.25 i,
-/// faces outward; cube faces are surfaces `cube_<i>_<j>_<k>_<x|y|z><m|p>`
-/// (m at the low side). 6 + 384 = 390 polygons.
-pub fn geometry1(mode: SurfaceMode) -> Mesh {
+/// cubical enclosure"): the unit enclosure (each wall split `walls x
+/// walls`, inward) and a 4 x 4 x 4 array of cubes of side 0.1 centred at
+/// 0.125 + 0.25 i, faces outward; cube faces are surfaces
+/// `cube_<i>_<j>_<k>_<x|y|z><m|p>` (m at the low side). 6 + 384 = 390
+/// polygons with whole walls ([`geometry1`]), 96 + 384 = 480 with walls
+/// split 4 x 4.
+pub fn geometry1_walls(walls: u32, mode: SurfaceMode) -> Mesh {
     let mut b = MeshBuilder::new(mode);
-    add_enclosure(&mut b, 1);
+    add_enclosure(&mut b, walls.max(1));
     for i in 0..4 {
         for j in 0..4 {
             for k in 0..4 {
@@ -156,6 +166,11 @@ pub fn geometry1(mode: SurfaceMode) -> Mesh {
         }
     }
     finish(b)
+}
+
+/// Seed test geometry 1 with whole walls: 390 polygons.
+pub fn geometry1(mode: SurfaceMode) -> Mesh {
+    geometry1_walls(1, mode)
 }
 
 /// Segments around a cylinder and stacks along it: 20 x 6 side quads and
@@ -315,6 +330,7 @@ mod tests {
     fn lookup_by_name_and_a_helpful_error() {
         assert_eq!(builtin_mesh("geometry2-n4", SurfaceMode::Faces).unwrap().patches().len(), 376);
         assert_eq!(builtin_mesh("geometry2", SurfaceMode::Groups).unwrap().patches().len(), 286);
+        assert_eq!(builtin_mesh("geometry1-n4", SurfaceMode::Faces).unwrap().patches().len(), 480);
         assert_eq!(builtin_mesh("parallel-plates", SurfaceMode::Groups).unwrap().surfaces().len(), 2);
         let err = builtin_mesh("geometry3", SurfaceMode::Groups).unwrap_err().to_string();
         assert!(err.contains("geometry3") && err.contains("perpendicular-plates"), "{err}");

@@ -18,8 +18,8 @@ mod surfaces;
 mod toml_scene;
 
 pub use builtin::{
-    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry2, parallel_plates,
-    perpendicular_plates,
+    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry1_walls, geometry2,
+    parallel_plates, perpendicular_plates,
 };
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
 pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};

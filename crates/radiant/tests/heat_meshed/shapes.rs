@@ -212,6 +212,10 @@ fn curved_and_finite_enclosures_converge_to_their_closed_forms() {
         let coarse = error(&case, 1, 64);
         let fine = error(&case, 2, 256);
         eprintln!("{}: {coarse:.3e} -> {fine:.3e}", case.name);
+        if super::nested(case.name) {
+            assert!(coarse < 1e-9 && fine < 1e-9, "{}: {coarse} {fine}", case.name);
+            continue;
+        }
         assert!(fine < coarse, "{}: {coarse} {fine}", case.name);
         assert!(fine < 2e-2, "{}: {fine}", case.name);
     }
