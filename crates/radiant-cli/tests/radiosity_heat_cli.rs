@@ -118,7 +118,7 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     let dir = scratch("heat");
     let case = fixture("box.toml");
     let case = case.to_str().unwrap();
-    let o = radiant(&["heat", case, "--output", "h.csv", "--json", "-r", "100"], &dir);
+    let o = radiant(&["heat", case, "--output", "h.csv", "--json"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let csv = std::fs::read_to_string(dir.join("h.csv")).unwrap();
     assert!(
@@ -126,7 +126,7 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     );
     // Parallel unit squares at unit distance, F12 = 0.19982 (Howell C-11),
     // re-radiating side walls: q = (Eb1 - Eb2) / (R1 + 1/(F12 + F1R/2) + R2)
-    // = 21 770 W/m²; the hybrid factors are good to ~1e-6 here.
+    // = 21 770 W/m²; the default (exact) factors are good to ~1e-7 here.
     let hot: Vec<&str> = csv.lines().find(|l| l.starts_with("hot,")).unwrap().split(',').collect();
     let q: f64 = hot[4].parse().unwrap();
     let f12 = 0.199824;
@@ -141,7 +141,7 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     assert!(stderr(&again).contains("from the cache"), "{}", stderr(&again));
     assert_eq!(std::fs::read(dir.join("h.vtu")).unwrap(), std::fs::read(dir.join("h2.vtu")).unwrap());
     // Other options, another key: never the stale entry.
-    let other = radiant(&["heat", case, "--subdivide", "3", "-r", "80", "--cache", "vc"], &dir);
+    let other = radiant(&["heat", case, "--subdivide", "3", "--ff-tolerance", "1e-4", "--cache", "vc"], &dir);
     assert!(stderr(&other).contains("computed and cached"), "{}", stderr(&other));
     read_back_with_vtk(&dir.join("h.vtu"));
     std::fs::remove_dir_all(&dir).unwrap();
@@ -194,7 +194,7 @@ fn heat_bad_inputs_exit_2_naming_file_and_line_without_output() {
     ];
     for (name, text, at, what) in &cases {
         let case = write_case(&dir, name, text);
-        let o = radiant(&["heat", &case, "--output", "out.csv", "-r", "50"], &dir);
+        let o = radiant(&["heat", &case, "--output", "out.csv"], &dir);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains(&format!("{name}{at}")) && err.contains(what), "{name}: {err}");
@@ -207,7 +207,7 @@ fn heat_bad_inputs_exit_2_naming_file_and_line_without_output() {
         "open2.toml",
         "mesh = \"open_box.obj\"\n[defaults]\nemissivity = 0.5\ntemperature = 300.0\n",
     );
-    let o = radiant(&["heat", &case, "--require-closed", "--output", "out.csv", "-r", "50"], &dir);
+    let o = radiant(&["heat", &case, "--require-closed", "--output", "out.csv"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(!dir.join("out.csv").exists());
     std::fs::remove_dir_all(&dir).unwrap();
@@ -223,7 +223,7 @@ fn heat_image_is_a_cutaway_of_the_field() {
         &["heat", case, "--subdivide", "2", "--image", "T.png", "--width", "96", "--height", "64"][..],
         &view,
     ];
-    let o = radiant(&[&args.concat()[..], &["--json", "-q", "-r", "60"]].concat(), &dir);
+    let o = radiant(&[&args.concat()[..], &["--json", "-q"]].concat(), &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // The colour scale spans the case's fixed temperatures: the re-radiating
@@ -246,4 +246,40 @@ fn heat_image_is_a_cutaway_of_the_field() {
         assert!(stderr(&o).contains(what), "{bad:?}: {}", stderr(&o));
         assert!(!dir.join("U.png").exists() && !dir.join("T.jpg").exists());
     }
+}
+
+#[test]
+fn heat_refuses_ill_posed_and_out_of_range_cases() {
+    let dir = scratch("heatillposed");
+    std::fs::copy(fixture("box.obj"), dir.join("box.obj")).unwrap();
+    let cases = [
+        (
+            "allflux.toml",
+            "mesh = \"box.obj\"\n[defaults]\nemissivity = 0.5\nheat_flux = 10.0\n",
+            "undetermined",
+        ),
+        (
+            "huge.toml",
+            "mesh = \"box.obj\"\n[defaults]\nemissivity = 0.5\ntemperature = 300.0\n[[surface]]\nname = \"hot\"\ntemperature = 1e100\n",
+            "out of range",
+        ),
+    ];
+    for (name, text, what) in cases {
+        let case = write_case(&dir, name, text);
+        let o = radiant(&["heat", &case, "--output", "out.csv"], &dir);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(name) && err.contains(what), "{name}: {err}");
+        assert!(!dir.join("out.csv").exists(), "{name}");
+    }
+    // A flag the chosen engine does not use is refused, not ignored.
+    let case = write_case(
+        &dir,
+        "ok.toml",
+        "mesh = \"box.obj\"\n[defaults]\nemissivity = 0.5\ntemperature = 300.0\n",
+    );
+    let o = radiant(&["heat", &case, "--coherence", "spatial"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--coherence") && stderr(&o).contains("exact"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -84,13 +84,20 @@ fn every_format_is_written_and_repair_closes_rows() {
 fn a_written_mesh_gives_the_same_matrix() {
     let dir = scratch("mesh");
     let a = radiant(
-        &["viewfactors", "--builtin", "geometry2", "-r", "40", "--write-mesh", "g2.obj", "-o", "a.csv", "-q"],
+        &["viewfactors", "--builtin", "geometry2", "--write-mesh", "g2.obj", "-o", "a.csv", "-q"],
         &dir,
     );
     assert!(a.status.success(), "{}", stderr(&a));
-    let b = radiant(&["viewfactors", "g2.obj", "-r", "40", "-o", "b.csv", "-q"], &dir);
+    let b = radiant(&["viewfactors", "g2.obj", "-o", "b.csv", "-q"], &dir);
     assert!(b.status.success(), "{}", stderr(&b));
-    assert_eq!(read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
+    // The same matrix up to rounding (the OBJ holds the vertices to their
+    // shortest round-trip digits; the exact engine's sums see the order of
+    // the last bits).
+    let ((names_a, a), (names_b, b)) = (read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
+    assert_eq!(names_a, names_b);
+    for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+        assert!((x - y).abs() <= 1e-14, "{x} vs {y}");
+    }
 }
 
 #[test]
@@ -181,4 +188,44 @@ fn plot_is_a_picture_of_the_matrix() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("--plot F.jpg"), "{}", stderr(&bad));
     assert!(!dir.join("F.jpg").exists());
+}
+
+#[test]
+fn memory_is_estimated_first_and_sparse_output_streams() {
+    let dir = scratch("memory");
+    let base = ["viewfactors", "--builtin", "geometry2-n4", "--surfaces", "faces", "-q"];
+    // A dense matrix over the limit is refused at once, with the estimate.
+    let o = radiant(&[&base[..], &["--max-memory", "0.0005", "-o", "F.npy"]].concat(), &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("needs 0.0 GiB") || stderr(&o).contains("GiB"), "{}", stderr(&o));
+    assert!(stderr(&o).contains(".npz"), "{}", stderr(&o));
+    assert!(!dir.join("F.npy").exists());
+    // The same limit with a .npz streams the rows; it holds the matrix the
+    // dense path writes.
+    let o = radiant(&[&base[..], &["--max-memory", "0.0005", "-o", "S.npz", "--json"]].concat(), &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["streamed"]["rows"], 376);
+    let o = radiant(&[&base[..], &["-o", "D.npz"]].concat(), &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read = |name: &str| {
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(dir.join(name)).unwrap()).unwrap();
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut zip.by_name("data.npy").unwrap(), &mut bytes).unwrap();
+        let start = bytes.len() % 8;
+        bytes[start..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect::<Vec<f64>>()
+    };
+    let (streamed, dense) = (read("S.npz"), read("D.npz"));
+    assert_eq!(streamed.len(), dense.len());
+    for (s, d) in streamed.iter().zip(&dense) {
+        assert!((s - d).abs() <= 1e-12 * d.abs().max(1e-12), "{s} vs {d}");
+    }
+    // Options of another method are refused.
+    let o = radiant(&["viewfactors", "--builtin", "cube", "--coherence", "pixel"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--coherence"), "{}", stderr(&o));
+    let o =
+        radiant(&["viewfactors", "--builtin", "cube", "--method", "hemicube", "--tolerance", "1e-4"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--tolerance"), "{}", stderr(&o));
 }
