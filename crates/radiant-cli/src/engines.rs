@@ -186,13 +186,12 @@ impl EngineFlags {
             ("--seed", self.seed.is_some(), method == Method::Raycast),
         ];
         if let Some((flag, _, _)) = given.iter().find(|(_, set, applies)| *set && !applies) {
-            let chosen = if requested == Method::Auto {
-                format!("{} auto chose {}", names.method, method_name(method))
-            } else {
-                format!("{} {}", names.method, method_name(method))
+            let chosen = match requested {
+                Method::Auto => format!("{} (the method auto chose for this mesh)", method_name(method)),
+                _ => format!("{} {}", names.method, method_name(method)),
             };
             return Err(bad_input_msg(format!(
-                "{flag} does not apply to {chosen}; give the method it belongs to with {} (see --help)",
+                "{flag} does not apply to {chosen}; give {} with the method it belongs to (see --help)",
                 names.method
             )));
         }

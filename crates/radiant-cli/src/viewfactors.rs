@@ -78,7 +78,7 @@ pub struct Args {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Rows computed again with the exact engine to state the accuracy of
-    /// a fast method [default: 8 when auto chose one, else 0].
+    /// a fast method [default: 4 when auto chose one, else 0].
     #[arg(long)]
     pub check_rows: Option<usize>,
     /// Memory (GiB) a dense matrix may take [default: 80 % of the memory
@@ -169,6 +169,10 @@ impl Args {
 
 const FLAG_NAMES: FlagNames = FlagNames { method: "--method", tolerance: "--tolerance" };
 
+/// Rows the exact engine computes again when auto chose a fast method: on
+/// a large mesh each costs about as much as a few hundred fast rows.
+const AUTO_CHECK_ROWS: usize = 4;
+
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
@@ -198,7 +202,7 @@ pub fn run(args: Args) -> Result<()> {
         computed.map_err(|e| Stopped(format!("interrupted: view factors {e}; nothing was written")))??;
     let seconds = start.elapsed().as_secs_f64();
     let check_rows = args.check_rows.unwrap_or(if args.method.is_none() && choice.method != Method::Exact {
-        8
+        AUTO_CHECK_ROWS
     } else {
         0
     });

@@ -4,10 +4,11 @@
 //! same (corrected) factors, and ill-posed or out-of-range cases refused.
 
 use radiant::formfactor::FormFactorEngine;
+use radiant::formfactor::analytic::polygon_to_polygon;
 use radiant::formfactor::closed_form::{parallel_rectangles, perpendicular_rectangles};
 use radiant::formfactor::exact::{ExactEngine, ExactOptions};
-use radiant::geom::{Mesh, Vec3};
-use radiant::heat::validation::{closed_problem, gray, two_surface_heat_flux};
+use radiant::geom::{Mesh, Subdivision, Vec3};
+use radiant::heat::validation::{closed_problem, concentric_spheres, gray, two_surface_heat_flux};
 use radiant::heat::{
     Boundary, CorrectionOutcome, HeatProblem, HeatSolution, Method, Nodes, STEFAN_BOLTZMANN, SolveError,
     SolveOptions, solve,
@@ -221,4 +222,133 @@ fn open_geometry_sees_the_surroundings_and_is_not_corrected() {
     let f12 = parallel_rectangles(1.0, 1.0, 1.0);
     let top = s.surface("top").unwrap().heat_flux;
     assert!((top / (-f12 * eb(1000.0)) - 1.0).abs() < 1e-6, "{top}");
+}
+
+/// A closed-form case: mesh, problem, surface and its exact heat flux.
+type TableCase = (&'static str, Mesh, HeatProblem, &'static str, f64);
+
+/// Two coaxial regular 64-gons of radius 0.5 a unit apart (hot below,
+/// cold above) closed by the 64-gon prism between them, re-radiating.
+fn coaxial_disks() -> TableCase {
+    let n = 64;
+    let at = |k: usize, z: f64| {
+        let t = std::f64::consts::TAU * k as f64 / n as f64;
+        Vec3::new(0.5 * t.cos(), 0.5 * t.sin(), z)
+    };
+    let mut mesh = Mesh::new();
+    let hot = mesh.add_surface("hot");
+    let bottom: Vec<Vec3> = (0..n).map(|k| at(k, 0.0)).collect();
+    mesh.add_polygon(hot, &bottom).unwrap();
+    let cold = mesh.add_surface("cold");
+    let top: Vec<Vec3> = (0..n).rev().map(|k| at(k, 1.0)).collect();
+    mesh.add_polygon(cold, &top).unwrap();
+    let side = mesh.add_surface("side");
+    for k in 0..n {
+        mesh.add_polygon(side, &[at(k, 0.0), at(k, 1.0), at(k + 1, 1.0), at(k + 1, 0.0)]).unwrap();
+    }
+    let problem = closed_problem(vec![
+        gray("hot", 0.8, Boundary::Temperature(1000.0)),
+        gray("cold", 0.6, Boundary::Temperature(300.0)),
+        gray("side", 0.5, Boundary::HeatFlux(0.0)),
+    ]);
+    // F12 of the two polygons (Howell C-41 for their inscribed disks is
+    // 0.0 .. 0.2% off): the contour integral to 1e-11.
+    let f12 = polygon_to_polygon(&bottom, &top, 1e-11).value;
+    let a = mesh.surfaces()[0].area;
+    let exact = reradiating_network([a, a], [0.8, 0.6], [1000.0, 300.0], f12, 1.0 - f12, 1.0 - f12);
+    ("coaxial disks (64-gons), side re-radiating", mesh, problem, "hot", exact)
+}
+
+fn table_cases() -> Vec<TableCase> {
+    let box_case = |names: [&'static str; 6], f12: f64, name: &'static str| -> TableCase {
+        let mut mesh = Mesh::new();
+        add_box(&mut mesh, names, Vec3::ZERO, Vec3::ONE, true);
+        let condition = |n: &str| match n {
+            "wall" => gray("wall", 0.5, Boundary::HeatFlux(0.0)),
+            "hot" => gray("hot", 0.8, Boundary::Temperature(1000.0)),
+            _ => gray("cold", 0.6, Boundary::Temperature(300.0)),
+        };
+        let problem = closed_problem(mesh.surfaces().iter().map(|s| condition(&s.name)).collect());
+        let exact = reradiating_network([1.0, 1.0], [0.8, 0.6], [1000.0, 300.0], f12, 1.0 - f12, 1.0 - f12);
+        (name, mesh, problem, "hot", exact)
+    };
+    let (cubes, cubes_problem) = concentric_cubes();
+    let cubes_exact = two_surface_heat_flux(900.0, 300.0, 0.7, 0.4, 0.54 / 6.0);
+    let spheres = concentric_spheres(0.5, 1.0, 6, (800.0, 0.7), (300.0, 0.5));
+    let spheres_exact = spheres.expected_heat_flux[0].1;
+    vec![
+        box_case(
+            ["wall", "wall", "wall", "wall", "hot", "cold"],
+            parallel_rectangles(1.0, 1.0, 1.0),
+            "parallel squares (unit box, side walls re-radiating)",
+        ),
+        box_case(
+            ["cold", "wall", "wall", "wall", "hot", "wall"],
+            perpendicular_rectangles(1.0, 1.0, 1.0),
+            "perpendicular squares (unit box, others re-radiating)",
+        ),
+        coaxial_disks(),
+        ("concentric cubes (0.3 in 1)", cubes, cubes_problem, "inner", cubes_exact),
+        (
+            "concentric spheres (octahedral, 288 + 288 triangles)",
+            spheres.mesh,
+            spheres.problem,
+            "inner",
+            spheres_exact,
+        ),
+    ]
+}
+
+/// Most patches the table computes factors for (and solves directly).
+const TABLE_PATCHES: usize = 4096;
+
+/// Relative error of the heat flux of `surface` on `mesh` split K x K,
+/// with one node per surface or per patch; `None` beyond
+/// [`TABLE_PATCHES`].
+fn table_cell(
+    mesh: &Mesh,
+    problem: &HeatProblem,
+    surface: &str,
+    exact: f64,
+    k: u32,
+    nodes: Nodes,
+) -> Option<f64> {
+    let patches = mesh.subdivided(Subdivision { factor: k, max_area: None });
+    if patches.patches().len() > TABLE_PATCHES {
+        return None;
+    }
+    let engine = ExactEngine::new(&patches, ExactOptions::default());
+    let options = SolveOptions { method: Method::Direct, nodes, ..SolveOptions::default() };
+    let s = solve(problem, &engine, &options, &mut |_| ControlFlow::Continue(())).unwrap();
+    Some((s.surface(surface).unwrap().heat_flux / exact - 1.0).abs())
+}
+
+/// The table of docs/BENCHMARKS-heat.md: relative error of the heat flux
+/// with the default engine against the network solution, one node per
+/// surface (factors from the mesh as given, and from every polygon split
+/// 4 x 4) and one node per patch (what `--subdivide K` solves).
+/// `cargo test -p radiant --release --test heat_trust closed_form_table -- --ignored --nocapture`
+#[test]
+#[ignore = "a table for the docs; several minutes"]
+fn closed_form_table() {
+    println!(
+        "| case | no flags (one node per surface) | one node per surface, factors on 4 x 4 patches | --subdivide 2 (per patch) | --subdivide 4 (per patch) |"
+    );
+    println!("|---|---|---|---|---|");
+    for (name, mesh, problem, surface, exact) in table_cases() {
+        let cells = [(1, Nodes::Surfaces), (4, Nodes::Surfaces), (2, Nodes::Patches), (4, Nodes::Patches)]
+            .map(|(k, nodes)| match table_cell(&mesh, &problem, surface, exact, k, nodes) {
+                Some(e) => format!("{e:.1e}"),
+                None => "-".to_string(),
+            });
+        println!("| {name} | {} |", cells.join(" | "));
+    }
+}
+
+#[test]
+fn every_closed_form_case_is_within_a_tenth_of_a_percent_with_one_node_per_surface() {
+    for (name, mesh, problem, surface, exact) in table_cases() {
+        let q = heat_flux(&mesh, &problem, surface);
+        assert!((q / exact - 1.0).abs() < 1e-3, "{name}: {q} vs {exact}");
+    }
 }
