@@ -176,13 +176,21 @@ const AUTO_CHECK_ROWS: usize = 4;
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
+    if let Some(path) = &args.output {
+        MatrixFormat::from_path(path).input()?;
+    }
+    crate::preflight::writable(
+        args.output.iter().chain(&args.plot).chain(&args.write_mesh).map(|p| p.as_path()),
+    )?;
     let mesh = load_mesh(args.mesh.as_ref(), args.builtin.as_deref(), args.surfaces)?;
     mesh.validate().input()?;
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;
     }
     let format = args.output.as_ref().map(|p| MatrixFormat::from_path(p)).transpose().input()?;
-    let patches = mesh.subdivided(Subdivision { factor: args.subdivide, max_area: args.max_area });
+    let subdivision = Subdivision { factor: args.subdivide, max_area: args.max_area };
+    crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide/--max-area")?;
+    let patches = mesh.subdivided(subdivision);
     let (options, choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
     let streamed = plan_memory(&args, &patches, format)?;
     if !args.common.quiet {

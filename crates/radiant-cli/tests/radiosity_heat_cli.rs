@@ -261,7 +261,7 @@ fn heat_refuses_ill_posed_and_out_of_range_cases() {
         (
             "huge.toml",
             "mesh = \"box.obj\"\n[defaults]\nemissivity = 0.5\ntemperature = 300.0\n[[surface]]\nname = \"hot\"\ntemperature = 1e100\n",
-            "out of range",
+            "give a finite temperature from 0 to 1e6 K",
         ),
     ];
     for (name, text, what) in cases {

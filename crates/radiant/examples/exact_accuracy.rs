@@ -1,5 +1,5 @@
 //! The exact engine's accuracy and time on one thread against a reference
-//! matrix (View3D's tight run, tests/fixtures/viewfactors), for
+//! matrix (View3D's tight run, data/reference/viewfactors), for
 //! docs/BENCHMARKS.md section 2:
 //!
 //! `cargo run --release --example exact_accuracy -- MESH.obj REF.npy SPEC...`

@@ -13,7 +13,7 @@ use radiant::heat::{
     Boundary, CorrectionOutcome, HeatProblem, HeatSolution, Method, Nodes, STEFAN_BOLTZMANN, SolveError,
     SolveOptions, solve,
 };
-use std::ops::ControlFlow;
+use radiant::progress::Flow;
 
 /// Corners of the box [lo, hi] by bit k (x, y, z), and its faces
 /// counter-clockwise seen from inside: x-, x+, y-, y+, z-, z+.
@@ -52,7 +52,7 @@ fn run<E: FormFactorEngine>(
     method: Method,
 ) -> Result<HeatSolution, SolveError> {
     let options = SolveOptions { method, nodes: Nodes::Surfaces, ..SolveOptions::default() };
-    solve(problem, engine, &options, &mut |_| ControlFlow::Continue(()))
+    solve(problem, engine, &options, &mut |_| Flow::Continue)
 }
 
 fn heat_flux(mesh: &Mesh, problem: &HeatProblem, name: &str) -> f64 {
@@ -192,7 +192,8 @@ fn temperatures_and_fluxes_beyond_the_floating_point_range_are_refused() {
         ]);
         let err = run(&problem, &engine, Method::Direct).unwrap_err();
         assert!(matches!(err, SolveError::Problem(_)), "{boundary:?}: {err}");
-        assert!(err.to_string().contains("out of range"), "{err}");
+        let why = err.to_string();
+        assert!(why.contains("from 0 to 1e6 K") || why.contains("out of range"), "{why}");
     }
 }
 
@@ -319,7 +320,7 @@ fn table_cell(
     }
     let engine = ExactEngine::new(&patches, ExactOptions::default());
     let options = SolveOptions { method: Method::Direct, nodes, ..SolveOptions::default() };
-    let s = solve(problem, &engine, &options, &mut |_| ControlFlow::Continue(())).unwrap();
+    let s = solve(problem, &engine, &options, &mut |_| Flow::Continue).unwrap();
     Some((s.surface(surface).unwrap().heat_flux / exact - 1.0).abs())
 }
 

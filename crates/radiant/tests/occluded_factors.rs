@@ -155,12 +155,13 @@ fn enclosure_with_blocker_closes_and_is_reciprocal() {
 }
 
 /// The default engine's matrix of builtin `name` against View3D's tight
-/// one (tests/fixtures/viewfactors/README.md), with the engine's own
+/// one (data/reference/README.md), with the engine's own
 /// estimate of the mean row error.
 fn against_view3d(name: &str, fixture: &str) -> (radiant::formfactor::MatrixError, f64) {
     let mesh = radiant::scene::builtin_mesh(name, radiant::scene::SurfaceMode::Faces).unwrap();
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/viewfactors").join(fixture);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/reference/viewfactors")
+        .join(fixture);
     let (_, reference) = radiant::io::read_npy_f64(&path).unwrap();
     let m = surface_matrix(&ExactEngine::new(&mesh, ExactOptions::default()), &Silent).unwrap();
     let total: f64 = m.areas().iter().sum();
@@ -192,7 +193,7 @@ fn fixed_rule_converges_to_view3d_on_geometry2() {
     // The slow twin: the composite K x K rule of order 3 (K = 4).
     let mesh = radiant::scene::builtin_mesh("geometry2-n4", radiant::scene::SurfaceMode::Faces).unwrap();
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures/viewfactors/geometry2_n4.view3d_tight.npy");
+        .join("../../data/reference/viewfactors/geometry2_n4.view3d_tight.npy");
     let (_, reference) = radiant::io::read_npy_f64(&path).unwrap();
     let fixed = ExactOptions { hidden: HiddenRule::Fixed { cells: 4, order: 3 }, ..ExactOptions::default() };
     let m = surface_matrix(&ExactEngine::new(&mesh, fixed), &Silent).unwrap();

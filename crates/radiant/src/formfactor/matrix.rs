@@ -6,14 +6,16 @@
 //!
 //! F_IJ = Σ_{i∈I} (A_i / A_I) Σ_{j∈J} F_ij.
 //!
-//! Rows are computed in blocks; inside a block in parallel, and the block is
-//! added to the surface matrix in a fixed order, so the result does not
-//! depend on the number of threads. Memory: one block of patch rows and the
-//! S x S output.
+//! Rows are computed in blocks; inside a block in parallel (asking the
+//! progress sink before each row whether to stop, so a stop is seen
+//! within one row), and the block is added to the surface matrix in a
+//! fixed order, so the result does not depend on the number of threads.
+//! Memory: one block of patch rows and the S x S output.
 
 use super::{FormFactorEngine, FormFactorRow};
 use crate::progress::{Flow, Progress};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Patch rows computed in parallel between two progress reports, per thread.
 const ROWS_PER_THREAD_PER_BLOCK: usize = 16;
@@ -147,11 +149,20 @@ pub fn visit_rows_in<E: FormFactorEngine>(
     let total = order.len();
     let block = ROWS_PER_THREAD_PER_BLOCK * rayon::current_num_threads();
     let mut rows: Vec<FormFactorRow> = Vec::new();
+    // Asked before every row (rows can take a second each), so a stop is
+    // seen within one row; the rest of the block is skipped.
+    let stopped = AtomicBool::new(false);
     for (b, chunk) in order.chunks(block.max(1)).enumerate() {
+        let before = b * block;
+        let stop = || stopped.load(Ordering::Relaxed) || progress.advance(before, total) == Flow::Stop;
         rows.resize_with(chunk.len().max(rows.len()), || FormFactorRow::new(n));
         rows[..chunk.len()].par_iter_mut().zip(chunk.par_iter()).for_each_init(
             || engine.workspace(),
             |workspace, (row, &i)| {
+                if stop() {
+                    stopped.store(true, Ordering::Relaxed);
+                    return;
+                }
                 if upper {
                     engine.upper_row(i, workspace, row);
                 } else {
@@ -159,6 +170,9 @@ pub fn visit_rows_in<E: FormFactorEngine>(
                 }
             },
         );
+        if stopped.load(Ordering::Relaxed) {
+            return Err(Interrupted { rows_done: before, rows_total: total });
+        }
         for (row, &i) in rows.iter_mut().zip(chunk) {
             visit(i, row);
         }

@@ -7,8 +7,8 @@
 //!
 //! computed in one pass over the patch rows and kept (S² doubles). Patch
 //! factors are kept too when the matrix is small enough; otherwise every
-//! solver asks the engine for the rows it needs, one per thread (seed lines
-//! 650-690: O(N) memory). A reciprocal engine computes each pair once.
+//! solver asks the engine for the rows it needs, one per thread (Rushmeier,
+//! Baum & Hall 1991: O(N) memory). A reciprocal engine computes each pair once.
 //!
 //! In a closed enclosure the kept matrix is corrected to be exactly
 //! reciprocal and closed ([`crate::formfactor::repair_exchange`], the least

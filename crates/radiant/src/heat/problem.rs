@@ -83,24 +83,25 @@ pub(crate) fn check_emissivity(e: f64) -> Result<(), String> {
     if e > 0.0 && e <= 1.0 { Ok(()) } else { Err(format!("emissivity {e} is outside (0, 1]")) }
 }
 
-/// Largest emissive power σT⁴ and heat flux accepted (W/m²): far beyond
-/// any physical value (T ≈ 3.6e51 K), and small enough that sums of them
-/// over any mesh stay within the floating-point range.
+/// Largest heat flux accepted (W/m²): far beyond any physical value, and
+/// small enough that sums of them over any mesh stay within the
+/// floating-point range.
 pub const MAX_POWER: f64 = 1e200;
 
-/// Checks a temperature: finite, >= 0 K, and σT⁴ within [`MAX_POWER`].
+/// Checks a temperature: finite, from 0 to [`MAX_TEMPERATURE`].
 pub(crate) fn check_temperature(t: f64) -> Result<(), String> {
-    if !(t.is_finite() && t >= 0.0) {
-        return Err(format!("temperature {t} K is not finite and >= 0"));
+    if (0.0..=MAX_TEMPERATURE).contains(&t) {
+        Ok(())
+    } else {
+        let t = if t.abs() >= 1e7 { format!("{t:e}") } else { format!("{t}") };
+        Err(format!("temperature {t} K: give a finite temperature from 0 to {MAX_TEMPERATURE:e} K"))
     }
-    let power = super::STEFAN_BOLTZMANN * t.powi(4);
-    if !(power <= MAX_POWER) {
-        return Err(format!(
-            "temperature {t} K is out of range: σT⁴ = {power:.3e} W/m^2 overflows (at most {MAX_POWER:.0e})"
-        ));
-    }
-    Ok(())
 }
+
+/// The highest temperature a case may give (K): σT⁴ is then 5.7e16
+/// W/m², far from overflowing the sums of the solvers (at T = 1e100 K
+/// σT⁴ is infinite and the results are NaN).
+pub const MAX_TEMPERATURE: f64 = 1e6;
 
 /// Checks a heat flux: finite and within [`MAX_POWER`] in magnitude.
 pub(crate) fn check_heat_flux(q: f64) -> Result<(), String> {
