@@ -44,8 +44,8 @@ pub enum Method {
     #[value(name = "gpu-hw")]
     #[serde(rename = "gpu-hw")]
     GpuHw,
-    /// HW with spatial coherence: the host sends each face only the
-    /// polygons that can be seen in it.
+    /// HW with spatial coherence: the host sends only the polygons in
+    /// cells of the uniform grid in front of the shooter.
     #[value(name = "gpu-hw-sc")]
     #[serde(rename = "gpu-hw-sc")]
     GpuHwSc,
@@ -86,9 +86,8 @@ pub struct EngineFlags {
     pub method: Option<Method>,
     pub tolerance: Option<f64>,
     pub resolution: Option<u32>,
-    pub coherence: Option<CoherenceArg>,
+    pub coherence: Option<Coherence>,
     pub grid: Option<u32>,
-    pub no_face_culling: bool,
     pub emitter_subdivide: Option<u32>,
     pub samples: Option<u32>,
     pub seed: Option<u64>,
@@ -135,9 +134,8 @@ impl EngineFlags {
             method,
             hemicube: HemicubeOptions {
                 resolution,
-                coherence: self.coherence.unwrap_or(CoherenceArg::Both).into(),
+                coherence: self.coherence.unwrap_or_default(),
                 grid_cells: self.grid,
-                face_culling: !self.no_face_culling,
             },
             emitter_subdivision: self.emitter_subdivide.unwrap_or(2),
             samples: self.samples.unwrap_or(DEFAULT_SAMPLES),
@@ -175,12 +173,11 @@ impl EngineFlags {
                 | Method::GpuHwSc
                 | Method::GpuHwScPc
         );
-        let given: [(&str, bool, bool); 8] = [
+        let given: [(&str, bool, bool); 7] = [
             (names.tolerance, self.tolerance.is_some(), method == Method::Exact),
             ("--resolution", self.resolution.is_some(), hemicube_like),
             ("--coherence", self.coherence.is_some(), matches!(method, Method::Hemicube | Method::Hybrid)),
             ("--grid", self.grid.is_some(), matches!(method, Method::Hemicube | Method::Hybrid)),
-            ("--no-face-culling", self.no_face_culling, matches!(method, Method::Hemicube | Method::Hybrid)),
             ("--emitter-subdivide", self.emitter_subdivide.is_some(), method == Method::Hybrid),
             ("--samples", self.samples.is_some(), method == Method::Raycast),
             ("--seed", self.seed.is_some(), method == Method::Raycast),
@@ -296,26 +293,6 @@ pub fn gpu_error(e: GpuError) -> anyhow::Error {
 pub trait EngineVisitor {
     type Output;
     fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output;
-}
-
-/// The coherence flag's values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum CoherenceArg {
-    None,
-    Spatial,
-    Pixel,
-    Both,
-}
-
-impl From<CoherenceArg> for Coherence {
-    fn from(c: CoherenceArg) -> Coherence {
-        match c {
-            CoherenceArg::None => Coherence::None,
-            CoherenceArg::Spatial => Coherence::Spatial,
-            CoherenceArg::Pixel => Coherence::Pixel,
-            CoherenceArg::Both => Coherence::Both,
-        }
-    }
 }
 
 /// How a fast engine's rows compare with the exact engine's, on a few

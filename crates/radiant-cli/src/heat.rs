@@ -3,14 +3,18 @@
 
 mod cache;
 mod image;
+mod preview;
 
 use crate::Common;
 use crate::engines::{
-    AnyEngine, Choice, CoherenceArg, EngineFlags, EngineVisitor, FlagNames, Method as FfMethod, MethodOptions,
+    AnyEngine, Choice, EngineFlags, EngineVisitor, FlagNames, Method as FfMethod, MethodOptions,
 };
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::{Bar, CountedRows};
+use crate::serve::{Gate, ServeArgs};
 use anyhow::Result;
+use preview::HeatPreview;
+use radiant::formfactor::hemicube::Coherence;
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::heat::{
@@ -18,6 +22,7 @@ use radiant::heat::{
     Openings, SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
+use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -28,6 +33,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant heat furnace.toml --subdivide 8 --output results.vtu --cache .vfcache
   radiant heat big.toml --method gauss-seidel --ff-method hemicube --resolution 300
   radiant heat case.toml --require-closed
+  radiant heat furnace.toml --subdivide 12 --method gauss-seidel --serve   # watch it converge
   radiant heat examples/furnace/furnace.toml --subdivide 6 --ff-method exact --image T.png --eye 3.2,-1.6,2.2";
 
 /// Largest dense matrix the cache builds (bytes).
@@ -35,6 +41,9 @@ const CACHE_LIMIT_BYTES: u64 = 4 << 30;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverArg {
+    /// By size: direct up to radiant::heat::DIRECT_MAX_NODES nodes,
+    /// Gauss-Seidel above (the summary says which and why).
+    Auto,
     /// Dense LU (small N).
     Direct,
     /// Gauss-Seidel sweeps with rows recomputed (O(N) memory).
@@ -47,7 +56,7 @@ pub enum SolverArg {
 pub struct Args {
     /// The case file (TOML; see docs/heat-case-format.md).
     pub case: PathBuf,
-    #[arg(long, value_enum, default_value_t = SolverArg::Direct)]
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub method: SolverArg,
     /// Splits every polygon into K x K patches and solves per patch (K > 1).
     #[arg(long, default_value_t = 1)]
@@ -63,9 +72,10 @@ pub struct Args {
     /// Hemi-cube resolution R [default: 150].
     #[arg(long, short = 'r')]
     pub resolution: Option<u32>,
-    /// Hemi-cube coherence [default: both].
-    #[arg(long, value_enum)]
-    pub coherence: Option<CoherenceArg>,
+    /// Hemi-cube variant (see `radiant viewfactors --help`) [default: the
+    /// fastest, sc+pc+fc+sb].
+    #[arg(long)]
+    pub coherence: Option<Coherence>,
     /// Shooter subdivision for rows with partly occluded pairs (hybrid) [default: 2].
     #[arg(long)]
     pub emitter_subdivide: Option<u32>,
@@ -90,6 +100,8 @@ pub struct Args {
     #[command(flatten)]
     pub picture: image::ImageArgs,
     #[command(flatten)]
+    pub serve: ServeArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -103,24 +115,37 @@ impl Args {
             resolution: self.resolution,
             coherence: self.coherence,
             grid: None,
-            no_face_culling: false,
             emitter_subdivide: self.emitter_subdivide,
             samples: self.samples,
             seed: self.seed,
         }
     }
 
-    fn solve_options(&self) -> SolveOptions {
-        SolveOptions {
-            method: match self.method {
-                SolverArg::Direct => Method::Direct,
-                SolverArg::GaussSeidel => Method::GaussSeidel,
-                SolverArg::Shooting => Method::Shooting,
-            },
-            nodes: if self.subdivide > 1 { Nodes::Patches } else { Nodes::Surfaces },
-            tolerance: self.tolerance,
-            ..SolveOptions::default()
+    fn nodes(&self) -> Nodes {
+        if self.subdivide > 1 { Nodes::Patches } else { Nodes::Surfaces }
+    }
+
+    /// The solver for `node_count` nodes, and with `--method auto` the
+    /// line saying why.
+    fn solver(&self, node_count: usize) -> (Method, Option<String>) {
+        match self.method {
+            SolverArg::Auto => (heat::method_for_size(node_count), Some(heat::size_choice_note(node_count))),
+            SolverArg::Direct => (Method::Direct, None),
+            SolverArg::GaussSeidel => (Method::GaussSeidel, None),
+            SolverArg::Shooting => (Method::Shooting, None),
         }
+    }
+
+    /// The number of unknowns: surfaces, or patches with `--subdivide`.
+    fn node_count(&self, patches: &Mesh) -> usize {
+        match self.nodes() {
+            Nodes::Surfaces => patches.surfaces().len(),
+            Nodes::Patches => patches.patches().len(),
+        }
+    }
+
+    fn solve_options(&self, method: Method) -> SolveOptions {
+        SolveOptions { method, nodes: self.nodes(), tolerance: self.tolerance, ..SolveOptions::default() }
     }
 }
 
@@ -134,7 +159,7 @@ fn validate(args: &Args) -> Result<()> {
     if let Some(path) = &args.output {
         output_format(path)?;
     }
-    args.picture.validate()
+    args.picture.validate(args.serve.serve.is_some())
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -172,14 +197,20 @@ pub fn run(args: Args) -> Result<()> {
     if args.picture.image.is_some() {
         args.picture.camera(&patches)?;
     }
-    let (options, choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
+    let (options, ff_choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
     if !args.common.quiet {
-        eprintln!("{}", choice.reason);
+        eprintln!("{}", ff_choice.reason);
     }
+    let (method, choice) = args.solver(args.node_count(&patches));
+    let preview = start_preview(&args, &patches, &problem)?;
+    let run = Run { args: &args, options: args.solve_options(method), preview: preview.as_ref() };
     let (solution, cache_note) = match &args.cache {
-        Some(dir) => solve_cached(&problem, &patches, &options, &args, dir)?,
-        None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &args)?, None),
+        Some(dir) => solve_cached(&problem, &patches, &options, &run, dir)?,
+        None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &run)?, None),
     };
+    if let Some(preview) = &preview {
+        preview.finish(&solution);
+    }
     if let Some(path) = &args.output {
         match output_format(path)? {
             Format::Csv => write_csv(path, &solution.surface_rows())?,
@@ -193,11 +224,20 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    Summary::new(&solution, &args, &choice, cache_note, picture).print(
+    Summary::new(&solution, &args, &ff_choice, cache_note, picture, choice).print(
         &solution,
         args.common.json,
         args.common.quiet,
     )?;
+    if solution.termination == heat::Termination::Stopped
+        && preview.as_ref().is_some_and(HeatPreview::ended_by_user)
+    {
+        eprintln!(
+            "radiant: stopped from the preview after {} iterations: the result is the last complete iterate, NOT converged",
+            solution.iterations
+        );
+        return Ok(());
+    }
     if solution.termination == heat::Termination::Stopped {
         let written = match &args.output {
             Some(path) => format!("the partial result was written to {}", path.display()),
@@ -212,25 +252,34 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+/// The `--serve` preview, seen through the `--image` camera flags.
+fn start_preview(args: &Args, patches: &Mesh, problem: &HeatProblem) -> Result<Option<HeatPreview>> {
+    if args.serve.serve.is_none() {
+        return Ok(None);
+    }
+    let camera = args.picture.camera_of_size(patches, preview::WIDTH, preview::HEIGHT)?;
+    HeatPreview::start(&args.serve, patches, problem, args.nodes(), camera, args.tolerance)
+}
+
 /// Solves with factors from the cache, computing and storing them first
 /// on a miss. Returns the solution and what the cache did.
 fn solve_cached(
     problem: &HeatProblem,
     patches: &Mesh,
     options: &MethodOptions,
-    args: &Args,
+    run: &Run,
     dir: &Path,
 ) -> Result<(HeatSolution, Option<String>)> {
     let key = cache::key(patches, options);
     if let Some(dense) = cache::load(dir, key, patches) {
         let note = format!("view factors from the cache {}", cache::path(dir, key).display());
-        return Ok((solve_generic(problem, &dense, args)?, Some(note)));
+        return Ok((solve_generic(problem, &dense, run)?, Some(note)));
     }
     let engine = AnyEngine::new(patches, options)?;
-    let dense = dense_of(&engine, args.common.quiet)?;
+    let dense = dense_of(&engine, run.args.common.quiet)?;
     let stored = cache::store(dir, key, &dense, patches.patches().len())?;
     let note = format!("view factors computed and cached in {}", stored.display());
-    Ok((solve_generic(problem, &dense, args)?, Some(note)))
+    Ok((solve_generic(problem, &dense, run)?, Some(note)))
 }
 
 fn dense_of(engine: &AnyEngine, quiet: bool) -> Result<DenseEngine> {
@@ -249,30 +298,40 @@ fn dense_of(engine: &AnyEngine, quiet: bool) -> Result<DenseEngine> {
     engine.visit(Dense { quiet }).map_err(bad_input)
 }
 
-fn solve_with(problem: &HeatProblem, engine: &AnyEngine, args: &Args) -> Result<HeatSolution> {
-    struct Solve<'a>(&'a HeatProblem, &'a Args);
+/// What a solve needs besides the problem and the factors.
+struct Run<'a> {
+    args: &'a Args,
+    options: SolveOptions,
+    preview: Option<&'a HeatPreview>,
+}
+
+fn solve_with(problem: &HeatProblem, engine: &AnyEngine, run: &Run) -> Result<HeatSolution> {
+    struct Solve<'a>(&'a HeatProblem, &'a Run<'a>);
     impl EngineVisitor for Solve<'_> {
         type Output = Result<HeatSolution>;
         fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
             solve_generic(self.0, engine, self.1)
         }
     }
-    engine.visit(Solve(problem, args))
+    engine.visit(Solve(problem, run))
 }
 
-/// Runs the solver. Ctrl-C stops it after the current sweep or shot; the
-/// caller writes that iterate as a partial result (during the factor pass
-/// before the first sweep, or the dense cache matrix, which do not ask,
-/// Ctrl-C ends the program with nothing written: `progress`).
-fn solve_generic<E: FormFactorEngine>(
-    problem: &HeatProblem,
-    engine: &E,
-    args: &Args,
-) -> Result<HeatSolution> {
+/// Runs the solver. Ctrl-C, or "stop and save" in the preview, stops it
+/// after the current sweep or shot (the factor pass before the first
+/// sweep, and the dense cache matrix, run to their end first); the caller
+/// writes that iterate as a partial result.
+fn solve_generic<E: FormFactorEngine>(problem: &HeatProblem, engine: &E, run: &Run) -> Result<HeatSolution> {
+    let args = run.args;
     let bar = Bar::heat(engine.mesh().patches().len(), args.common.quiet);
     let counted = CountedRows::new(engine, &bar);
-    let mut observer = |p: &heat::Progress<'_>| bar.iteration(p.iteration, p.residual);
-    let solution = heat::solve(problem, &counted, &args.solve_options(), &mut observer);
+    let mut observer = |p: &heat::Progress<'_>| {
+        let page = run.preview.map_or(Gate::Go, |preview| preview.sweep(p));
+        match (bar.iteration(p.iteration, p.residual), page) {
+            (Flow::Stop, _) | (_, Gate::Stop) => Flow::Stop,
+            _ => Flow::Continue,
+        }
+    };
+    let solution = heat::solve(problem, &counted, &run.options, &mut observer);
     bar.finish();
     let solution = solution.map_err(|e| match e {
         SolveError::Problem(_)
@@ -348,6 +407,8 @@ struct Summary {
     cache: Option<String>,
     output: Option<String>,
     image: Option<image::ImageReport>,
+    /// With `--method auto`: which solver the size chose, and why.
+    solver_choice: Option<String>,
 }
 
 /// The factor correction as reported.
@@ -423,6 +484,7 @@ impl Summary {
         choice: &Choice,
         cache: Option<String>,
         image: Option<image::ImageReport>,
+        solver_choice: Option<String>,
     ) -> Summary {
         Summary {
             surfaces: s.surface_names.len(),
@@ -440,6 +502,7 @@ impl Summary {
             cache,
             output: args.output.as_ref().map(|p| p.display().to_string()),
             image,
+            solver_choice,
         }
     }
 
@@ -467,6 +530,9 @@ impl Summary {
             self.nodes, self.method, self.iterations, self.termination, self.energy_residual, self.seconds
         );
         self.correction.print();
+        if let Some(note) = &self.solver_choice {
+            eprintln!("{note}");
+        }
         if let Some(note) = &self.cache {
             eprintln!("{note}");
         }

@@ -1,11 +1,12 @@
 //! `radiant viewfactors`: the view-factor matrix of a mesh.
 
 use crate::Common;
-use crate::engines::{self, AnyEngine, CoherenceArg, EngineFlags, FlagNames, Method};
+use crate::engines::{self, AnyEngine, EngineFlags, FlagNames, Method};
 use crate::failure::{InputContext, Stopped, bad_input, bad_input_msg};
 use crate::progress::Bar;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use radiant::formfactor::hemicube::Coherence;
 use radiant::formfactor::{self, MatrixStats, SurfaceMatrix};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::io::{MatrixFormat, MatrixOptions, plot};
@@ -44,21 +45,21 @@ pub struct Args {
     pub method: Option<Method>,
     /// Exact method: each occluded pair's hidden part is refined until its
     /// estimated error is at most this fraction of its unoccluded factor
-    /// [default: 1e-3, View3D's default accuracy on the seed's geometries].
+    /// [default: 1e-3, View3D's default accuracy on the hemi-cube paper's geometries].
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// Hemi-cube resolution R: top face R x R pixels, side faces R x R/2 [default: 150].
     #[arg(long, short = 'r')]
     pub resolution: Option<u32>,
-    /// Hemi-cube coherence [default: both].
-    #[arg(long, value_enum)]
-    pub coherence: Option<CoherenceArg>,
+    /// Hemi-cube variant: sw, or any of sc, pc (the paper's spatial and
+    /// pixel coherence), fc, sb (radiant's face culling and span buffer)
+    /// joined by + (all give the same factors to rounding) [default:
+    /// sc+pc+fc+sb].
+    #[arg(long)]
+    pub coherence: Option<Coherence>,
     /// Spatial grid cells per axis (default: chosen from the patch count).
     #[arg(long)]
     pub grid: Option<u32>,
-    /// Skip the per-face frustum culling of grid cells.
-    #[arg(long)]
-    pub no_face_culling: bool,
     /// K: with --method hybrid, rows with partly occluded pairs re-estimate
     /// visibility from K x K sub-emitters (1 = never) [default: 2].
     #[arg(long)]
@@ -159,7 +160,6 @@ impl Args {
             resolution: self.resolution,
             coherence: self.coherence,
             grid: self.grid,
-            no_face_culling: self.no_face_culling,
             emitter_subdivide: self.emitter_subdivide,
             samples: self.samples,
             seed: self.seed,

@@ -221,7 +221,7 @@ fn memory_is_estimated_first_and_sparse_output_streams() {
         assert!((s - d).abs() <= 1e-12 * d.abs().max(1e-12), "{s} vs {d}");
     }
     // Options of another method are refused.
-    let o = radiant(&["viewfactors", "--builtin", "cube", "--coherence", "pixel"], &dir);
+    let o = radiant(&["viewfactors", "--builtin", "cube", "--coherence", "pc"], &dir);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--coherence"), "{}", stderr(&o));
     let o =
