@@ -16,6 +16,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant bench table1 --variants sc,sc+pc   # chosen variants (SW always runs)
   radiant bench table1 --resolutions 50      # a quicker run
   radiant bench accuracy                     # accuracy vs time against View3D on geometry 2
+  radiant bench accuracy --geometry 1 --quick  # the same on geometry 1 (64 cubes)
   radiant bench scaling --sizes 1000,4000    # time and memory against N
   radiant bench mitsuba --budgets 1,10,60    # equal-time RMSE against Mitsuba 3 (Cornell box)
   radiant bench prr --elements 1000,10000    # PRR time to 10 %, 1 %, 0.1 % unshot
@@ -34,8 +35,8 @@ pub enum Table {
     /// Table 1 of the hemi-cube paper: time per variant (the paper's SW,
     /// SC, PC, SC+PC; radiant's FC and SB), geometries 1 and 2.
     Table1(table1::Args),
-    /// Accuracy against time for each method on geometry 2, against the
-    /// View3D reference matrix in data/reference/viewfactors.
+    /// Accuracy against time for each method on geometry 1 or 2, against
+    /// View3D's tight matrices in data/reference/viewfactors.
     Accuracy(accuracy::Args),
     /// Time and peak memory against the number of patches.
     Scaling(scaling::Args),

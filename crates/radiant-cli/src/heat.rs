@@ -18,8 +18,8 @@ use radiant::formfactor::hemicube::Coherence;
 use radiant::formfactor::{DenseEngine, FormFactorEngine};
 use radiant::geom::{Mesh, Subdivision};
 use radiant::heat::{
-    self, CorrectionOutcome, DEFAULT_CLOSURE_TOLERANCE, HeatCase, HeatProblem, HeatSolution, Method, Nodes,
-    Openings, SolveError, SolveOptions, SurfaceRow,
+    self, Boundary, CorrectionOutcome, DEFAULT_CLOSURE_TOLERANCE, HeatCase, HeatProblem, HeatSolution,
+    Method, Nodes, Openings, SolveError, SolveOptions, SurfaceRow,
 };
 use radiant::io::{CellMesh, DataArray};
 use radiant::progress::Flow;
@@ -224,7 +224,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    Summary::new(&solution, &args, &ff_choice, cache_note, picture, choice).print(
+    Summary::new(&solution, &problem, &args, &ff_choice, cache_note, picture, choice).print(
         &solution,
         args.common.json,
         args.common.quiet,
@@ -409,6 +409,27 @@ struct Summary {
     image: Option<image::ImageReport>,
     /// With `--method auto`: which solver the size chose, and why.
     solver_choice: Option<String>,
+    /// With one node per surface: the surfaces of given heat flux taken
+    /// as isothermal ([`isothermal_note`]).
+    model_note: Option<String>,
+}
+
+/// With one node per surface, a surface whose heat flux is given (a
+/// re-radiating wall) gets one temperature, which real walls do not have:
+/// the line that says so and how to see what it costs, or `None`.
+fn isothermal_note(problem: &HeatProblem, nodes: Nodes) -> Option<String> {
+    let given: Vec<&str> = problem
+        .surfaces
+        .iter()
+        .filter(|s| matches!(s.boundary, Boundary::HeatFlux(_)))
+        .map(|s| s.name.as_str())
+        .collect();
+    (nodes == Nodes::Surfaces && !given.is_empty()).then(|| {
+        format!(
+            "note: one node per surface: {} (heat flux given) each at one temperature; real walls are not isothermal, and --subdivide K (one node per patch) shows how much that changes the heat rates",
+            given.join(", ")
+        )
+    })
 }
 
 /// The factor correction as reported.
@@ -480,6 +501,7 @@ impl CorrectionSummary {
 impl Summary {
     fn new(
         s: &HeatSolution,
+        problem: &HeatProblem,
         args: &Args,
         choice: &Choice,
         cache: Option<String>,
@@ -503,6 +525,7 @@ impl Summary {
             output: args.output.as_ref().map(|p| p.display().to_string()),
             image,
             solver_choice,
+            model_note: isothermal_note(problem, args.nodes()),
         }
     }
 
@@ -530,6 +553,9 @@ impl Summary {
             self.nodes, self.method, self.iterations, self.termination, self.energy_residual, self.seconds
         );
         self.correction.print();
+        if let Some(note) = &self.model_note {
+            eprintln!("{note}");
+        }
         if let Some(note) = &self.solver_choice {
             eprintln!("{note}");
         }

@@ -137,6 +137,9 @@ fn heat_solves_the_box_and_writes_csv_and_vtu() {
     assert!(summary["energy_residual"].as_f64().unwrap().abs() < 1e-9);
     assert_eq!(summary["method"], "Direct", "3 nodes: solved directly");
     assert!(summary["solver_choice"].as_str().unwrap().contains("direct (3 nodes <= 4096"), "{summary}");
+    // The side walls (given flux) are one node each: said, with the remedy.
+    let note = summary["model_note"].as_str().unwrap();
+    assert!(note.contains("wall (heat flux given)") && note.contains("--subdivide"), "{note}");
     let o = radiant(&["heat", case, "--subdivide", "3", "--output", "h.vtu", "--cache", "vc"], &dir);
     assert!(o.status.success(), "{}", stderr(&o));
     let again = radiant(&["heat", case, "--subdivide", "3", "--output", "h2.vtu", "--cache", "vc"], &dir);
