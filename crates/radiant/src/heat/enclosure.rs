@@ -31,11 +31,18 @@ pub struct EnclosureShape {
     pub signed_volume: f64,
 }
 
+/// A line in space on a grid: its canonical direction (to 1e-6) and the
+/// point of it nearest the origin (to the tolerance).
+type LineKey = ([i64; 3], [i64; 3]);
+
+/// An edge's signed interval (t_a, t_b) along its line's direction.
+type Interval = (f64, f64);
+
 /// Checks whether `mesh` is a closed enclosure.
 pub fn enclosure_shape(mesh: &Mesh) -> EnclosureShape {
     let extent = mesh.bounds().extent().max_element().max(f64::MIN_POSITIVE);
     let tol = TOLERANCE * extent;
-    let mut lines: HashMap<([i64; 3], [i64; 3]), Vec<(f64, f64)>> = HashMap::new();
+    let mut lines: HashMap<LineKey, Vec<Interval>> = HashMap::new();
     let mut signed_volume = 0.0;
     for patch in mesh.patches() {
         signed_volume += patch.area * patch.normal.dot(patch.centroid) / 3.0;
@@ -54,7 +61,7 @@ pub fn enclosure_shape(mesh: &Mesh) -> EnclosureShape {
 /// of the line nearest the origin, on grids of 1e-6 and `tol`) and the
 /// edge's signed interval along d: (t_a, t_b), running backwards when
 /// t_b < t_a.
-fn on_line(a: Vec3, b: Vec3, tol: f64) -> Option<(([i64; 3], [i64; 3]), (f64, f64))> {
+fn on_line(a: Vec3, b: Vec3, tol: f64) -> Option<(LineKey, Interval)> {
     let mut d = (b - a).normalize_or_zero();
     if d == Vec3::ZERO || (b - a).length() <= tol {
         return None;
@@ -75,7 +82,7 @@ fn on_line(a: Vec3, b: Vec3, tol: f64) -> Option<(([i64; 3], [i64; 3]), (f64, f6
 }
 
 /// Length along one line where forward and backward edges do not cancel.
-fn unmatched_length(edges: &[(f64, f64)], tol: f64) -> f64 {
+fn unmatched_length(edges: &[Interval], tol: f64) -> f64 {
     let mut events: Vec<(f64, i32)> = Vec::with_capacity(2 * edges.len());
     for &(ta, tb) in edges {
         let (lo, hi, sign) = if ta < tb { (ta, tb, 1) } else { (tb, ta, -1) };
