@@ -28,6 +28,9 @@ mod progress;
 mod radiosity;
 mod render;
 mod render_checkpoint;
+mod render_output;
+mod render_pmm;
+mod render_watch;
 mod serve;
 mod viewfactors;
 
