@@ -21,8 +21,8 @@ pub(crate) mod toml_finite;
 mod toml_scene;
 
 pub use builtin::{
-    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry2, parallel_plates,
-    perpendicular_plates,
+    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry1_walls, geometry2,
+    parallel_plates, perpendicular_plates,
 };
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
 pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
@@ -33,4 +33,4 @@ pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use pmm_rooms::{PMM_ROOMS, pmm_recipe, pmm_room};
 pub use recipe::{Part, Recipe, Shape, Spot};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_materials, write_scene};
+pub use toml_scene::{TomlSceneError, box_polygons, load_scene, parse_scene, write_materials, write_scene};
