@@ -33,6 +33,12 @@ pub fn subdivision(mesh: &Mesh, patches: Subdivision, elements: u32, flags: &str
     limits.patches(elements, &hint).map_err(|e| bad_input_msg(format!("receiving elements: {e}")))
 }
 
+/// Refuses a dense n x n surface matrix that would not fit (the Python
+/// bindings' dense view factors; the CLI streams a .npz instead).
+pub fn dense_matrix(n: usize) -> Result<()> {
+    Limits::default().dense_matrix(n, "give fewer surfaces (surfaces=\"groups\")").map_err(bad_input)
+}
+
 /// Refuses an image of `width` x `height` pixels and `layers` film layers
 /// that would not fit.
 pub fn image(width: u32, height: u32, layers: usize) -> Result<()> {

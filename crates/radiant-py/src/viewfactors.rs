@@ -55,6 +55,7 @@ impl EngineArgs {
             emitter_subdivision: self.emitter_subdivide.unwrap_or(2),
             samples: self.samples.unwrap_or(10_000),
             seed: self.seed.unwrap_or(1),
+            tolerance: radiant::formfactor::exact::DEFAULT_TOLERANCE,
         })
     }
 }
