@@ -74,6 +74,9 @@ pub fn subdivide(mesh: &Mesh, factor: u32, max_area: Option<f64>) -> PyResult<Me
     Ok(mesh.subdivided(subdivision))
 }
 
+/// What [`view_factors`] returns: F, the surface names and the report.
+type ViewFactors<'py> = (Bound<'py, PyArray2<f64>>, Vec<String>, Bound<'py, PyAny>);
+
 /// The surface view-factor matrix F (F[i, j]: the fraction of the energy
 /// leaving surface i that reaches surface j), the surface names and a
 /// report (closure, reciprocity, the engine, time).
@@ -95,7 +98,7 @@ pub fn view_factors<'py>(
     seed: Option<u64>,
     repair: bool,
     progress: Option<&Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<String>, Bound<'py, PyAny>)> {
+) -> PyResult<ViewFactors<'py>> {
     let method = method.map(EngineArgs::method).transpose()?.unwrap_or(Method::Exact);
     let args = EngineArgs { method, resolution, emitter_subdivide, samples, seed };
     let options = args.options()?;
