@@ -17,6 +17,7 @@ use radiant::heat::{
 };
 use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
+use radiant_cli::engines::AUTO_EXACT_PATCHES;
 use radiant_cli::engines::{AnyEngine, EngineVisitor, Method as FfMethod};
 use radiant_cli::failure::{InputContext, bad_input_msg};
 use std::path::{Path, PathBuf};
@@ -48,10 +49,7 @@ pub fn solve_case<'py>(
     require_closed: bool,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyAny>)> {
-    // The command's default engine for heat cases when none is named.
-    let method = ff_method.map(EngineArgs::method).transpose()?.unwrap_or(FfMethod::Hybrid);
-    let engine = EngineArgs { method, resolution, emitter_subdivide, samples, seed };
-    let options = engine.options()?;
+    let requested = ff_method.map(EngineArgs::method).transpose()?;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(bad_input(format!("tolerance={tolerance}: give a positive number")));
     }
@@ -64,6 +62,12 @@ pub fn solve_case<'py>(
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };
     }
     let patches = self::subdivide(&mesh, subdivide, None)?;
+    // The command's choice when no engine is named (`auto`): exact up to
+    // its patch limit, the hemi-cube above.
+    let auto =
+        if patches.patches().len() <= AUTO_EXACT_PATCHES { FfMethod::Exact } else { FfMethod::Hemicube };
+    let method = requested.unwrap_or(auto);
+    let options = EngineArgs { method, resolution, emitter_subdivide, samples, seed }.options()?;
     let node_count = match nodes {
         Nodes::Surfaces => patches.surfaces().len(),
         Nodes::Patches => patches.patches().len(),
