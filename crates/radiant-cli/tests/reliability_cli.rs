@@ -253,7 +253,7 @@ fn interrupt(child: &mut Child) -> (Option<i32>, Duration) {
 #[test]
 fn regression_row07_ctrl_c_is_prompt() {
     let dir = scratch("row07");
-    let args = ["viewfactors", "--builtin", "geometry2", "--subdivide", "4", "--threads", "1", "-q"];
+    let args = ["viewfactors", "--builtin", "geometry2", "--subdivide", "8", "--threads", "1", "-q"];
     let mut child = Command::new(env!("CARGO_BIN_EXE_radiant"))
         .current_dir(&dir)
         .args(args)
