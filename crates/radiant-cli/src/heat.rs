@@ -148,8 +148,10 @@ pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
     let case = HeatCase::read(&args.case).input()?;
-    let mesh = scene::load_obj(&case.mesh.value, SurfaceMode::Groups)
+    let loaded = scene::load_mesh(&case.mesh.value, SurfaceMode::Groups, &Default::default())
         .map_err(|e| bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line)))?;
+    crate::scene_args::print_warnings(&loaded.warnings, args.common.quiet);
+    let mesh = loaded.mesh;
     let mut problem = case.problem(&mesh).input()?;
     if args.require_closed {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };

@@ -11,6 +11,7 @@ mod progress;
 mod radiosity;
 mod render;
 mod render_checkpoint;
+mod scene_args;
 mod serve;
 mod viewfactors;
 

@@ -68,7 +68,8 @@ impl ShooterArg {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A TOML scene file; or use --builtin.
+    /// A scene or mesh file of any format `radiant render` reads (TOML,
+    /// Mitsuba XML, OBJ, glTF, PLY, STL, serialized); or use --builtin.
     pub scene: Option<PathBuf>,
     /// A built-in scene: cornell-box, cornell-box-mitsuba.
     #[arg(long, conflicts_with = "scene")]
@@ -136,6 +137,8 @@ pub struct Args {
     #[command(flatten)]
     pub serve: ServeArgs,
     #[command(flatten)]
+    pub scene_args: crate::scene_args::SceneArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -185,7 +188,11 @@ fn shooter(args: &Args) -> ShooterArg {
 /// The scene the arguments name, with the camera resized if asked.
 fn load(args: &Args) -> Result<Scene> {
     let scene = match (&args.scene, &args.builtin) {
-        (Some(path), _) => scene::load_scene(path).input()?,
+        (Some(path), _) => {
+            let loaded = scene::load(path, &args.scene_args.options()).input()?;
+            crate::scene_args::print_warnings(&loaded.warnings, args.common.quiet);
+            loaded.scene
+        }
         (None, Some(name)) => scene::builtin_scene(name).input()?,
         (None, None) => return Err(bad_input_msg("no scene given")),
     };

@@ -14,6 +14,7 @@ use crate::camera::CameraArgs;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
 use crate::render_checkpoint::{DEFAULT_CHECKPOINT, Key};
+use crate::scene_args::{SceneArgs, print_warnings};
 use crate::serve::{Gate, Preview, ServeArgs};
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -27,7 +28,7 @@ use radiant::render::{
     RadiositySolution, RenderOptions, RenderOutput, RenderScene, Start, render_from, render_radiosity,
     solve_radiosity,
 };
-use radiant::scene::{self, Scene};
+use radiant::scene::{self, RenderHints, Scene};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -36,6 +37,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --builtin cornell-box-mitsuba --spp 256 --output box    # box.exr + box.png
   radiant render scene.toml --time 10 --output scene.exr --stddev scene_sd.exr
   radiant render cornell_box.xml --accuracy 0.05 --min-spp 10 --max-spp 30
+  radiant render matpreview.xml -D spp=16 --strict    # Mitsuba parameters; refuse what cannot be rendered
+  radiant render bunny.ply --spp 32                   # bare meshes (PLY, STL, serialized) render grey
   radiant render --builtin cornell-box --write-scene box.toml          # export, no render
   radiant render --width 64 --height 64 --spp 16 --json --quiet
   radiant render model.obj --eye 0,1,5 --target 0,0.5,0 --fov 45 --spp 64
@@ -67,9 +70,10 @@ pub enum FilterArg {
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Scene file: radiant TOML (.toml), Mitsuba 3 XML (.xml), Wavefront
-    /// OBJ with its MTL materials (.obj) or glTF 2.0 (.gltf, .glb; its
-    /// first camera, else a framing of the bounds). Default: the built-in
-    /// cornell-box.
+    /// OBJ with its MTL materials (.obj), glTF 2.0 (.gltf, .glb; its first
+    /// camera, else a framing of the bounds), or a bare mesh (.ply, .stl,
+    /// .serialized; grey, framed). The format is read from the content.
+    /// Default: the built-in cornell-box.
     pub scene: Option<PathBuf>,
     /// A built-in scene: cornell-box, cornell-box-mitsuba.
     #[arg(long, conflicts_with = "scene")]
@@ -150,6 +154,8 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub scene_args: SceneArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
     #[command(flatten)]
@@ -238,7 +244,7 @@ fn seconds(flag: &str, s: f64) -> Result<Duration> {
         .ok_or_else(|| bad_input_msg(format!("--{flag} {s}: give a positive number of seconds")))
 }
 
-fn budget(args: &Args, hints: &Hints) -> Result<Budget> {
+fn budget(args: &Args, hints: &RenderHints) -> Result<Budget> {
     if let Some(a) = args.accuracy {
         if !(a.is_finite() && a > 0.0) {
             return Err(bad_input_msg(format!("--accuracy {a}: give a positive fraction, e.g. 0.05")));
@@ -272,50 +278,19 @@ struct Plan {
     checkpoint_every: Duration,
 }
 
-/// Render settings a scene file asks for (Mitsuba XML); flags win.
-#[derive(Default)]
-struct Hints {
-    spp: Option<u32>,
-    max_depth: Option<u32>,
-    filter: Option<Filter>,
-}
-
-/// Loads a Mitsuba file, printing where its mapping is approximate.
-fn load_mitsuba(path: &Path, quiet: bool) -> Result<(Scene, Hints)> {
-    let m = scene::load_mitsuba(path).input()?;
-    if !quiet {
-        m.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
-    }
-    Ok((m.scene, Hints { spp: m.spp, max_depth: m.max_depth, filter: Some(m.filter) }))
-}
-
-/// Loads a glTF file, printing where its mapping is approximate.
-fn load_gltf(path: &Path, quiet: bool) -> Result<(Scene, Hints)> {
-    let g = scene::load_gltf(path).input()?;
-    if !quiet {
-        g.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
-    }
-    Ok((g.scene, Hints::default()))
-}
-
-/// Loads the scene the arguments name (TOML, Mitsuba XML, OBJ, glTF or
-/// built-in) and applies --width/--height.
-fn load_scene(args: &Args) -> Result<(Scene, Hints)> {
-    let none = |scene| (scene, Hints::default());
+/// Loads the scene the arguments name (any format [`scene::load`] reads,
+/// or a built-in), printing the loader's warnings, and applies
+/// --width/--height.
+fn load_scene(args: &Args) -> Result<(Scene, RenderHints)> {
     let (scene, hints) = match (&args.scene, &args.builtin) {
-        (Some(path), _) => match extension(path).as_deref() {
-            Some("toml") => none(scene::load_scene(path).input()?),
-            Some("xml") => load_mitsuba(path, args.common.quiet)?,
-            Some("obj") => none(scene::load_obj_scene(path, None).input()?),
-            Some("gltf" | "glb") => load_gltf(path, args.common.quiet)?,
-            _ => {
-                return Err(bad_input_msg(format!(
-                    "{}: unknown scene type (give a radiant .toml, a Mitsuba 3 .xml, an OBJ .obj or a glTF .gltf/.glb file)",
-                    path.display()
-                )));
-            }
-        },
-        (None, name) => none(scene::builtin_scene(name.as_deref().unwrap_or("cornell-box")).input()?),
+        (Some(path), _) => {
+            let loaded = scene::load(path, &args.scene_args.options()).input()?;
+            print_warnings(&loaded.warnings, args.common.quiet);
+            (loaded.scene, loaded.hints)
+        }
+        (None, name) => {
+            (scene::builtin_scene(name.as_deref().unwrap_or("cornell-box")).input()?, RenderHints::default())
+        }
     };
     let scene = with_camera_flags(scene, args)?;
     if args.width.is_none() && args.height.is_none() {

@@ -8,9 +8,9 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 use radiant::formfactor::hemicube::HemicubeOptions;
 use radiant::formfactor::{self, MatrixStats};
-use radiant::geom::{Mesh, Subdivision};
+use radiant::geom::{Mesh, NonPlanar, Subdivision};
 use radiant::io::{MatrixFormat, MatrixOptions, plot};
-use radiant::scene::{self, SurfaceMode};
+use radiant::scene::{self, LoadOptions, SurfaceMode};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -30,9 +30,18 @@ pub enum SurfacesArg {
     Faces,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum NonPlanarArg {
+    /// Split into triangles and report them in a warning.
+    Split,
+    /// Refuse the mesh (exit code 2), naming the face.
+    Error,
+}
+
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Mesh file (OBJ); or use --builtin.
+    /// Mesh file: OBJ, PLY, STL, glTF, Mitsuba serialized, or a scene
+    /// (TOML, Mitsuba XML) whose surfaces are used; or use --builtin.
     pub mesh: Option<PathBuf>,
     /// A built-in geometry: geometry1, geometry2, cube, ...
     #[arg(long, conflicts_with = "mesh")]
@@ -58,6 +67,11 @@ pub struct Args {
     pub emitter_subdivide: u32,
     #[arg(long, value_enum, default_value_t = SurfacesArg::Groups)]
     pub surfaces: SurfacesArg,
+    /// Faces off their plane (beyond 1e-5 of their diameter, where the
+    /// engines would no longer be exact for them): split into triangles of
+    /// their own vertices and reported, or refused.
+    #[arg(long, value_enum, default_value_t = NonPlanarArg::Split)]
+    pub non_planar: NonPlanarArg,
     /// Splits every polygon into K x K patches.
     #[arg(long, default_value_t = 1)]
     pub subdivide: u32,
@@ -122,14 +136,36 @@ fn validate(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Loads the mesh the arguments name.
-pub fn load_mesh(mesh: Option<&PathBuf>, builtin: Option<&str>, surfaces: SurfacesArg) -> Result<Mesh> {
+/// Loads the mesh the arguments name (any format [`scene::load_mesh`]
+/// reads, or a built-in), printing the loader's warnings unless `quiet`.
+pub fn load_mesh(
+    mesh: Option<&PathBuf>,
+    builtin: Option<&str>,
+    surfaces: SurfacesArg,
+    non_planar: NonPlanarArg,
+    quiet: bool,
+) -> Result<Mesh> {
     let mode = match surfaces {
         SurfacesArg::Groups => SurfaceMode::Groups,
         SurfacesArg::Faces => SurfaceMode::Faces,
     };
+    let non_planar = match non_planar {
+        NonPlanarArg::Split => NonPlanar::Split,
+        NonPlanarArg::Error => NonPlanar::Refuse,
+    };
     match (mesh, builtin) {
-        (Some(path), _) => scene::load_obj(path, mode).input(),
+        (Some(path), _) => {
+            let options = LoadOptions { non_planar, ..LoadOptions::default() };
+            let loaded = scene::load_mesh(path, mode, &options).input()?;
+            let note = "(--non-planar error refuses such faces)";
+            let warnings: Vec<String> = loaded
+                .warnings
+                .into_iter()
+                .map(|w| if w.contains("not planar") { format!("{w} {note}") } else { w })
+                .collect();
+            crate::scene_args::print_warnings(&warnings, quiet);
+            Ok(loaded.mesh)
+        }
         (None, Some(name)) => scene::builtin_mesh(name, mode).input(),
         (None, None) => Err(bad_input_msg("no mesh given")),
     }
@@ -155,7 +191,13 @@ impl Args {
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
-    let mesh = load_mesh(args.mesh.as_ref(), args.builtin.as_deref(), args.surfaces)?;
+    let mesh = load_mesh(
+        args.mesh.as_ref(),
+        args.builtin.as_deref(),
+        args.surfaces,
+        args.non_planar,
+        args.common.quiet,
+    )?;
     mesh.validate().input()?;
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;

@@ -71,7 +71,7 @@ fn syntax_errors_name_the_line() {
             "bounds.obj",
             &format!("{SQUARE}f 1 2 3\nf 1 2 9\ng b\nf 1 2 3\n"),
             ":6: ",
-            "vertex that is not defined",
+            "refers to vertex 9, which is not defined",
         ),
         ("zero.obj", &format!("{SQUARE}f 1 2 3\nf 1 2 2\n"), ":6: ", "zero area"),
     ];
@@ -84,23 +84,37 @@ fn syntax_errors_name_the_line() {
 fn geometric_errors_name_the_face_and_its_line() {
     let nan = "v 0 0 0\nv NaN 0 0\nv 0 1 0\nv 0 0 1\nv inf 0 0\nf 1 3 4\nf 1 2 3\nf 5 3 4\n";
     assert_names(&error_of("nan.obj", nan), "nan.obj:7: face 2", "non-finite");
-    let warped = format!("{SQUARE}v 1 1 0.5\ng wall\nf 1 2 3 4\nf 1 2 5 4\n");
-    assert_names(&error_of("warped.obj", &warped), "warped.obj:8: face 2", "not planar");
-    let bent = format!("{SQUARE}v 0.2 0.2 0\nf 1 2 5 4\n");
-    assert_names(&error_of("bent.obj", &bent), "bent.obj:6: face 1", "not convex");
     let clash = format!("{SQUARE}f 1 2 3\ng face1\nf 1 3 4\n");
     assert_names(&error_of("clash.obj", &clash), "clash.obj:7: face 2", "used both by a group");
-    // A pentagon with a notch: fanned from vertex 1, one triangle flips.
+}
+
+/// Faces off their plane and non-convex faces are triangulated, not
+/// refused: the surfaces keep the faces' areas.
+#[test]
+fn warped_and_notched_faces_are_triangulated() {
+    let warped = format!("{SQUARE}v 1 1 0.5\ng wall\nf 1 2 3 4\nf 1 2 5 4\n");
+    let mesh = load_obj(temp_file("warped.obj", warped.as_bytes()), SurfaceMode::Groups).unwrap();
+    // The warped quad as two triangles of its vertices: split along the
+    // diagonal 2-4 (areas 1/2 + sqrt(1.5)/2) or 1-3 (2 sqrt(1.25)/2).
+    assert_eq!(mesh.patch_counts(), [3]);
+    let warped_area = mesh.surfaces()[0].area - 1.0;
+    let splits = [0.5 + 1.5f64.sqrt() / 2.0, 1.25f64.sqrt()];
+    assert!(splits.iter().any(|a| (warped_area - a).abs() < 1e-12), "{warped_area}");
+    // A pentagon with a notch (area 4 - 1.5 = 2.5): ear clipping, not a fan.
     let notched = "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 1 0.5 0\nv 0 2 0\nf 1 2 3 4 5\n";
-    assert_names(&error_of("notched.obj", notched), "notched.obj:6: face 1", "not convex");
+    let mesh = load_obj(temp_file("notched.obj", notched.as_bytes()), SurfaceMode::Groups).unwrap();
+    assert_eq!(mesh.patch_counts(), [3]);
+    assert!((mesh.surfaces()[0].area - 2.5).abs() < 1e-12, "{}", mesh.surfaces()[0].area);
+    assert!(mesh.patches().iter().all(|p| p.normal == Vec3::Z));
 }
 
 #[test]
 fn unreadable_and_empty_files_are_named() {
     assert_names(&error_of("empty.obj", SQUARE), "empty.obj", "no faces");
-    let latin1 = temp_file("latin1.obj", b"v 0 0 0\n# caf\xe9\nf 1 1 1\n");
-    let err = load_obj(&latin1, SurfaceMode::Groups).unwrap_err().to_string();
-    assert_names(&err, "latin1.obj:2: ", "not UTF-8");
+    // Latin-1 bytes (a comment, a group name) are read lossily.
+    let latin1 = temp_file("latin1.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n# caf\xe9\ng caf\xe9\nf 1 2 3\n");
+    let mesh = load_obj(&latin1, SurfaceMode::Groups).unwrap();
+    assert_eq!(names(&mesh), ["caf\u{fffd}"]);
     let err = load_obj(fixture("no-such-file.obj"), SurfaceMode::Groups).unwrap_err().to_string();
     assert_names(&err, "no-such-file.obj", "cannot read");
 }

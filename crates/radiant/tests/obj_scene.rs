@@ -76,19 +76,26 @@ fn error(path: &Path) -> String {
     load_obj_scene(path, None).expect_err("bad input").to_string()
 }
 
-#[test]
-fn unknown_material_names_the_obj_line() {
-    let path =
-        write_pair("usemtl", &format!("mtllib m.mtl\n{QUAD}usemtl nope\nf 1 2 3 4\n"), Some("newmtl a\n"));
-    let e = error(&path);
-    assert!(e.contains(&format!("{}:6:", path.display())) && e.contains("nope"), "{e}");
+/// The warnings `radiant::scene::load` gives for an OBJ.
+fn warnings(path: &Path) -> Vec<String> {
+    radiant::scene::load(path, &Default::default()).expect("loads").warnings
 }
 
 #[test]
-fn missing_mtllib_names_the_obj_line() {
+fn unknown_material_warns_at_the_obj_line_and_is_grey() {
+    let path =
+        write_pair("usemtl", &format!("mtllib m.mtl\n{QUAD}usemtl nope\nf 1 2 3 4\n"), Some("newmtl a\n"));
+    let w = warnings(&path).join("\n");
+    assert!(w.contains(&format!("{}:6:", path.display())) && w.contains("nope") && w.contains("grey"), "{w}");
+    let scene = load_obj_scene(&path, None).expect("loads");
+    assert_eq!(scene.material_of(0).material.split().weak, Rgb::splat(0.8));
+}
+
+#[test]
+fn missing_mtllib_warns_at_the_obj_line() {
     let path = write_pair("mtllib", &format!("{QUAD}mtllib gone.mtl\nf 1 2 3 4\n"), None);
-    let e = error(&path);
-    assert!(e.contains(&format!("{}:5:", path.display())) && e.contains("gone.mtl"), "{e}");
+    let w = warnings(&path).join("\n");
+    assert!(w.contains(&format!("{}:5:", path.display())) && w.contains("gone.mtl"), "{w}");
 }
 
 #[test]

@@ -8,7 +8,7 @@ use super::timed;
 use crate::Common;
 use crate::engines::{AnyEngine, Method, MethodOptions};
 use crate::failure::{InputContext, bad_input_msg};
-use crate::viewfactors::SurfacesArg;
+use crate::viewfactors::{NonPlanarArg, SurfacesArg};
 use anyhow::Result;
 use radiant::formfactor::hemicube::HemicubeOptions;
 use radiant::formfactor::{MatrixError, matrix_error};
@@ -83,7 +83,8 @@ fn configurations(quick: bool) -> Vec<(Method, u32, u32, u32, u32)> {
 
 fn load(reference: &Path) -> Result<(Mesh, Vec<f64>)> {
     let obj = reference.join("geometry2_n4.obj");
-    let mesh = crate::viewfactors::load_mesh(Some(&obj), None, SurfacesArg::Faces)?;
+    let mesh =
+        crate::viewfactors::load_mesh(Some(&obj), None, SurfacesArg::Faces, NonPlanarArg::Error, true)?;
     let npy = reference.join("geometry2_n4.view3d_tight.npy");
     let (shape, values) = radiant::io::read_npy_f64(&npy).input()?;
     let n = mesh.surfaces().len();

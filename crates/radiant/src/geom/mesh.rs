@@ -5,6 +5,7 @@
 //! with; subdividing a mesh makes more, smaller patches and keeps the
 //! surfaces. Surface results are area-weighted sums of patch results.
 
+use super::triangulate::{DEGENERACY_TOLERANCE, PLANARITY_TOLERANCE, diameter, ear_clip, is_convex, newell};
 use super::{Aabb, Polygon, PolygonError, Vec3};
 use thiserror::Error;
 
@@ -57,6 +58,39 @@ pub enum MeshError {
     },
     #[error("surface {0:?} has no polygons")]
     EmptySurface(String),
+}
+
+/// What [`Mesh::add_face`] does with a face that is not planar.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NonPlanar {
+    /// Split it into triangles of its own vertices (each exactly planar).
+    #[default]
+    Split,
+    /// Refuse it with [`PolygonError::NonPlanar`].
+    Refuse,
+}
+
+/// How [`Mesh::add_face`] took a face in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FaceShape {
+    /// As one planar convex polygon (a fan of triangles past four vertices).
+    Planar,
+    /// As triangles by ear clipping, because the face is not planar (its
+    /// non-planarity, relative to its diameter, is above
+    /// [`PLANARITY_TOLERANCE`]) or not convex.
+    Triangulated { non_planarity: f64, convex: bool },
+}
+
+impl FaceShape {
+    /// True when the face was split for being off its plane.
+    pub fn is_non_planar(&self) -> bool {
+        matches!(self, FaceShape::Triangulated { non_planarity, .. } if *non_planarity > PLANARITY_TOLERANCE)
+    }
+
+    /// True when the face was split for being non-convex (while planar).
+    pub fn is_non_convex(&self) -> bool {
+        matches!(self, FaceShape::Triangulated { convex: false, .. }) && !self.is_non_planar()
+    }
 }
 
 /// How finely to split each polygon into patches.
@@ -127,6 +161,66 @@ impl Mesh {
             self.push_patch(Patch::new(t, surface));
         }
         Ok(())
+    }
+
+    /// Adds a face as a file gives it: any number of vertices (at least
+    /// three), counter-clockwise seen from the front, planar or not,
+    /// convex or not. A planar convex face becomes one polygon (a fan past
+    /// four vertices); any other is ear-clipped into triangles of its own
+    /// vertices (see [`crate::geom::ear_clip`]), unless `non_planar`
+    /// refuses a face off its plane. Degenerate triangles (collinear
+    /// vertices) are left out; a face with no area is an error.
+    pub fn add_face(
+        &mut self,
+        surface: SurfaceId,
+        vertices: &[Vec3],
+        non_planar: NonPlanar,
+    ) -> Result<FaceShape, MeshError> {
+        let name = self.surfaces[surface as usize].name.clone();
+        let error = |source| MeshError::Polygon { surface: name.clone(), source };
+        let n = vertices.len();
+        if n < 3 {
+            return Err(error(PolygonError::VertexCount(n)));
+        }
+        if let Some((index, v)) = vertices.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(error(PolygonError::NotFinite { index, x: v.x, y: v.y, z: v.z }));
+        }
+        let d = diameter(vertices);
+        let twice_area = newell(vertices);
+        if d == 0.0 || twice_area.length() <= 2.0 * DEGENERACY_TOLERANCE * d * d {
+            return Err(error(PolygonError::ZeroArea));
+        }
+        let relative = super::non_planarity(vertices).unwrap_or(0.0);
+        let planar = relative <= PLANARITY_TOLERANCE;
+        if !planar && non_planar == NonPlanar::Refuse {
+            return Err(error(PolygonError::NonPlanar { relative }));
+        }
+        let convex = is_convex(vertices, twice_area.normalize());
+        if planar && convex && n <= super::MAX_VERTICES {
+            let polygon = Polygon::new(vertices).map_err(error)?;
+            self.push_patch(Patch::new(polygon, surface));
+            return Ok(FaceShape::Planar);
+        }
+        let triangles = match planar && convex {
+            true => (1..n - 1).map(|k| [0, k, k + 1]).collect(),
+            false => ear_clip(vertices),
+        };
+        let mut added = 0;
+        for [a, b, c] in triangles {
+            match Polygon::new(&[vertices[a], vertices[b], vertices[c]]) {
+                Ok(t) => {
+                    self.push_patch(Patch::new(t, surface));
+                    added += 1;
+                }
+                Err(PolygonError::ZeroArea) => {}
+                Err(e) => return Err(error(e)),
+            }
+        }
+        match (added, planar && convex) {
+            (0, _) => Err(error(PolygonError::ZeroArea)),
+            (_, true) => Ok(FaceShape::Planar),
+            (_, false) => Ok(FaceShape::Triangulated { non_planarity: relative, convex }),
+        }
     }
 
     fn push_patch(&mut self, patch: Patch) {
@@ -264,5 +358,34 @@ mod tests {
         m.add_surface("ghost");
         m.add_polygon(a, &square(0.0)).unwrap();
         assert_eq!(m.validate(), Err(MeshError::EmptySurface("ghost".into())));
+    }
+
+    /// add_face keeps planar convex faces whole, splits the others into
+    /// triangles of the same total area, and refuses a non-planar face
+    /// when asked to.
+    #[test]
+    fn faces_that_are_not_planar_convex_are_triangulated() {
+        let mut m = Mesh::new();
+        let s = m.add_surface("s");
+        assert_eq!(m.add_face(s, &square(0.0), NonPlanar::Split), Ok(FaceShape::Planar));
+        let mut lifted = square(0.0);
+        lifted[2].z = 2e-3;
+        let shape = m.add_face(s, &lifted, NonPlanar::Split).unwrap();
+        assert!(shape.is_non_planar() && !shape.is_non_convex(), "{shape:?}");
+        let dart = [Vec3::ZERO, 2.0 * Vec3::X, Vec3::new(1.0, 0.5, 0.0), Vec3::new(1.0, 2.0, 0.0)];
+        let shape = m.add_face(s, &dart, NonPlanar::Refuse).unwrap();
+        assert!(shape.is_non_convex(), "{shape:?}");
+        assert_eq!(m.patches().len(), 1 + 2 + 2);
+        let dart_area = 1.25; // shoelace
+        let lifted_area: f64 = m.patches()[1..3].iter().map(|p| p.area).sum();
+        assert_relative_eq!(m.surfaces()[0].area, 1.0 + lifted_area + dart_area, max_relative = 1e-14);
+        assert!((lifted_area - 1.0).abs() < 1e-5);
+        let err = m.add_face(s, &lifted, NonPlanar::Refuse).unwrap_err();
+        assert!(matches!(err, MeshError::Polygon { source: PolygonError::NonPlanar { .. }, .. }), "{err}");
+        // A pentagon with a vertex on an edge: the fan leaves out the
+        // degenerate triangle instead of failing.
+        let t = [Vec3::ZERO, Vec3::X, 2.0 * Vec3::X, Vec3::new(2.0, 1.0, 0.0), Vec3::Y];
+        assert_eq!(m.add_face(s, &t, NonPlanar::Split), Ok(FaceShape::Planar));
+        assert_eq!(m.patches().len(), 5 + 2);
     }
 }

@@ -9,8 +9,10 @@
 mod bounds;
 mod mesh;
 mod polygon;
+mod triangulate;
 
 pub use bounds::Aabb;
 pub use glam::DVec3 as Vec3;
-pub use mesh::{Mesh, MeshError, Patch, Subdivision, Surface, SurfaceId};
+pub use mesh::{FaceShape, Mesh, MeshError, NonPlanar, Patch, Subdivision, Surface, SurfaceId};
 pub use polygon::{MAX_VERTICES, Polygon, PolygonError};
+pub use triangulate::{PLANARITY_TOLERANCE, ear_clip, is_convex, newell, non_planarity};

@@ -2,21 +2,15 @@
 //!
 //! These are the surfaces of the hemi-cube method (seed lines 280-290: "all
 //! surfaces in the enclosure be planar polygons. Each surface is visible
-//! from only one side"). Larger convex polygons are split into triangles by
-//! the mesh builder.
+//! from only one side"). Larger, non-convex or non-planar faces are split
+//! into triangles by [`Mesh::add_face`](super::Mesh::add_face).
 
+use super::triangulate::{DEGENERACY_TOLERANCE, PLANARITY_TOLERANCE, is_convex, newell, non_planarity};
 use super::{Aabb, Vec3};
 use thiserror::Error;
 
 /// Most vertices a [`Polygon`] holds.
 pub const MAX_VERTICES: usize = 4;
-
-/// Relative tolerance for planarity: largest vertex distance from the
-/// polygon's plane divided by its diameter.
-const PLANARITY_TOLERANCE: f64 = 1e-5;
-
-/// Relative tolerance for a zero area: area divided by diameter squared.
-const DEGENERACY_TOLERANCE: f64 = 1e-12;
 
 /// Why a vertex list is not a valid polygon.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -72,18 +66,11 @@ impl Polygon {
         if diameter == 0.0 || twice_area <= 2.0 * DEGENERACY_TOLERANCE * diameter * diameter {
             return Err(PolygonError::ZeroArea);
         }
-        let normal = self.normal();
-        let centroid = self.vertex_mean();
-        let off_plane = self.vertices().iter().map(|v| (*v - centroid).dot(normal).abs()).fold(0.0, f64::max);
-        if off_plane > PLANARITY_TOLERANCE * diameter {
-            return Err(PolygonError::NonPlanar { relative: off_plane / diameter });
+        let relative = non_planarity(self.vertices()).unwrap_or(0.0);
+        if relative > PLANARITY_TOLERANCE {
+            return Err(PolygonError::NonPlanar { relative });
         }
-        let n = self.vertices().len();
-        let turns_left = (0..n).all(|k| {
-            let (a, b, c) = (self.vertex(k), self.vertex(k + 1), self.vertex(k + 2));
-            (b - a).cross(c - b).dot(normal) > -DEGENERACY_TOLERANCE * diameter * diameter
-        });
-        if !turns_left {
+        if !is_convex(self.vertices(), self.normal()) {
             return Err(PolygonError::NonConvex);
         }
         Ok(())
@@ -101,8 +88,7 @@ impl Polygon {
 
     /// Newell's vector: twice the area times the unit normal.
     fn newell(&self) -> Vec3 {
-        let v = self.vertices();
-        (0..v.len()).fold(Vec3::ZERO, |acc, k| acc + v[k].cross(v[(k + 1) % v.len()]))
+        newell(self.vertices())
     }
 
     /// Area (length unit squared).
@@ -113,10 +99,6 @@ impl Polygon {
     /// Unit normal on the front side.
     pub fn normal(&self) -> Vec3 {
         self.newell().normalize()
-    }
-
-    fn vertex_mean(&self) -> Vec3 {
-        self.vertices().iter().sum::<Vec3>() / self.len as f64
     }
 
     /// Area centroid (the centre of the hemi-cube placed on this polygon).
@@ -131,14 +113,7 @@ impl Polygon {
 
     /// Largest distance between two vertices.
     pub fn diameter(&self) -> f64 {
-        let v = self.vertices();
-        let mut d: f64 = 0.0;
-        for a in 0..v.len() {
-            for b in a + 1..v.len() {
-                d = d.max(v[a].distance(v[b]));
-            }
-        }
-        d
+        super::triangulate::diameter(self.vertices())
     }
 
     /// Bounding box.

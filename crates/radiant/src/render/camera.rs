@@ -1,8 +1,10 @@
-//! The pinhole perspective camera.
+//! The perspective camera: a pinhole, or a thin lens focused on a plane.
 //!
 //! Film coordinates are in pixels, `(0, 0)` at the top-left corner of the
 //! image, `x` to the right and `y` down. The field of view is the full angle
-//! across one image axis ([`FovAxis`], as Mitsuba's `fov_axis`).
+//! across one image axis ([`FovAxis`], as Mitsuba's `fov_axis`). A crop
+//! window ([`Camera::with_crop`]) keeps the field of view of the full film
+//! and renders a rectangle of its pixels, as Mitsuba's film crop does.
 
 use crate::accel::Ray;
 use crate::geom::Vec3;
@@ -50,6 +52,29 @@ pub enum CameraError {
     UpParallel,
     #[error("the camera position or target is not finite")]
     NotFinite,
+    #[error("the crop window {w} x {h} at ({x}, {y}) does not fit the {width} x {height} film")]
+    Crop { x: u32, y: u32, w: u32, h: u32, width: u32, height: u32 },
+    #[error("the thin lens needs a finite aperture radius >= 0 and focus distance > 0, got {0} and {1}")]
+    Lens(f64, f64),
+}
+
+/// A thin lens (pbrt-v4 section 5.2.3; Mitsuba's `thinlens`): rays leave
+/// a disk of `aperture_radius` around the eye, perpendicular to the view,
+/// and every ray through one film point meets the others on the plane at
+/// `focus_distance` along the view (scene length units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    pub aperture_radius: f64,
+    pub focus_distance: f64,
+}
+
+/// The rectangle of the full film a cropped camera renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Crop {
+    x: u32,
+    y: u32,
+    full_width: u32,
+    full_height: u32,
 }
 
 /// A look-at pinhole camera; see [`Camera::new`].
@@ -69,6 +94,8 @@ pub struct Camera {
     /// Half extents of the image plane at distance 1.
     half_w: f64,
     half_h: f64,
+    crop: Option<Crop>,
+    lens: Option<ThinLens>,
 }
 
 impl Camera {
@@ -120,13 +147,58 @@ impl Camera {
             forward,
             half_w,
             half_h,
+            crop: None,
+            lens: None,
         })
     }
 
     /// The same camera with another image size (the field of view keeps
-    /// its axis).
+    /// its axis; a crop window is dropped, the lens kept).
     pub fn with_size(&self, width: u32, height: u32) -> Result<Camera, CameraError> {
-        Camera::new(self.eye, self.target, self.up, self.fov_deg, self.fov_axis, width, height)
+        let camera = Camera::new(self.eye, self.target, self.up, self.fov_deg, self.fov_axis, width, height)?;
+        Ok(Camera { lens: self.lens, ..camera })
+    }
+
+    /// The camera rendering only the `w x h` pixels at `(x, y)` of its
+    /// film (same field of view and pixel directions).
+    pub fn with_crop(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Camera, CameraError> {
+        let (width, height) = self.full_size();
+        let fits = w > 0
+            && h > 0
+            && x.checked_add(w).is_some_and(|e| e <= width)
+            && y.checked_add(h).is_some_and(|e| e <= height);
+        if !fits {
+            return Err(CameraError::Crop { x, y, w, h, width, height });
+        }
+        let crop = Some(Crop { x, y, full_width: width, full_height: height });
+        Ok(Camera { width: w, height: h, crop, ..*self })
+    }
+
+    /// The camera with a thin lens (None: a pinhole).
+    pub fn with_lens(&self, lens: Option<ThinLens>) -> Result<Camera, CameraError> {
+        if let Some(l) = lens
+            && !(l.aperture_radius >= 0.0
+                && l.aperture_radius.is_finite()
+                && l.focus_distance > 0.0
+                && l.focus_distance.is_finite())
+        {
+            return Err(CameraError::Lens(l.aperture_radius, l.focus_distance));
+        }
+        Ok(Camera { lens: lens.filter(|l| l.aperture_radius > 0.0), ..*self })
+    }
+
+    pub fn lens(&self) -> Option<ThinLens> {
+        self.lens
+    }
+
+    /// The film's full size (the image size unless cropped).
+    pub fn full_size(&self) -> (u32, u32) {
+        self.crop.map_or((self.width, self.height), |c| (c.full_width, c.full_height))
+    }
+
+    /// The crop window's offset on the full film (0, 0 unless cropped).
+    pub fn crop_offset(&self) -> (u32, u32) {
+        self.crop.map_or((0, 0), |c| (c.x, c.y))
     }
 
     pub fn eye(&self) -> Vec3 {
@@ -157,17 +229,47 @@ impl Camera {
         self.height
     }
 
-    /// The unit direction through film point `(x, y)` (pixels).
+    /// The unit direction through film point `(x, y)` (pixels) of the
+    /// pinhole at the eye.
     pub fn direction(&self, x: f64, y: f64) -> Vec3 {
-        let sx = (2.0 * x / self.width as f64 - 1.0) * self.half_w;
-        let sy = (1.0 - 2.0 * y / self.height as f64) * self.half_h;
+        let (w, h) = self.full_size();
+        let (cx, cy) = self.crop_offset();
+        let sx = (2.0 * (x + f64::from(cx)) / w as f64 - 1.0) * self.half_w;
+        let sy = (1.0 - 2.0 * (y + f64::from(cy)) / h as f64) * self.half_h;
         (self.forward + sx * self.right + sy * self.true_up).normalize()
     }
 
-    /// The primary ray through film point `(x, y)` (pixels).
+    /// The pinhole ray through film point `(x, y)` (pixels).
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         Ray::new(self.eye.as_vec3(), self.direction(x, y).as_vec3())
     }
+
+    /// The ray through film point `(x, y)` and, for a thin lens, through
+    /// the lens point of `u` (uniform in the unit square, mapped to the
+    /// aperture by Shirley & Chiu's concentric map, 1997); the pinhole ray
+    /// without a lens.
+    pub fn sample_ray(&self, x: f64, y: f64, u: [f64; 2]) -> Ray {
+        let Some(lens) = self.lens else { return self.ray(x, y) };
+        let d = self.direction(x, y);
+        let focus = self.eye + d * (lens.focus_distance / d.dot(self.forward));
+        let [a, b] = concentric_disk(u);
+        let origin = self.eye + lens.aperture_radius * (a * self.right + b * self.true_up);
+        Ray::new(origin.as_vec3(), (focus - origin).normalize().as_vec3())
+    }
+}
+
+/// Shirley & Chiu's concentric map of the unit square onto the unit disk.
+fn concentric_disk([u, v]: [f64; 2]) -> [f64; 2] {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return [0.0, 0.0];
+    }
+    let (r, phi) = if a.abs() > b.abs() {
+        (a, std::f64::consts::FRAC_PI_4 * (b / a))
+    } else {
+        (b, std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (a / b))
+    };
+    [r * phi.cos(), r * phi.sin()]
 }
 
 #[cfg(test)]
@@ -185,6 +287,32 @@ mod tests {
         assert!(c.direction(200.0, 50.0).x < 0.0);
         let x = Camera::new(Vec3::ZERO, Vec3::Z, Vec3::Y, 90.0, FovAxis::X, 200, 100).unwrap();
         assert!((x.direction(200.0, 50.0).angle_between(Vec3::Z).to_degrees() - 45.0).abs() < 1e-9);
+    }
+
+    /// A crop renders the same directions as the full film; a thin lens
+    /// focuses every lens sample of one film point on the focal plane.
+    #[test]
+    fn crops_and_lenses_keep_the_pinhole_geometry() {
+        let full = Camera::new(Vec3::ZERO, Vec3::Z, Vec3::Y, 50.0, FovAxis::X, 64, 48).unwrap();
+        let crop = full.with_crop(10, 20, 16, 8).unwrap();
+        assert_eq!((crop.width(), crop.height(), crop.full_size()), (16, 8, (64, 48)));
+        assert!(crop.direction(1.5, 2.5).distance(full.direction(11.5, 22.5)) < 1e-15);
+        assert!(full.with_crop(60, 0, 8, 8).is_err());
+        let lens = ThinLens { aperture_radius: 0.1, focus_distance: 3.0 };
+        let thin = full.with_lens(Some(lens)).unwrap();
+        let pin = full.ray(40.0, 10.0);
+        let focus = pin.origin + pin.direction * (3.0 / pin.direction.z);
+        for u in [[0.1, 0.9], [0.5, 0.5], [0.99, 0.01]] {
+            let r = thin.sample_ray(40.0, 10.0, u);
+            assert!(r.origin.z.abs() < 1e-7 && r.origin.length() <= 0.1 + 1e-7);
+            let hit = r.origin + r.direction * ((3.0 - r.origin.z) / r.direction.z);
+            assert!(hit.distance(focus) < 1e-5, "{hit} vs {focus}");
+        }
+        assert_eq!(
+            full.with_lens(Some(ThinLens { aperture_radius: 0.0, focus_distance: 1.0 })).unwrap().lens(),
+            None
+        );
+        assert!(full.with_lens(Some(ThinLens { aperture_radius: 0.1, focus_distance: 0.0 })).is_err());
     }
 
     #[test]

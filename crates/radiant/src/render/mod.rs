@@ -12,7 +12,7 @@ pub mod raster;
 mod sampler;
 mod splat;
 
-pub use camera::{Camera, CameraError, FovAxis};
+pub use camera::{Camera, CameraError, FovAxis, ThinLens};
 pub use film::{Film, Image, Layer, PixelStats, Splat};
 pub use filter::Filter;
 pub use geometry::{RenderScene, TriangleInfo};

@@ -1,19 +1,26 @@
-//! Scenes: where geometry comes from and what it is made of. OBJ files, the
-//! built-in geometries of the form-factor paper and the rule that turns
-//! faces and their groups into named surfaces; render scenes (surfaces,
-//! materials, emitters and a camera), the built-in Cornell boxes, the
-//! TOML scene format, Mitsuba 3 XML and glTF 2.0 import.
+//! Scenes: where geometry comes from and what it is made of. Mesh files
+//! (OBJ, PLY, STL, Mitsuba `serialized`), the built-in geometries of the
+//! form-factor paper and the rule that turns faces and their groups into
+//! named surfaces; render scenes (surfaces, materials, emitters and a
+//! camera), the built-in Cornell boxes, the TOML scene format, Mitsuba 3
+//! XML and glTF 2.0 import; [`load`] and [`load_mesh`] read any of them,
+//! the format found by [`detect`].
 //!
 //! Loaders only build and check; they never solve (ARCHITECTURE.md, data
 //! flow). Every error from a file names the file and the line.
 
 mod builtin;
 mod cornell;
+mod format;
 mod gltf_scene;
+mod load;
+mod mesh_data;
 mod mitsuba;
 mod model;
 mod obj;
 mod obj_scene;
+mod ply;
+mod stl;
 mod surfaces;
 mod toml_scene;
 
@@ -22,10 +29,18 @@ pub use builtin::{
     perpendicular_plates,
 };
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
+pub use format::{FORMATS, Format, FormatError, detect};
 pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
-pub use mitsuba::{MitsubaError, MitsubaScene, load_mitsuba, parse_mitsuba};
+pub use load::{LoadOptions, LoadedMesh, LoadedScene, RenderHints, SceneLoadError, load, load_mesh};
+pub use mesh_data::{Corner, Face, MeshData, Place, SurfaceKey};
+pub use mitsuba::{
+    MitsubaError, MitsubaOptions, MitsubaScene, load_mitsuba, load_mitsuba_with, parse_mitsuba,
+    parse_serialized, read_serialized, write_serialized,
+};
 pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
-pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
+pub use ply::{parse_ply, read_ply};
+pub use stl::{parse_stl, read_stl};
+pub use surfaces::{FaceError, FaceNotes, MeshBuilder, SurfaceMode};
 pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};

@@ -1,27 +1,30 @@
-//! Wavefront OBJ meshes: loading with file:line errors.
+//! Wavefront OBJ geometry, read in one pass with file:line errors.
 //!
-//! `tobj` parses the vertex and face statements (with `f64` positions, its
-//! `use_f64` feature). A small line scanner of our own records, for every
-//! `f` statement, its line and its group, so that the surfaces follow
-//! [`SurfaceMode`] and geometric errors (zero area, not planar, not convex,
-//! non-finite coordinates) name the face and its line. tobj's own errors
-//! carry no line: when it fails, the shortest prefix of the file it rejects
-//! is found by bisection, and its last line is the offending one.
+//! A small reader of our own (the statements are few and line-based):
+//! `v` (a fourth number, the rational weight, and trailing vertex colours
+//! are ignored), `vt`, `vn`, `f` with `p`, `p/t`, `p//n` or `p/t/n`
+//! corners (1-based, negative counts back from the last defined), `g` and
+//! `o` (the rest of the line names the group), `usemtl` and `mtllib`; `l`,
+//! `p`, smoothing groups, free-form statements and comments are skipped.
+//! Bytes outside UTF-8 (Latin-1 comments, names) are read lossily. Faces
+//! become a [`MeshData`], so the surfaces follow [`SurfaceMode`] and a
+//! geometric error (zero area, non-finite coordinates) names the face and
+//! its line; faces off their plane or not convex are split into triangles
+//! ([`crate::geom::Mesh::add_face`]).
 //!
-//! [`parse_obj`] ignores materials; [`parse_obj_by_material`] gathers the
-//! faces by their `usemtl` material instead of their group (the MTL files
-//! themselves are read by the OBJ scene loader). Texture coordinates and
-//! normals are ignored; `l` (polyline) statements are skipped, since they
-//! have no area.
+//! [`parse_obj`] gathers faces by group, [`parse_obj_by_material`] by
+//! their `usemtl` material (the MTL files themselves are read by the OBJ
+//! scene loader). The time is linear in the file's size.
 
-use super::surfaces::{FaceError, MeshBuilder, SurfaceMode};
-use crate::geom::{Mesh, Vec3};
+use super::mesh_data::{Corner, MeshData, Place, SurfaceKey};
+use super::surfaces::{FaceError, FaceNotes, SurfaceMode};
+use crate::geom::{Mesh, NonPlanar, Vec3};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// Why an OBJ file could not be loaded: the file, the line when one is to
-/// blame, and what is wrong.
+/// Why a mesh file (OBJ, PLY, STL, Mitsuba `serialized`) could not be
+/// loaded: the file, the line when one is to blame, and what is wrong.
 #[derive(Debug, Error)]
 pub struct LoadError {
     pub path: PathBuf,
@@ -40,212 +43,200 @@ impl fmt::Display for LoadError {
     }
 }
 
-/// What is wrong in an OBJ file.
+/// What is wrong in a mesh file.
 #[derive(Debug, Error)]
 pub enum LoadErrorKind {
     #[error("cannot read the file: {0}")]
     Read(#[source] std::io::Error),
-    #[error("the file is not UTF-8 text")]
-    NotUtf8,
     #[error("{problem}: `{text}`")]
     Syntax { problem: String, text: String },
     #[error("face {face}: {source}")]
     Face {
-        /// 1-based index of the face among the file's `f` statements.
+        /// 1-based index of the face among the file's faces.
         face: usize,
         #[source]
         source: FaceError,
     },
     #[error("the file has no faces")]
     Empty,
-    /// The line scanner and tobj disagree on the number of `f`/`l`
-    /// statements (a guard: surfaces would otherwise be misnamed).
-    #[error(
-        "found {statements} face and line statements but the OBJ parser gave {faces}; please report this file"
-    )]
-    Inconsistent { statements: usize, faces: usize },
+    /// A structural problem of a binary or header-driven file.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl LoadError {
+    /// An error of `kind` in `path`, at `line` if one is to blame.
+    pub fn new(path: &Path, line: Option<usize>, kind: LoadErrorKind) -> LoadError {
+        LoadError { path: path.to_owned(), line, kind }
+    }
+}
+
+/// An OBJ file as read: its mesh and the statements the scene loader needs.
+#[derive(Debug, Default)]
+pub(crate) struct ObjFile {
+    pub data: MeshData,
+    /// `mtllib` statements: line and the rest of the line.
+    pub mtllibs: Vec<(usize, String)>,
+    /// `usemtl` statements: line and material name.
+    pub usemtls: Vec<(usize, String)>,
 }
 
 /// Loads an OBJ file (counter-clockwise = front), gathering faces into
-/// surfaces as `mode` says. Faces of more than four vertices are split
-/// into triangle fans by [`Mesh::add_polygon`].
+/// surfaces as `mode` says.
 pub fn load_obj(path: impl AsRef<Path>, mode: SurfaceMode) -> Result<Mesh, LoadError> {
     let path = path.as_ref();
-    let error = |line, kind| LoadError { path: path.to_owned(), line, kind };
-    let bytes = std::fs::read(path).map_err(|e| error(None, LoadErrorKind::Read(e)))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
-        error(Some(line), LoadErrorKind::NotUtf8)
-    })?;
-    parse_obj(&text, path, mode)
+    let file = read_obj_file(path)?;
+    Ok(file.data.build(path, mode, SurfaceKey::Group, NonPlanar::Split)?.0)
 }
 
 /// Parses OBJ text; `path` only names the source in errors.
 pub fn parse_obj(text: &str, path: &Path, mode: SurfaceMode) -> Result<Mesh, LoadError> {
-    build(text, path, mode, Key::Group)
+    let file = parse_obj_file(text.as_bytes(), path)?;
+    Ok(file.data.build(path, mode, SurfaceKey::Group, NonPlanar::Split)?.0)
 }
 
 /// Parses OBJ text into one surface per `usemtl` material, named after it
 /// (faces before any `usemtl` are surfaces `face<k>`).
 pub fn parse_obj_by_material(text: &str, path: &Path) -> Result<Mesh, LoadError> {
-    build(text, path, SurfaceMode::Groups, Key::Material)
+    parse_obj_by_material_noted(text.as_bytes(), path).map(|(mesh, _)| mesh)
 }
 
-/// What gathers faces into surfaces.
-#[derive(Clone, Copy)]
-enum Key {
-    Group,
-    Material,
+/// [`parse_obj_by_material`] of bytes, with the faces it split.
+pub(crate) fn parse_obj_by_material_noted(bytes: &[u8], path: &Path) -> Result<(Mesh, FaceNotes), LoadError> {
+    let file = parse_obj_file(bytes, path)?;
+    file.data.build(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)
 }
 
-fn build(text: &str, path: &Path, mode: SurfaceMode, key: Key) -> Result<Mesh, LoadError> {
-    let error = |line, kind| LoadError { path: path.to_owned(), line, kind };
-    let statements = scan(text).map_err(|(line, kind)| error(Some(line), kind))?;
-    let faces = tobj_faces(text).map_err(|(line, kind)| error(Some(line), kind))?;
-    if faces.len() != statements.len() {
-        let kind = LoadErrorKind::Inconsistent { statements: statements.len(), faces: faces.len() };
-        return Err(error(None, kind));
+/// Reads and parses an OBJ file.
+pub(crate) fn read_obj_file(path: &Path) -> Result<ObjFile, LoadError> {
+    let bytes = std::fs::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
+    parse_obj_file(&bytes, path)
+}
+
+/// Parses OBJ bytes; `path` names the source in errors.
+pub(crate) fn parse_obj_file(bytes: &[u8], path: &Path) -> Result<ObjFile, LoadError> {
+    let mut reader = Reader::default();
+    for (k, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        reader.statement(k + 1, line.trim()).map_err(|(problem, text)| {
+            LoadError::new(path, Some(k + 1), LoadErrorKind::Syntax { problem, text })
+        })?;
     }
-    let mut builder = MeshBuilder::new(mode);
-    for (statement, vertices) in statements.iter().zip(faces) {
-        if let Statement::Face { line, group, material } = statement {
-            let name = match key {
-                Key::Group => group,
-                Key::Material => material,
-            };
-            builder.add_face(name.as_deref(), &vertices).map_err(|source| {
-                error(Some(*line), LoadErrorKind::Face { face: builder.faces(), source })
-            })?;
-        }
+    if reader.file.data.faces.is_empty() {
+        return Err(LoadError::new(path, None, LoadErrorKind::Empty));
     }
-    builder.finish().map_err(|_| error(None, LoadErrorKind::Empty))
+    Ok(reader.file)
 }
 
-/// A statement tobj turns into a face, in file order.
-#[derive(Debug, PartialEq)]
-enum Statement {
-    /// `f`: a face at a 1-based line, in a group and with a material
-    /// (`None`: outside any).
-    Face { line: usize, group: Option<String>, material: Option<String> },
-    /// `l`: a polyline, skipped.
-    Polyline,
+/// A problem and the text it is in.
+type Problem = (String, String);
+
+#[derive(Default)]
+struct Reader {
+    file: ObjFile,
+    group: Option<u32>,
+    material: Option<u32>,
+    corners: Vec<Corner>,
 }
 
-/// Records the `f` and `l` statements with their lines, groups and
-/// materials, and rejects faces of fewer than three vertices.
-fn scan(text: &str) -> Result<Vec<Statement>, (usize, LoadErrorKind)> {
-    let mut group: Option<String> = None;
-    let mut material: Option<String> = None;
-    let mut statements = Vec::new();
-    for (k, raw) in text.lines().enumerate() {
-        let mut words = raw.split_whitespace();
-        match words.next() {
-            Some("g" | "o") => {
-                let name = raw.trim_start()[1..].trim();
-                group = (!name.is_empty()).then(|| name.to_owned());
-            }
-            Some("usemtl") => material = words.next().map(str::to_owned),
-            Some("f") => {
-                let count = words.count();
-                if count < 3 {
-                    let problem = format!("a face needs at least 3 vertex indices, got {count}");
-                    return Err((k + 1, LoadErrorKind::Syntax { problem, text: raw.trim().to_owned() }));
+impl Reader {
+    fn statement(&mut self, line: usize, text: &str) -> Result<(), Problem> {
+        let (keyword, rest) = text.split_once(char::is_whitespace).unwrap_or((text, ""));
+        let rest = rest.trim();
+        let bad = |problem: &str| (problem.to_owned(), text.to_owned());
+        let data = &mut self.file.data;
+        match keyword {
+            "v" => match numbers(rest).as_deref() {
+                Some([x, y, z] | [x, y, z, _] | [x, y, z, _, _, _] | [x, y, z, _, _, _, _]) => {
+                    data.positions.push(Vec3::new(*x, *y, *z))
                 }
-                statements.push(Statement::Face {
-                    line: k + 1,
-                    group: group.clone(),
-                    material: material.clone(),
-                });
+                _ => return Err(bad("malformed vertex: expected `v x y z` with three numbers")),
+            },
+            "vt" => match numbers(rest).as_deref() {
+                Some([u]) => data.uvs.push([*u, 0.0]),
+                Some([u, v] | [u, v, _]) => data.uvs.push([*u, *v]),
+                _ => return Err(bad("malformed texture coordinate: expected `vt u v`")),
+            },
+            "vn" => match numbers(rest).as_deref() {
+                Some([x, y, z]) => data.normals.push(Vec3::new(*x, *y, *z)),
+                _ => return Err(bad("malformed normal: expected `vn x y z`")),
+            },
+            "f" => self.face(line, rest).map_err(|p| (p, text.to_owned()))?,
+            "g" | "o" => self.group = (!rest.is_empty()).then(|| data.name_index(rest)),
+            "usemtl" => {
+                self.material = (!rest.is_empty()).then(|| data.name_index(rest));
+                self.file.usemtls.push((line, rest.to_owned()));
             }
-            Some("l") => statements.push(Statement::Polyline),
+            "mtllib" => self.file.mtllibs.push((line, rest.to_owned())),
             _ => {}
         }
+        Ok(())
     }
-    Ok(statements)
-}
 
-/// Runs tobj over `text`: the vertex positions of every face and polyline in
-/// file order, or the offending line and what is wrong.
-fn tobj_faces(text: &str) -> Result<Vec<Vec<Vec3>>, (usize, LoadErrorKind)> {
-    let models = match run_tobj(text) {
-        Ok(models) => models,
-        Err(_) => return Err(locate_tobj_error(text)),
-    };
-    let mut faces = Vec::new();
-    for model in &models {
-        let mesh = &model.mesh;
-        let arities = match mesh.face_arities.is_empty() {
-            true => vec![3; mesh.indices.len() / 3],
-            false => mesh.face_arities.clone(),
-        };
-        let position = |i: u32| {
-            let p = &mesh.positions[3 * i as usize..3 * i as usize + 3];
-            Vec3::new(p[0], p[1], p[2])
-        };
-        let mut start = 0;
-        for arity in arities {
-            let end = start + arity as usize;
-            faces.push(mesh.indices[start..end].iter().map(|&i| position(i)).collect());
-            start = end;
+    fn face(&mut self, line: usize, rest: &str) -> Result<(), String> {
+        self.corners.clear();
+        let data = &self.file.data;
+        let counts = [data.positions.len(), data.uvs.len(), data.normals.len()];
+        for word in rest.split_whitespace() {
+            let mut parts = word.split('/');
+            let mut index = |k: usize| -> Result<Option<u32>, String> {
+                match parts.next().filter(|s| !s.is_empty()) {
+                    None if k == 0 => Err(MALFORMED_FACE.into()),
+                    None => Ok(None),
+                    Some(s) => resolve(s, counts[k], ["vertex", "texture coordinate", "normal"][k]).map(Some),
+                }
+            };
+            let (position, uv, normal) = (index(0)?, index(1)?, index(2)?);
+            if parts.next().is_some() {
+                return Err(MALFORMED_FACE.into());
+            }
+            self.corners.push(Corner { position: position.unwrap_or(0), normal, uv });
         }
+        if self.corners.len() < 3 {
+            return Err(format!("a face needs at least 3 vertex indices, got {}", self.corners.len()));
+        }
+        let (group, material) = (self.group, self.material);
+        self.file.data.push_face(&self.corners, group, material, Place::Line(line as u32));
+        Ok(())
     }
-    Ok(faces)
 }
 
-fn run_tobj(text: &str) -> Result<Vec<tobj::Model>, tobj::LoadError> {
-    let options =
-        tobj::LoadOptions { single_index: false, triangulate: false, ..tobj::LoadOptions::default() };
-    // Materials are not needed for geometry: every `mtllib` is answered
-    // with "not found", which tobj records and otherwise ignores.
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| Err(tobj::LoadError::OpenFileFailed))?;
-    Ok(models)
-}
+const MALFORMED_FACE: &str =
+    "malformed face: expected vertex indices like `f 1 2 3` or `f 1/1/1 2/2/2 3/3/3`";
 
-/// Finds the line tobj rejects: the last line of the shortest rejected
-/// prefix (bisection over line counts; the empty prefix is accepted and the
-/// whole text is not).
-fn locate_tobj_error(text: &str) -> (usize, LoadErrorKind) {
-    let ends: Vec<usize> = text
-        .split_inclusive('\n')
-        .scan(0, |end, l| {
-            *end += l.len();
-            Some(*end)
-        })
-        .collect();
-    let prefix = |lines: usize| if lines == 0 { "" } else { &text[..ends[lines - 1]] };
-    let (mut accepted, mut rejected) = (0, ends.len());
-    while rejected - accepted > 1 {
-        let mid = (accepted + rejected) / 2;
-        match run_tobj(prefix(mid)) {
-            Ok(_) => accepted = mid,
-            Err(_) => rejected = mid,
-        }
+/// The 0-based index an OBJ index names: 1-based, or negative counting
+/// back from the `count` defined so far.
+fn resolve(text: &str, count: usize, what: &str) -> Result<u32, String> {
+    let i: i64 = text.parse().map_err(|_| MALFORMED_FACE.to_owned())?;
+    let resolved = if i > 0 { i - 1 } else { count as i64 + i };
+    if i == 0 || resolved < 0 || resolved >= count as i64 {
+        return Err(format!("the face refers to {what} {i}, which is not defined (there are {count} above)"));
     }
-    let problem = match run_tobj(prefix(rejected)) {
-        Err(e) => describe(e),
-        Ok(_) => "rejected by the OBJ parser".to_owned(),
-    };
-    let line = text.lines().nth(rejected - 1).unwrap_or("").trim().to_owned();
-    (rejected, LoadErrorKind::Syntax { problem, text: line })
+    Ok(resolved as u32)
 }
 
-/// tobj's error in words a user can act on.
-fn describe(error: tobj::LoadError) -> String {
-    use tobj::LoadError as E;
-    match error {
-        E::PositionParseError => "malformed vertex: expected `v x y z` with three numbers".into(),
-        E::ScalingByZeroError => "the vertex weight w is zero".into(),
-        E::ColorParseError => "malformed vertex: expected `v x y z`, `v x y z w` or `v x y z r g b`".into(),
-        E::NormalParseError => "malformed normal: expected `vn x y z`".into(),
-        E::TexcoordParseError => "malformed texture coordinate: expected `vt u v`".into(),
-        E::FaceParseError => {
-            "malformed face: expected vertex indices like `f 1 2 3` or `f 1/1/1 2/2/2 3/3/3`".into()
-        }
-        E::FaceVertexOutOfBounds => "the face refers to a vertex that is not defined".into(),
-        E::FaceTexCoordOutOfBounds => "the face refers to a texture coordinate that is not defined".into(),
-        E::FaceNormalOutOfBounds => "the face refers to a normal that is not defined".into(),
-        other => other.to_string(),
+/// The numbers of a statement, or None if any word is not one.
+fn numbers(text: &str) -> Option<Vec<f64>> {
+    text.split_whitespace().map(|w| w.parse::<f64>().ok()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn corners_keep_their_own_uv_and_normal_indices() {
+        let text =
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvn 0 0 1\ng a b\nusemtl m\nf 1/2/1 2//1 -1/1\n";
+        let file = parse_obj_file(text.as_bytes(), Path::new("t.obj")).unwrap();
+        let d = &file.data;
+        assert_eq!(d.corners[0], Corner { position: 0, uv: Some(1), normal: Some(0) });
+        assert_eq!(d.corners[1], Corner { position: 1, uv: None, normal: Some(0) });
+        assert_eq!(d.corners[2], Corner { position: 2, uv: Some(0), normal: None });
+        assert_eq!((d.faces[0].group, d.faces[0].material), (Some(0), Some(1)));
+        assert_eq!(d.names, ["a b", "m"]);
+        assert_eq!(file.usemtls, [(8, "m".to_owned())]);
+        let e = parse_obj_file(b"v 0 0 0\nf 1 1 -2\n", Path::new("t.obj")).unwrap_err();
+        assert!(e.to_string().starts_with("t.obj:2: the face refers to vertex -2"), "{e}");
     }
 }

@@ -9,13 +9,15 @@
 //! - otherwise Lambertian of albedo `Kd` (0.8 grey when absent).
 //!
 //! `Ke` makes the material's surface a diffuse area emitter of radiance
-//! `Ke` (W/(m² sr) per band). Faces with no material are 0.8 grey
-//! Lambertian. Errors name the file and the line (the `mtllib` or `usemtl`
+//! `Ke` (W/(m² sr) per band). Faces with no material are one surface,
+//! `(no material)`, 0.8 grey Lambertian. Errors name the file and the line (the `mtllib` or `usemtl`
 //! statement of the OBJ; the material's statement in the MTL).
 
+use super::mesh_data::SurfaceKey;
 use super::model::{Emitter, NamedMaterial, Scene, SceneError};
-use super::obj::{LoadError, parse_obj_by_material};
-use crate::geom::{Mesh, Vec3};
+use super::obj::{LoadError, read_obj_file};
+use super::surfaces::SurfaceMode;
+use crate::geom::{Mesh, NonPlanar, Vec3};
 use crate::material::{Material, Rgb};
 use crate::render::{Camera, FovAxis};
 use std::collections::HashMap;
@@ -24,6 +26,9 @@ use thiserror::Error;
 
 /// Albedo of faces without a material and of materials without `Kd`.
 const DEFAULT_ALBEDO: f64 = 0.8;
+/// The surface of the faces before any `usemtl` (a name exporters do not
+/// give materials; one that did would share its faces' surface).
+const NO_MATERIAL: &str = "(no material)";
 /// Full vertical field of view of the default camera (degrees).
 const DEFAULT_FOV: f64 = 40.0;
 /// Image size of the default camera (pixels).
@@ -47,37 +52,75 @@ fn at(path: &Path, line: usize, message: impl Into<String>) -> ObjSceneError {
 
 /// Loads `path` and its MTL libraries (relative to the OBJ's directory).
 /// `camera` None frames the scene's bounds from +z ([`frame_bounds`]).
+/// Warnings (missing MTL files or materials, split faces) are dropped;
+/// [`crate::scene::load`] reports them.
 pub fn load_obj_scene(path: impl AsRef<Path>, camera: Option<Camera>) -> Result<Scene, ObjSceneError> {
-    let path = path.as_ref();
-    let (mesh, library) = load_obj_mtl(path)?;
+    load_obj_scene_noted(path.as_ref(), camera).map(|(scene, _)| scene)
+}
+
+/// [`load_obj_scene`] and its warnings.
+pub(super) fn load_obj_scene_noted(
+    path: &Path,
+    camera: Option<Camera>,
+) -> Result<(Scene, Vec<String>), ObjSceneError> {
+    let ObjMtl { mesh, library, warnings } = load_obj_mtl(path)?;
     let camera = match camera {
         Some(c) => c,
         None => frame_bounds(&mesh, DEFAULT_SIZE, DEFAULT_SIZE)
             .ok_or_else(|| at(path, 1, "cannot frame a default camera on this geometry"))?,
     };
-    assemble(mesh, &library, camera)
+    Ok((assemble(mesh, &library, camera)?, warnings))
 }
 
-/// The OBJ's surfaces (one per `usemtl` material, named after it) and its
-/// MTL materials by name, every `usemtl` checked against them.
-pub(super) fn load_obj_mtl(path: &Path) -> Result<(Mesh, HashMap<String, MtlMaterial>), ObjSceneError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| at(path, 1, format!("cannot read the file: {e}")))?;
-    let mesh = parse_obj_by_material(&text, path)?;
+/// An OBJ's surfaces (one per `usemtl` material, named after it), its MTL
+/// materials by name and what was missing or split.
+pub(super) struct ObjMtl {
+    pub(super) mesh: Mesh,
+    pub(super) library: HashMap<String, MtlMaterial>,
+    pub(super) warnings: Vec<String>,
+}
+
+/// Reads the OBJ and its MTL libraries. An MTL file that cannot be read,
+/// or a `usemtl` no library defines, is a warning: those faces are grey.
+pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
+    let mut file = read_obj_file(path)?;
+    file.data.fill_missing(SurfaceKey::Material, NO_MATERIAL);
+    let (mesh, notes) = file.data.build(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)?;
+    let mut warnings = notes.warnings(&path.display().to_string());
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut library = HashMap::new();
-    for (line, file) in statements(&text, "mtllib") {
-        let mtl_path = dir.join(&file);
-        let mtl = std::fs::read_to_string(&mtl_path)
-            .map_err(|e| at(path, line, format!("mtllib {file}: cannot read {}: {e}", mtl_path.display())))?;
-        library.extend(parse_mtl(&mtl, &mtl_path)?);
-    }
-    for (line, name) in statements(&text, "usemtl") {
-        if !library.contains_key(&name) {
-            return Err(at(path, line, format!("usemtl {name}: no such material in the mtllib files")));
+    for (line, spec) in &file.mtllibs {
+        for name in mtl_files(dir, spec) {
+            let mtl_path = dir.join(&name);
+            match std::fs::read_to_string(&mtl_path) {
+                Ok(mtl) => library.extend(parse_mtl(&mtl, &mtl_path)?),
+                Err(e) => warnings.push(format!(
+                    "{}:{line}: mtllib {name}: cannot read {}: {e}; its materials are grey",
+                    path.display(),
+                    mtl_path.display()
+                )),
+            }
         }
     }
-    Ok((mesh, library))
+    let mut unknown = std::collections::HashSet::new();
+    for (line, name) in &file.usemtls {
+        if !library.contains_key(name) && unknown.insert(name) {
+            warnings.push(format!(
+                "{}:{line}: usemtl {name}: no such material in the material libraries; grey ({DEFAULT_ALBEDO} Lambertian)",
+                path.display()
+            ));
+        }
+    }
+    Ok(ObjMtl { mesh, library, warnings })
+}
+
+/// The files an `mtllib` statement names: the whole rest of the line when
+/// such a file exists (names may hold spaces), else each word.
+fn mtl_files(dir: &Path, spec: &str) -> Vec<String> {
+    if dir.join(spec).is_file() || !spec.contains(char::is_whitespace) {
+        return vec![spec.to_owned()];
+    }
+    spec.split_whitespace().map(str::to_owned).collect()
 }
 
 /// A material of the MTL and its emitted radiance, if any.
@@ -120,7 +163,7 @@ fn assemble(
     Ok(Scene::new(mesh, materials, surface_materials, emitters, camera)?)
 }
 
-/// The 1-based lines and first arguments of the statements `keyword`.
+/// The 1-based lines and arguments of the statements `keyword`.
 fn statements(text: &str, keyword: &str) -> Vec<(usize, String)> {
     text.lines()
         .enumerate()

@@ -8,7 +8,7 @@
 //! built-in geometries feed faces in order through one [`MeshBuilder`], so
 //! both follow the same rule.
 
-use crate::geom::{Mesh, MeshError, SurfaceId, Vec3};
+use crate::geom::{FaceShape, Mesh, MeshError, NonPlanar, SurfaceId, Vec3};
 use std::collections::HashMap;
 use thiserror::Error;
 
@@ -40,20 +40,75 @@ enum Origin {
     Face,
 }
 
+/// The faces a loader had to split into triangles, counted so that each
+/// kind gets one warning rather than one per face.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FaceNotes {
+    /// Faces off their plane (split into triangles).
+    pub non_planar: usize,
+    /// The largest non-planarity (relative to the face's diameter) and
+    /// where that face is, in the loader's words ("line 62", "face 17").
+    pub worst: Option<(f64, String)>,
+    /// Planar faces that are not convex (ear-clipped).
+    pub non_convex: usize,
+}
+
+impl FaceNotes {
+    /// Counts `shape`; `place` names the face (called only when needed).
+    pub fn record(&mut self, shape: FaceShape, place: impl FnOnce() -> String) {
+        if let FaceShape::Triangulated { non_planarity, .. } = shape
+            && shape.is_non_planar()
+        {
+            self.non_planar += 1;
+            if self.worst.as_ref().is_none_or(|(w, _)| non_planarity > *w) {
+                self.worst = Some((non_planarity, place()));
+            }
+        }
+        self.non_convex += usize::from(shape.is_non_convex());
+    }
+
+    /// One warning per kind of split face, `source` naming the file.
+    pub fn warnings(&self, source: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some((worst, place)) = &self.worst {
+            let n = self.non_planar;
+            out.push(format!(
+                "{source}: {n} face{} not planar (up to {worst:.3e} of the diameter off the plane, {place}): split into triangles of their own vertices",
+                if n == 1 { " is" } else { "s are" }
+            ));
+        }
+        if self.non_convex > 0 {
+            let n = self.non_convex;
+            out.push(format!(
+                "{source}: {n} non-convex face{} triangulated (ear clipping)",
+                if n == 1 { "" } else { "s" }
+            ));
+        }
+        out
+    }
+}
+
 /// Builds a [`Mesh`] from faces given in order, naming surfaces by
 /// [`SurfaceMode`].
 #[derive(Debug)]
 pub struct MeshBuilder {
     mode: SurfaceMode,
+    non_planar: NonPlanar,
     mesh: Mesh,
     by_name: HashMap<String, (SurfaceId, Origin)>,
     faces: usize,
 }
 
 impl MeshBuilder {
-    /// An empty builder.
+    /// An empty builder; faces off their plane are split into triangles.
     pub fn new(mode: SurfaceMode) -> MeshBuilder {
-        MeshBuilder { mode, mesh: Mesh::new(), by_name: HashMap::new(), faces: 0 }
+        MeshBuilder::with_policy(mode, NonPlanar::Split)
+    }
+
+    /// An empty builder that treats faces off their plane as `non_planar`
+    /// says.
+    pub fn with_policy(mode: SurfaceMode, non_planar: NonPlanar) -> MeshBuilder {
+        MeshBuilder { mode, non_planar, mesh: Mesh::new(), by_name: HashMap::new(), faces: 0 }
     }
 
     /// The number of faces added so far (the next face is `face<faces + 1>`).
@@ -61,26 +116,24 @@ impl MeshBuilder {
         self.faces
     }
 
-    /// Adds the next face: a convex planar polygon, counter-clockwise seen
-    /// from the front, in `group` (`None`: outside any group).
-    pub fn add_face(&mut self, group: Option<&str>, vertices: &[Vec3]) -> Result<(), FaceError> {
+    /// Adds the next face, counter-clockwise seen from the front, in
+    /// `group` (`None`: outside any group), by [`Mesh::add_face`].
+    pub fn add_face(&mut self, group: Option<&str>, vertices: &[Vec3]) -> Result<FaceShape, FaceError> {
         self.faces += 1;
-        let (name, origin) = match (self.mode, group) {
-            (SurfaceMode::Groups, Some(g)) => (g.to_owned(), Origin::Group),
-            _ => (format!("face{}", self.faces), Origin::Face),
+        let surface = match (self.mode, group) {
+            (SurfaceMode::Groups, Some(g)) => self.surface(g, Origin::Group)?,
+            _ => self.surface(&format!("face{}", self.faces), Origin::Face)?,
         };
-        let surface = self.surface(name, origin)?;
-        self.mesh.add_polygon(surface, vertices)?;
-        Ok(())
+        Ok(self.mesh.add_face(surface, vertices, self.non_planar)?)
     }
 
-    fn surface(&mut self, name: String, origin: Origin) -> Result<SurfaceId, FaceError> {
-        match self.by_name.get(&name) {
+    fn surface(&mut self, name: &str, origin: Origin) -> Result<SurfaceId, FaceError> {
+        match self.by_name.get(name) {
             Some(&(id, o)) if o == origin && origin == Origin::Group => Ok(id),
-            Some(_) => Err(FaceError::NameClash(name)),
+            Some(_) => Err(FaceError::NameClash(name.to_owned())),
             None => {
-                let id = self.mesh.add_surface(name.clone());
-                self.by_name.insert(name, (id, origin));
+                let id = self.mesh.add_surface(name);
+                self.by_name.insert(name.to_owned(), (id, origin));
                 Ok(id)
             }
         }

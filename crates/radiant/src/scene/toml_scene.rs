@@ -9,11 +9,12 @@
 use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
-use crate::geom::{Mesh, Vec3};
+use super::surfaces::FaceNotes;
+use crate::geom::{Mesh, NonPlanar, Vec3};
 use crate::material::{Material, Phong, Rgb, SampledSpectrum, Ward};
 use crate::render::{Camera, FovAxis};
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 use toml::Spanned;
 
@@ -175,20 +176,39 @@ impl Source<'_> {
 }
 
 /// Loads a scene file; OBJ meshes are found relative to its directory.
+/// Faces off their plane are split into triangles; [`crate::scene::load`]
+/// also reports them.
 pub fn load_scene(path: &Path) -> Result<Scene, TomlSceneError> {
+    load_scene_noted(path, NonPlanar::Split).map(|(scene, _)| scene)
+}
+
+/// [`load_scene`] with a policy for faces off their plane, and the
+/// warnings about faces that were split.
+pub(super) fn load_scene_noted(
+    path: &Path,
+    non_planar: NonPlanar,
+) -> Result<(Scene, Vec<String>), TomlSceneError> {
     let text =
         std::fs::read_to_string(path).map_err(|source| TomlSceneError::Io { file: path.into(), source })?;
-    parse_scene(&text, path)
+    parse_scene_noted(&text, path, non_planar)
 }
 
 /// Parses scene text; `file` names it in errors and anchors relative paths.
 pub fn parse_scene(text: &str, file: &Path) -> Result<Scene, TomlSceneError> {
+    parse_scene_noted(text, file, NonPlanar::Split).map(|(scene, _)| scene)
+}
+
+fn parse_scene_noted(
+    text: &str,
+    file: &Path,
+    non_planar: NonPlanar,
+) -> Result<(Scene, Vec<String>), TomlSceneError> {
     let src = Source { file, text };
     let desc: SceneDesc = toml::from_str(text).map_err(|e| {
         let offset = e.span().map_or(0, |s| s.start);
         src.error(offset, e.message().to_string())
     })?;
-    build(&desc, &src)
+    build(&desc, &src, non_planar)
 }
 
 fn rgb(a: [f64; 3]) -> Rgb {
@@ -199,7 +219,11 @@ fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
 
-fn build(desc: &SceneDesc, src: &Source) -> Result<Scene, TomlSceneError> {
+fn build(
+    desc: &SceneDesc,
+    src: &Source,
+    non_planar: NonPlanar,
+) -> Result<(Scene, Vec<String>), TomlSceneError> {
     let c = &desc.camera;
     let axis = FovAxis::from_name(&c.get_ref().fov_axis).ok_or_else(|| {
         src.at(c, format!("unknown fov_axis {:?} (x, y, smaller, larger)", c.get_ref().fov_axis))
@@ -215,16 +239,18 @@ fn build(desc: &SceneDesc, src: &Source) -> Result<Scene, TomlSceneError> {
         let spectrum = spectrum.map_err(|e| src.at(m, format!("material {name:?}: {e}")))?;
         materials.push(NamedMaterial { name: name.clone(), material, spectrum });
     }
-    let (mesh, assign, mtl_emitters) = build_shapes(desc, src, &mut materials)?;
+    let Shapes { mesh, assign, emitters: mtl_emitters, warnings } =
+        build_shapes(desc, src, &mut materials, non_planar)?;
     let mut emitters =
         desc.emitter.iter().map(|e| build_emitter(e, src, &mesh)).collect::<Result<Vec<_>, _>>()?;
     emitters.extend(mtl_emitters);
-    Scene::new(mesh, materials, assign, emitters, camera).map_err(|e| match e {
+    let scene = Scene::new(mesh, materials, assign, emitters, camera).map_err(|e| match e {
         super::SceneError::Emitter { index, message } if index < desc.emitter.len() => {
             src.at(&desc.emitter[index], format!("emitter: {message}"))
         }
         other => src.error(0, other.to_string()),
-    })
+    })?;
+    Ok((scene, warnings))
 }
 
 fn build_spectrum(s: &SpectrumDesc) -> Result<SampledSpectrum, String> {
@@ -301,9 +327,19 @@ pub(super) fn box_polygons(min: Vec3, max: Vec3) -> Vec<Vec<Vec3>> {
 /// with `materials = "mtl"`, its own material.
 type Part = (Option<String>, Vec<Vec<Vec3>>, Option<MtlMaterial>);
 
+/// The shapes of a scene as one mesh: the material of each surface, the
+/// area emitters MTL files define (`Ke`), and warnings (split faces,
+/// missing MTL files).
+struct Shapes {
+    mesh: Mesh,
+    assign: Vec<usize>,
+    emitters: Vec<Emitter>,
+    warnings: Vec<String>,
+}
+
 /// The object-space polygons of a shape, grouped into named parts (an OBJ
 /// file gives one part per object/group).
-fn shape_polygons(s: &ShapeDesc, dir: &Path) -> Result<Vec<Part>, String> {
+fn shape_polygons(s: &ShapeDesc, dir: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, String> {
     let k = s.kind.as_str();
     let one = |p| Ok(vec![(None, p, None)]);
     match k {
@@ -322,7 +358,7 @@ fn shape_polygons(s: &ShapeDesc, dir: &Path) -> Result<Vec<Part>, String> {
         "box" => one(box_polygons(v3(need(s.min, "min", k)?), v3(need(s.max, "max", k)?))),
         "obj" => match s.materials.as_deref() {
             None => load_obj(&dir.join(need(s.file.as_ref(), "file", k)?)),
-            Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?)),
+            Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
             Some(other) => Err(format!("materials = {other:?}: the only choice is \"mtl\"")),
         },
         _ => Err(format!("unknown shape type {k:?} (polygons, rectangle, box, obj)")),
@@ -338,9 +374,10 @@ fn load_obj(path: &Path) -> Result<Vec<Part>, String> {
 
 /// The surfaces of an OBJ file by `usemtl` material, each with its MTL
 /// material (faces without one take the shape's `material`).
-fn load_obj_mtl(path: &Path) -> Result<Vec<Part>, String> {
-    let (mesh, library) = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
-    Ok(mesh_parts(&mesh, |name| library.get(name).copied()))
+fn load_obj_mtl(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, String> {
+    let obj = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
+    warnings.extend(obj.warnings);
+    Ok(mesh_parts(&obj.mesh, |name| obj.library.get(name).copied()))
 }
 
 fn mesh_parts(mesh: &Mesh, material: impl Fn(&str) -> Option<MtlMaterial>) -> Vec<Part> {
@@ -352,32 +389,37 @@ fn mesh_parts(mesh: &Mesh, material: impl Fn(&str) -> Option<MtlMaterial>) -> Ve
     parts
 }
 
-/// The shapes as one mesh, the material of each surface, and the area
-/// emitters MTL files define (`Ke`); MTL materials are appended to
+/// The shapes as one mesh ([`Shapes`]); MTL materials are appended to
 /// `materials` as `SHAPE/MATERIAL`.
 fn build_shapes(
     desc: &SceneDesc,
     src: &Source,
     materials: &mut Vec<NamedMaterial>,
-) -> Result<(Mesh, Vec<usize>, Vec<Emitter>), TomlSceneError> {
+    non_planar: NonPlanar,
+) -> Result<Shapes, TomlSceneError> {
     let dir = src.file.parent().unwrap_or(Path::new("."));
-    let (mut mesh, mut assign, mut emitters) = (Mesh::new(), Vec::new(), Vec::new());
+    let mut out =
+        Shapes { mesh: Mesh::new(), assign: Vec::new(), emitters: Vec::new(), warnings: Vec::new() };
+    let mut names = std::collections::HashSet::new();
+    let mut notes = FaceNotes::default();
+    let by_name: HashMap<String, usize> =
+        materials.iter().enumerate().map(|(k, m)| (m.name.clone(), k)).collect();
     for (k, item) in desc.shape.iter().enumerate() {
         let s = item.get_ref();
         if s.materials.is_some() && s.kind != "obj" {
             return Err(src.at(item, "`materials` is for obj shapes"));
         }
-        let shape_material = |materials: &[NamedMaterial]| {
+        let shape_material = || {
             if s.material.is_empty() {
                 return Err(src.at(item, "the shape needs `material` (or `materials = \"mtl\"` on an obj)"));
             }
-            materials
-                .iter()
-                .position(|m| m.name == s.material)
+            by_name
+                .get(&s.material)
+                .copied()
                 .ok_or_else(|| src.at(item, format!("unknown material {:?}", s.material)))
         };
         let to_world = transform(s).map_err(|e| src.at(item, e))?;
-        let parts = shape_polygons(s, dir).map_err(|e| src.at(item, e))?;
+        let parts = shape_polygons(s, dir, &mut out.warnings).map_err(|e| src.at(item, e))?;
         let base = s.name.clone().unwrap_or_else(|| format!("shape{}", k + 1));
         let single = parts.len() == 1;
         // Keep fronts where they were: a mirroring scale turns the winding.
@@ -396,27 +438,29 @@ fn build_shapes(
                     });
                     materials.len() - 1
                 }
-                None => shape_material(materials)?,
+                None => shape_material()?,
             };
             if let Some(radiance) = mtl.and_then(|m| m.emission) {
-                let surface = mesh.surfaces().len() as u32;
-                emitters.push(Emitter::Area { surface, radiance, spectrum: None });
+                let surface = out.mesh.surfaces().len() as u32;
+                out.emitters.push(Emitter::Area { surface, radiance, spectrum: None });
             }
-            if mesh.surfaces().iter().any(|x| x.name == name) {
+            if !names.insert(name.clone()) {
                 return Err(src.at(item, format!("surface name {name:?} is used twice")));
             }
-            let id = mesh.add_surface(name);
-            assign.push(material);
+            let id = out.mesh.add_surface(name);
+            out.assign.push(material);
             for mut p in polygons {
                 p.iter_mut().for_each(|v| *v = to_world(*v));
                 if reverse {
                     p.reverse();
                 }
-                mesh.add_polygon(id, &p).map_err(|e| src.at(item, e.to_string()))?;
+                let shape = out.mesh.add_face(id, &p, non_planar).map_err(|e| src.at(item, e.to_string()))?;
+                notes.record(shape, || format!("shape {base}"));
             }
         }
     }
-    Ok((mesh, assign, emitters))
+    out.warnings.extend(notes.warnings(&src.file.display().to_string()));
+    Ok(out)
 }
 
 fn build_emitter(item: &Spanned<EmitterDesc>, src: &Source, mesh: &Mesh) -> Result<Emitter, TomlSceneError> {

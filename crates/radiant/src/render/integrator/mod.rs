@@ -492,7 +492,13 @@ fn pixel_sample(
     let mut sampler = Sampler::new(seed, index as u64, s as u64);
     let [u, v] = sampler.next_2d();
     let (x, y) = ((index % width) as f64 + u, (index / width) as f64 + v);
-    let l = radiance(camera.ray(x, y), &mut sampler);
+    // The lens sample is drawn only for a thin lens, so pinhole images keep
+    // their sample streams.
+    let ray = match camera.lens() {
+        Some(_) => camera.sample_ray(x, y, sampler.next_2d()),
+        None => camera.ray(x, y),
+    };
+    let l = radiance(ray, &mut sampler);
     // A non-finite sample (a numerical accident) would poison the pixel's
     // mean for good; it is dropped as black, as pbrt-v4 does.
     (x, y, if l.is_finite() { l } else { Rgb::BLACK })

@@ -68,9 +68,8 @@ impl Reader<'_> {
     /// The material of a `<bsdf>` element; mapping notes go to `warnings`.
     pub(super) fn bsdf(&self, node: Node, warnings: &mut Vec<String>) -> Result<Material, MitsubaError> {
         let kind = self.need(node, "type")?;
-        let note = |w: &mut Vec<String>, what: &str| {
-            w.push(format!("{}:{}: bsdf {kind:?}: {what}", self.file.display(), self.line(node)))
-        };
+        let note =
+            |w: &mut Vec<String>, what: &str| w.push(format!("{}: bsdf {kind:?}: {what}", self.place(node)));
         let material = match kind.as_str() {
             "twosided" => {
                 note(warnings, "radiant's surfaces are one-sided; the front side is used");

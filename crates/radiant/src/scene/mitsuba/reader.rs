@@ -1,39 +1,119 @@
-//! Reading Mitsuba 3 XML elements: `file:line` errors, `$name`
-//! substitution from `<default>`, typed properties (`float`, `integer`,
-//! `boolean`, `string`, `rgb`, `spectrum`, `point`, `vector`) and
-//! `to_world` transforms (`translate`, `rotate`, `scale`, `matrix`,
+//! Reading Mitsuba 3 XML elements across the scene's files: `file:line`
+//! errors, `$name` substitution ([`super::document`]), `<include>`d
+//! children spliced in place, `<ref id=...>` resolved wherever an element
+//! may stand (and `<alias>`), property names of scenes older than version
+//! 2 read in their camelCase spelling, typed properties (`float`,
+//! `integer`, `boolean`, `string`, `rgb`, `spectrum`, `point`, `vector`)
+//! and `to_world` transforms (`translate`, `rotate`, `scale`, `matrix`,
 //! `lookat`, composed in file order as Mitsuba does: each step is applied
 //! after the ones before it).
 
 use super::MitsubaError;
+use super::document::{Params, Resolver, Source, substitute};
 use crate::geom::Vec3;
 use crate::material::{Rgb, SampledSpectrum};
 use glam::{DMat4, DVec4};
-use roxmltree::Node;
-use std::collections::BTreeMap;
-use std::path::Path;
+use roxmltree::{Document, Node};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
-/// The document being read and the values of its `<default>`s.
+/// The scene's documents, their parameters, ids and file resolver.
 pub(super) struct Reader<'a> {
-    pub text: &'a str,
+    /// The scene file.
     pub file: &'a Path,
-    pub defaults: BTreeMap<String, String>,
+    sources: &'a [Source],
+    docs: &'a [Document<'a>],
+    pub defaults: Params,
+    resolver: Resolver,
+    /// Elements by `id` (and `<alias as=...>`).
+    ids: HashMap<String, Node<'a, 'a>>,
+    /// Per document: written for Mitsuba before version 2 (camelCase names).
+    legacy: Vec<bool>,
 }
 
-impl Reader<'_> {
+impl<'a> Reader<'a> {
+    /// A reader of `docs` (parsed from `sources`, the scene file first).
+    pub fn new(
+        sources: &'a [Source],
+        docs: &'a [Document<'a>],
+        defaults: Params,
+        resolver: Resolver,
+    ) -> Result<Reader<'a>, MitsubaError> {
+        let legacy = docs.iter().map(|d| major_version(d.root_element()).is_some_and(|v| v < 2)).collect();
+        let mut reader =
+            Reader { file: &sources[0].file, sources, docs, defaults, resolver, ids: HashMap::new(), legacy };
+        reader.collect_ids()?;
+        Ok(reader)
+    }
+
+    fn collect_ids(&mut self) -> Result<(), MitsubaError> {
+        let mut ids: HashMap<String, Node<'a, 'a>> = HashMap::new();
+        let mut aliases = Vec::new();
+        for doc in self.docs {
+            for node in doc.root_element().descendants().filter(Node::is_element).skip(1) {
+                if node.has_tag_name("alias") {
+                    aliases.push(node);
+                    continue;
+                }
+                if node.has_tag_name("ref") {
+                    continue;
+                }
+                let Some(id) = self.attr(node, "id")? else { continue };
+                if let Some(first) = ids.insert(id.clone(), node) {
+                    let message = format!("id {id:?} is defined twice (first at {})", self.place(first));
+                    return Err(self.error(node, message));
+                }
+            }
+        }
+        for a in aliases {
+            let (id, alias) = (self.need(a, "id")?, self.need(a, "as")?);
+            let target =
+                *ids.get(&id).ok_or_else(|| self.error(a, format!("<alias>: no element has id {id:?}")))?;
+            ids.insert(alias, target);
+        }
+        self.ids = ids;
+        Ok(())
+    }
+
+    /// The index of the document `node` is in.
+    pub fn doc_of(&self, node: Node) -> usize {
+        let doc = node.document() as *const Document as *const u8;
+        self.docs.iter().position(|d| std::ptr::eq(d as *const Document as *const u8, doc)).unwrap_or(0)
+    }
+
+    /// The file `node` is in.
+    pub fn file_of(&self, node: Node) -> &'a Path {
+        &self.sources[self.doc_of(node)].file
+    }
+
     /// The 1-based line where `node` starts.
     pub fn line(&self, node: Node) -> usize {
-        self.text[..node.range().start.min(self.text.len())].matches('\n').count() + 1
+        node.document().text_pos_at(node.range().start).row as usize
+    }
+
+    /// `file:line` of `node`, for warnings.
+    pub fn place(&self, node: Node) -> String {
+        format!("{}:{}", self.file_of(node).display(), self.line(node))
     }
 
     /// An error at `node`.
     pub fn error(&self, node: Node, message: impl Into<String>) -> MitsubaError {
-        MitsubaError::Invalid { file: self.file.into(), line: self.line(node), message: message.into() }
+        MitsubaError::Invalid {
+            file: self.file_of(node).into(),
+            line: self.line(node),
+            message: message.into(),
+        }
     }
 
     /// Attribute `name` of `node` with `$var`s substituted.
     pub fn attr(&self, node: Node, name: &str) -> Result<Option<String>, MitsubaError> {
-        node.attribute(name).map(|v| self.substitute(node, v)).transpose()
+        let Some(v) = node.attribute(name) else { return Ok(None) };
+        substitute(v, &self.defaults).map(Some).map_err(|n| {
+            self.error(
+                node,
+                format!("${n} is not defined (add <default name=\"{n}\" value=...> or -D {n}=...)"),
+            )
+        })
     }
 
     /// Attribute `name`, which must be present.
@@ -43,28 +123,87 @@ impl Reader<'_> {
         })
     }
 
-    fn substitute(&self, node: Node, value: &str) -> Result<String, MitsubaError> {
-        let mut out = String::with_capacity(value.len());
-        let mut rest = value;
-        while let Some(k) = rest.find('$') {
-            out.push_str(&rest[..k]);
-            let after = &rest[k + 1..];
-            let end = after.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).unwrap_or(after.len());
-            let name = &after[..end];
-            let v = self.defaults.get(name).ok_or_else(|| {
-                self.error(node, format!("${name} is not defined (add <default name=\"{name}\" value=...>)"))
-            })?;
-            out.push_str(v);
-            rest = &after[end..];
+    /// The element children of `node`, each `<include>` replaced by the
+    /// included file's elements; `<ref>`s stay (see [`Reader::resolve`]).
+    pub fn elements<'n>(&self, node: Node<'n, 'n>) -> Vec<Node<'n, 'n>>
+    where
+        'a: 'n,
+    {
+        let mut out = Vec::new();
+        for c in node.children().filter(Node::is_element) {
+            match c.has_tag_name("include").then(|| self.included_root(c)).flatten() {
+                Some(root) if root.has_tag_name("scene") => out.extend(self.elements(root)),
+                Some(root) => out.push(root),
+                None => out.push(c),
+            }
         }
-        out.push_str(rest);
-        Ok(out)
+        out
     }
 
-    /// The child element of `node` with attribute `name="..."`.
-    pub fn prop<'a, 'b>(&self, node: Node<'a, 'b>, name: &str) -> Option<Node<'a, 'b>> {
-        node.children()
-            .find(|c| c.is_element() && c.tag_name().name() != "ref" && c.attribute("name") == Some(name))
+    /// The root element of the file an `<include>` names (read by
+    /// [`super::document::read_sources`]).
+    fn included_root<'n>(&self, include: Node<'n, 'n>) -> Option<Node<'n, 'n>>
+    where
+        'a: 'n,
+    {
+        let name = self.attr(include, "filename").ok()??;
+        let target = self.resolver.resolve(self.file_of(include), &name);
+        let k = self.sources.iter().position(|s| s.file == target)?;
+        Some(self.docs[k].root_element())
+    }
+
+    /// The element a `<ref id=...>` names (any other node is itself).
+    pub fn resolve<'n>(&self, node: Node<'n, 'n>) -> Result<Node<'n, 'n>, MitsubaError>
+    where
+        'a: 'n,
+    {
+        if !node.has_tag_name("ref") {
+            return Ok(node);
+        }
+        let id = self.need(node, "id")?;
+        self.ids
+            .get(&id)
+            .copied()
+            .ok_or_else(|| self.error(node, format!("<ref id={id:?}>: no element has this id")))
+    }
+
+    /// The element children of `node` with `<ref>`s resolved.
+    pub fn resolved<'n>(&self, node: Node<'n, 'n>) -> Result<Vec<Node<'n, 'n>>, MitsubaError>
+    where
+        'a: 'n,
+    {
+        self.elements(node).into_iter().map(|c| self.resolve(c)).collect()
+    }
+
+    /// The first child element of `node` with tag `tag` (after includes
+    /// and references).
+    pub fn child<'n>(&self, node: Node<'n, 'n>, tag: &str) -> Result<Option<Node<'n, 'n>>, MitsubaError>
+    where
+        'a: 'n,
+    {
+        Ok(self.resolved(node)?.into_iter().find(|c| c.has_tag_name(tag)))
+    }
+
+    /// A file name written in `node`, looked for as Mitsuba does.
+    pub fn resolve_path(&self, node: Node, name: &str) -> PathBuf {
+        self.resolver.resolve(self.file_of(node), name)
+    }
+
+    /// The child element of `node` with attribute `name="..."` (a
+    /// `<ref name=...>` resolved to its element); camelCase names match
+    /// in files older than version 2 (`toWorld` is `to_world`).
+    pub fn prop<'n>(&self, node: Node<'n, 'n>, name: &str) -> Option<Node<'n, 'n>>
+    where
+        'a: 'n,
+    {
+        let legacy = self.legacy[self.doc_of(node)];
+        let matches = |c: &Node| {
+            c.attribute("name").is_some_and(|n| {
+                n == name || (legacy && (snake_case(n) == name || legacy_alias(node, n, name)))
+            })
+        };
+        let found = self.elements(node).into_iter().find(matches)?;
+        self.resolve(found).ok()
     }
 
     /// Numbers separated by commas and/or spaces.
@@ -84,12 +223,18 @@ impl Reader<'_> {
     }
 
     /// A `<float>` or `<integer>` property.
-    pub fn float(&self, node: Node, name: &str) -> Result<Option<f64>, MitsubaError> {
+    pub fn float<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<f64>, MitsubaError>
+    where
+        'a: 'n,
+    {
         self.prop(node, name).map(|p| self.number(p)).transpose()
     }
 
     /// A non-negative `<integer>` property.
-    pub fn count(&self, node: Node, name: &str) -> Result<Option<u32>, MitsubaError> {
+    pub fn count<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<u32>, MitsubaError>
+    where
+        'a: 'n,
+    {
         let Some(p) = self.prop(node, name) else { return Ok(None) };
         let v = self.number(p)?;
         if v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64 {
@@ -99,13 +244,28 @@ impl Reader<'_> {
         }
     }
 
-    pub fn string(&self, node: Node, name: &str) -> Result<Option<String>, MitsubaError> {
+    pub fn string<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<String>, MitsubaError>
+    where
+        'a: 'n,
+    {
         self.prop(node, name).map(|p| self.need(p, "value")).transpose()
     }
 
-    pub fn boolean(&self, node: Node, name: &str) -> Result<bool, MitsubaError> {
+    pub fn boolean<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<bool, MitsubaError>
+    where
+        'a: 'n,
+    {
+        self.boolean_or(node, name, false)
+    }
+
+    /// A `<boolean>` property, `default` when absent.
+    pub fn boolean_or<'n>(&self, node: Node<'n, 'n>, name: &str, default: bool) -> Result<bool, MitsubaError>
+    where
+        'a: 'n,
+    {
         match self.string(node, name)?.as_deref() {
-            None | Some("false") => Ok(false),
+            None => Ok(default),
+            Some("false") => Ok(false),
             Some("true") => Ok(true),
             Some(v) => Err(self.error(node, format!("`{name}` must be true or false, got {v:?}"))),
         }
@@ -113,7 +273,10 @@ impl Reader<'_> {
 
     /// A colour property: `<rgb>`, `<spectrum>` (one value, or
     /// `wavelength:value` pairs converted to linear sRGB) or `<float>`.
-    pub fn color(&self, node: Node, name: &str) -> Result<Option<Rgb>, MitsubaError> {
+    pub fn color<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<Rgb>, MitsubaError>
+    where
+        'a: 'n,
+    {
         let Some(p) = self.prop(node, name) else { return Ok(None) };
         let value = self.attr(p, "value")?;
         match (p.tag_name().name(), value) {
@@ -164,7 +327,10 @@ impl Reader<'_> {
     }
 
     /// A `<point>` or `<vector>` property.
-    pub fn point(&self, node: Node, name: &str) -> Result<Option<Vec3>, MitsubaError> {
+    pub fn point<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<Vec3>, MitsubaError>
+    where
+        'a: 'n,
+    {
         self.prop(node, name).map(|p| self.xyz(p, 0.0)).transpose()
     }
 
@@ -178,13 +344,16 @@ impl Reader<'_> {
     }
 
     /// The `<transform name="name">` of `node` (identity when absent).
-    pub fn transform(&self, node: Node, name: &str) -> Result<DMat4, MitsubaError> {
+    pub fn transform<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<DMat4, MitsubaError>
+    where
+        'a: 'n,
+    {
         let Some(t) = self.prop(node, name) else { return Ok(DMat4::IDENTITY) };
         if t.tag_name().name() != "transform" {
             return Err(self.error(t, format!("`{name}` must be a <transform>")));
         }
         let mut m = DMat4::IDENTITY;
-        for step in t.children().filter(Node::is_element) {
+        for step in self.elements(t) {
             m = self.step(step)? * m;
         }
         if !m.is_finite() {
@@ -240,5 +409,54 @@ impl Reader<'_> {
             dir.extend(0.0),
             DVec4::from((origin, 1.0)),
         ))
+    }
+}
+
+/// The major version of a `<scene version="x.y.z">`.
+fn major_version(root: Node) -> Option<u32> {
+    root.attribute("version")?.split('.').next()?.trim().parse().ok()
+}
+
+/// Mitsuba's upgrade of pre-2.0 property names: an underscore before an
+/// upper-case letter that follows a lower-case one, the run lower-cased
+/// (`toWorld` -> `to_world`, `sampleCount` -> `sample_count`).
+fn snake_case(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 4);
+    let mut prev_lower = false;
+    let mut in_run = false;
+    for c in name.chars() {
+        if c.is_ascii_uppercase() && (prev_lower || in_run) {
+            if prev_lower {
+                out.push('_');
+            }
+            out.push(c.to_ascii_lowercase());
+            in_run = true;
+            prev_lower = false;
+        } else {
+            out.push(c);
+            in_run = false;
+            prev_lower = c.is_ascii_lowercase();
+        }
+    }
+    out
+}
+
+/// Other renames of the pre-2.0 upgrade: a diffuse BSDF's
+/// `diffuseReflectance` is its `reflectance`.
+fn legacy_alias(node: Node, written: &str, asked: &str) -> bool {
+    asked == "reflectance" && written == "diffuseReflectance" && node.attribute("type") == Some("diffuse")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::snake_case;
+
+    #[test]
+    fn camel_case_names_upgrade_as_mitsuba_does() {
+        for (old, new) in
+            [("toWorld", "to_world"), ("sampleCount", "sample_count"), ("intIOR", "int_ior"), ("fov", "fov")]
+        {
+            assert_eq!(snake_case(old), new);
+        }
     }
 }

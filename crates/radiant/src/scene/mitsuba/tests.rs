@@ -154,24 +154,34 @@ fn point_and_spot_emitters() {
     assert_eq!((cone_angle_deg, falloff_start_deg), (30.0, 22.5));
 }
 
+fn strict(text: &str) -> Result<MitsubaScene, MitsubaError> {
+    let options = MitsubaOptions { strict: true, ..MitsubaOptions::default() };
+    import(text.to_owned(), Path::new("scenes/test.xml"), &options)
+}
+
+/// What radiant cannot render is left out with a warning naming the
+/// plugin, the file and the line (an error with --strict); bad values and
+/// references are errors either way.
 #[test]
-fn errors_name_the_plugin_the_file_and_the_line() {
+fn unsupported_plugins_are_named_and_left_out() {
+    let body = "<shape type=\"hair\"/>\n<bsdf type=\"principled\" id=\"p\"/>\n<emitter type=\"envmap\"/>\n<medium type=\"homogeneous\"/>\n<shape type=\"rectangle\"><ref id=\"p\"/></shape>";
+    let s = parse(&scene_with(body)).unwrap();
+    let w = s.warnings.join("\n");
+    for (line, what) in [(5, "\"hair\""), (6, "\"principled\""), (7, "\"envmap\""), (8, "<medium>")] {
+        assert!(w.contains(&format!("scenes/test.xml:{line}:")) && w.contains(what), "{w}");
+    }
+    assert_eq!(s.scene.mesh().surfaces().len(), 1);
+    assert_eq!(s.scene.material_of(0).material, Material::lambertian(Rgb::splat(0.5)).unwrap());
+    let e = strict(&scene_with(body)).unwrap_err().to_string();
+    assert!(e.starts_with("scenes/test.xml:5:") && e.contains("hair") && e.contains("--strict"), "{e}");
+}
+
+#[test]
+fn errors_name_the_file_and_the_line() {
     let e = parse(&scene_with(r#"<shape type="serialized"/>"#)).unwrap_err();
-    let text = e.to_string();
-    assert!(
-        text.starts_with("scenes/test.xml:5:")
-            && text.contains("\"serialized\"")
-            && text.contains("rectangle"),
-        "{text}"
-    );
-    let e = parse(&scene_with("\n<bsdf type=\"principled\" id=\"p\"/>")).unwrap_err();
-    assert!(line_of(&e) == 6 && e.to_string().contains("supported: diffuse"), "{e}");
-    let e = parse(&scene_with(r#"<emitter type="envmap"/>"#)).unwrap_err();
-    assert!(e.to_string().contains("envmap") && e.to_string().contains("point, spot"), "{e}");
+    assert!(e.to_string().starts_with("scenes/test.xml:5:") && e.to_string().contains("filename"), "{e}");
     let e = parse(&scene_with(r#"<shape type="cube"><ref id="nope"/></shape>"#)).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
-    let e = parse(&scene_with(r#"<texture type="bitmap"/>"#)).unwrap_err();
-    assert!(e.to_string().contains("<texture>"), "{e}");
     let e =
         parse(r#"<scene><sensor type="perspective"><float name="fov" value="$missing"/></sensor></scene>"#)
             .unwrap_err();
@@ -185,4 +195,7 @@ fn errors_name_the_plugin_the_file_and_the_line() {
     .unwrap_err();
     assert!(line_of(&e) == 2 && e.to_string().contains("missing.obj"), "{e}");
     assert_eq!(line_of(&parse("<scene>\n<shape type=\"cube\">\n</scene>").unwrap_err()), 3);
+    let e = parse(&scene_with("<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"a\"/>"))
+        .unwrap_err();
+    assert!(line_of(&e) == 6 && e.to_string().contains("defined twice"), "{e}");
 }
