@@ -93,6 +93,35 @@ fn a_written_mesh_gives_the_same_matrix() {
     assert_eq!(read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
 }
 
+/// By default a warped face is split into triangles, with a warning that
+/// names it and the option that refuses it; a PLY and an STL of the same
+/// faces give the same matrix as the OBJ.
+#[test]
+fn warped_faces_are_split_and_other_formats_read() {
+    let dir = scratch("formats");
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0.01\nv 0 1 0\nv 0 0 1\nv 0 1 1\nf 1 2 3 4\nf 1 4 6 5\n";
+    std::fs::write(dir.join("warped.obj"), obj).unwrap();
+    let out = radiant(&["viewfactors", "warped.obj", "--surfaces", "faces", "-r", "40", "-o", "a.csv"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let warning = stderr(&out);
+    assert!(
+        warning.contains("1 face is not planar")
+            && warning.contains("line 7")
+            && warning.contains("--non-planar error"),
+        "{warning}"
+    );
+    let ply = "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0.01\n0 1 0\n0 0 1\n0 1 1\n4 0 1 2 3\n4 0 3 5 4\n";
+    std::fs::write(dir.join("warped.ply"), ply).unwrap();
+    let out =
+        radiant(&["viewfactors", "warped.ply", "--surfaces", "faces", "-r", "40", "-o", "b.csv", "-q"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
+    std::fs::write(dir.join("mesh.obj"), ply).unwrap();
+    let out = radiant(&["viewfactors", "mesh.obj", "-o", "c.csv"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("rename it to .ply"), "{}", stderr(&out));
+}
+
 #[test]
 fn bad_input_is_exit_2_with_file_and_line_and_no_output() {
     let dir = scratch("bad");
@@ -106,7 +135,7 @@ fn bad_input_is_exit_2_with_file_and_line_and_no_output() {
     ];
     for (file, text, expected) in cases {
         std::fs::write(dir.join(file), text).unwrap();
-        let out = radiant(&["viewfactors", file, "-o", "F.csv"], &dir);
+        let out = radiant(&["viewfactors", file, "-o", "F.csv", "--non-planar", "error"], &dir);
         assert_eq!(out.status.code(), Some(2), "{file}");
         assert!(stderr(&out).contains(expected), "{file}: {}", stderr(&out));
         assert!(!stderr(&out).contains("panicked"));

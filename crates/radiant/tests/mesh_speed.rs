@@ -30,7 +30,11 @@ fn grid(k: usize) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
 fn write_files(dir: &Path, k: usize) -> Vec<(String, PathBuf)> {
     let (v, t) = grid(k);
     let header = |format: &str| {
-        format!("ply\nformat {format} 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n", v.len(), t.len())
+        format!(
+            "ply\nformat {format} 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
+            v.len(),
+            t.len()
+        )
     };
     let mut binary = header("binary_little_endian").into_bytes();
     v.iter().flatten().for_each(|x| binary.extend(x.to_le_bytes()));
@@ -48,7 +52,12 @@ fn write_files(dir: &Path, k: usize) -> Vec<(String, PathBuf)> {
         let _ = writeln!(obj, "f {} {} {}", a + 1, b + 1, c + 1);
     }
     let toml = "[camera]\neye = [0, 0, 10]\ntarget = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n\n[materials.w]\ntype = \"diffuse\"\nreflectance = [0.5, 0.5, 0.5]\n\n[[shape]]\ntype = \"obj\"\nfile = \"grid.obj\"\nmaterial = \"w\"\n";
-    let files = [("binary PLY", "grid.ply", binary), ("ASCII PLY", "grid_ascii.ply", ascii.into_bytes()), ("OBJ", "grid.obj", obj.into_bytes()), ("TOML + obj", "grid.toml", toml.as_bytes().to_vec())];
+    let files = [
+        ("binary PLY", "grid.ply", binary),
+        ("ASCII PLY", "grid_ascii.ply", ascii.into_bytes()),
+        ("OBJ", "grid.obj", obj.into_bytes()),
+        ("TOML + obj", "grid.toml", toml.as_bytes().to_vec()),
+    ];
     files
         .into_iter()
         .map(|(what, name, bytes)| {
@@ -72,8 +81,14 @@ fn loading_is_linear_in_file_size() {
             for _ in 0..3 {
                 let start = Instant::now();
                 let patches = match what.as_str() {
-                    "TOML + obj" => scene::load(&path, &LoadOptions::default()).unwrap().scene.mesh().patches().len(),
-                    _ => scene::load_mesh(&path, SurfaceMode::Groups, &LoadOptions::default()).unwrap().mesh.patches().len(),
+                    "TOML + obj" => {
+                        scene::load(&path, &LoadOptions::default()).unwrap().scene.mesh().patches().len()
+                    }
+                    _ => scene::load_mesh(&path, SurfaceMode::Groups, &LoadOptions::default())
+                        .unwrap()
+                        .mesh
+                        .patches()
+                        .len(),
                 };
                 best = best.min(start.elapsed().as_secs_f64());
                 assert_eq!(patches, triangles, "{what}");

@@ -179,6 +179,18 @@ mod tests {
         assert_eq!(non_planarity(&[Vec3::ZERO, Vec3::X, 2.0 * Vec3::X]), None);
     }
 
+    /// An L: its three ears cover it exactly, leaving a degenerate last
+    /// triangle on the diagonal (the case callers drop).
+    #[test]
+    fn an_l_leaves_a_degenerate_remainder() {
+        let l = [(0.1, 0.9), (0.5, 0.9), (0.5, 0.7), (0.3, 0.7), (0.3, 0.5), (0.1, 0.5)];
+        let v: Vec<Vec3> = l.iter().map(|&(x, z)| Vec3::new(x, 0.001, z)).collect();
+        let tris = ear_clip(&v);
+        let area_of = |t: &[usize; 3]| 0.5 * (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).length();
+        assert_eq!(tris.iter().filter(|t| area_of(t) > 1e-12).count(), 3, "{tris:?}");
+        assert!((area(&v, &tris) - 0.12).abs() < 1e-12);
+    }
+
     /// A bow-tie (self-crossing) loop still gives n - 2 triangles, from
     /// its own vertices, without looping for ever.
     #[test]

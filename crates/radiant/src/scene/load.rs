@@ -160,6 +160,23 @@ pub fn load_mesh(
     Ok(LoadedMesh { mesh, format, warnings })
 }
 
+/// A mesh file's data and the reader's warnings.
+pub(super) struct MeshFile {
+    pub(super) mesh: MeshData,
+    pub(super) warnings: Vec<String>,
+}
+
+/// Reads a file of any mesh format (refusing scene formats).
+pub(super) fn read_any_mesh(path: &Path) -> Result<(MeshFile, Format), SceneLoadError> {
+    let format = format_of(path)?;
+    if !format.is_mesh() {
+        let message = format!("a {} is not a mesh file (give OBJ, PLY, STL or serialized)", format.name());
+        return Err(SceneLoadError::Other { path: path.into(), message });
+    }
+    let (mesh, warnings) = read_mesh_data(path, format)?;
+    Ok((MeshFile { mesh, warnings }, format))
+}
+
 /// The mesh data of a mesh file (all meshes of a `serialized` file, one
 /// group each) and the reader's warnings.
 fn read_mesh_data(path: &Path, format: Format) -> Result<(MeshData, Vec<String>), SceneLoadError> {

@@ -227,13 +227,15 @@ impl MeshData {
     }
 
     /// Adds every face to one surface of `mesh`, counting splits in
-    /// `notes`; the error names the face's place.
+    /// `notes` (a face's place named after `owner`, e.g. "shape wall");
+    /// the error names the face's place.
     pub fn add_to(
         &self,
         mesh: &mut Mesh,
         surface: SurfaceId,
         non_planar: NonPlanar,
         notes: &mut FaceNotes,
+        owner: &str,
     ) -> Result<(), String> {
         let mut vertices = Vec::new();
         for (k, f) in self.faces.iter().enumerate() {
@@ -241,7 +243,7 @@ impl MeshData {
             let shape = mesh
                 .add_face(surface, &vertices, non_planar)
                 .map_err(|e| format!("face {} ({}): {e}", k + 1, describe(f.place)))?;
-            notes.record(shape, || describe(f.place));
+            notes.record(shape, || format!("{owner}, {}", describe(f.place)));
         }
         Ok(())
     }

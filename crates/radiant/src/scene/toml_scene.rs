@@ -361,8 +361,24 @@ fn shape_polygons(s: &ShapeDesc, dir: &Path, warnings: &mut Vec<String>) -> Resu
             Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
             Some(other) => Err(format!("materials = {other:?}: the only choice is \"mtl\"")),
         },
-        _ => Err(format!("unknown shape type {k:?} (polygons, rectangle, box, obj)")),
+        "mesh" => load_mesh_file(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
+        _ => Err(format!("unknown shape type {k:?} (polygons, rectangle, box, obj, mesh)")),
     }
+}
+
+/// The surfaces of a mesh file of any mesh format (OBJ, PLY, STL,
+/// serialized): its groups, faces outside any group in one part named
+/// after the file.
+fn load_mesh_file(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, String> {
+    let (mut file, _) = super::load::read_any_mesh(path).map_err(|e| format!("mesh file {e}"))?;
+    file.mesh.fill_missing(super::SurfaceKey::Group, &super::load::stem(path));
+    warnings.extend(file.warnings);
+    let (mesh, notes) = file
+        .mesh
+        .build(path, super::SurfaceMode::Groups, super::SurfaceKey::Group, NonPlanar::Split)
+        .map_err(|e| format!("mesh file {e}"))?;
+    warnings.extend(notes.warnings(&path.display().to_string()));
+    Ok(mesh_parts(&mesh, |_| None))
 }
 
 /// The surfaces of an OBJ file (groups are surfaces), read with the same

@@ -279,9 +279,10 @@ impl<'r, 'a> Builder<'r, 'a> {
         }
         let name = self.surface_name(node)?;
         let material = self.shape_material(node, &name)?;
+        let owner = format!("shape {name} at {}", self.r.place(node));
         let surface = self.mesh.add_surface(name);
         self.assign.push(material);
-        data.add_to(&mut self.mesh, surface, self.options.non_planar, &mut self.faces)
+        data.add_to(&mut self.mesh, surface, self.options.non_planar, &mut self.faces, &owner)
             .map_err(|e| self.r.error(node, e))?;
         if let Some(e) = self.r.child(node, "emitter")? {
             let kind = self.r.need(e, "type")?;

@@ -214,7 +214,7 @@ mod tests {
     fn built(m: &MeshData) -> Mesh {
         let mut mesh = Mesh::new();
         let s = mesh.add_surface("s");
-        m.add_to(&mut mesh, s, NonPlanar::Refuse, &mut FaceNotes::default()).unwrap();
+        m.add_to(&mut mesh, s, NonPlanar::Refuse, &mut FaceNotes::default(), "test").unwrap();
         mesh
     }
 
