@@ -67,34 +67,61 @@ fn write_files(dir: &Path, k: usize) -> Vec<(String, PathBuf)> {
         .collect()
 }
 
+/// CPU seconds (user + system) this process has used (Linux
+/// `/proc/self/stat`, clock ticks of 10 ms): less disturbed than wall time
+/// on a loaded machine, and loading runs on one thread.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat.rsplit(')').next().unwrap_or("").split_whitespace().collect();
+    let ticks = |k: usize| fields.get(k).and_then(|f| f.parse::<f64>().ok()).unwrap_or(f64::NAN);
+    // After the command name: state is field 0, utime 11, stime 12.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+/// The best of three (wall, CPU) seconds of `load`, which must give
+/// `triangles` patches.
+fn best_of_three(triangles: usize, load: impl Fn() -> usize) -> (f64, f64) {
+    let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        let (start, cpu0) = (Instant::now(), cpu_seconds());
+        assert_eq!(load(), triangles);
+        wall = wall.min(start.elapsed().as_secs_f64());
+        cpu = cpu.min(cpu_seconds() - cpu0);
+    }
+    (wall, cpu)
+}
+
 #[test]
 #[ignore = "writes files of up to 1M triangles and prints load times"]
 fn loading_is_linear_in_file_size() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("mesh_speed");
     std::fs::create_dir_all(&dir).unwrap();
-    println!("| triangles | format | MB | load (s, best of 3) | us per triangle |\n|---|---|---|---|---|");
+    let options = LoadOptions::default();
+    println!(
+        "render: scene::load (one surface); view factors: scene::load_mesh --surfaces groups (one surface per ungrouped face)"
+    );
+    println!(
+        "| triangles | format | MB | render: wall s | render: CPU s | view factors: wall s | view factors: CPU s |"
+    );
+    println!("|---|---|---|---|---|---|---|");
     for k in [177, 354, 708] {
         let triangles = 2 * k * k;
         for (what, path) in write_files(&dir, k) {
             let mb = std::fs::metadata(&path).unwrap().len() as f64 / 1e6;
-            let mut best = f64::INFINITY;
-            for _ in 0..3 {
-                let start = Instant::now();
-                let patches = match what.as_str() {
-                    "TOML + obj" => {
-                        scene::load(&path, &LoadOptions::default()).unwrap().scene.mesh().patches().len()
-                    }
-                    _ => scene::load_mesh(&path, SurfaceMode::Groups, &LoadOptions::default())
-                        .unwrap()
-                        .mesh
-                        .patches()
-                        .len(),
-                };
-                best = best.min(start.elapsed().as_secs_f64());
-                assert_eq!(patches, triangles, "{what}");
-            }
-            let per = best / triangles as f64 * 1e6;
-            println!("| {triangles} | {what} | {mb:.1} | {best:.3} | {per:.2} |");
+            let (w, c) = best_of_three(triangles, || {
+                scene::load(&path, &options).unwrap().scene.mesh().patches().len()
+            });
+            let faces = match what.as_str() {
+                "TOML + obj" => "- | -".to_owned(),
+                _ => {
+                    let load = || {
+                        scene::load_mesh(&path, SurfaceMode::Groups, &options).unwrap().mesh.patches().len()
+                    };
+                    let (fw, fc) = best_of_three(triangles, load);
+                    format!("{fw:.2} | {fc:.2}")
+                }
+            };
+            println!("| {triangles} | {what} | {mb:.1} | {w:.2} | {c:.2} | {faces} |");
         }
     }
 }

@@ -93,6 +93,78 @@ impl FaceShape {
     }
 }
 
+/// A face as polygons: one (the common case, without allocating) or
+/// several.
+enum Split {
+    One(Polygon),
+    Many(Vec<Polygon>),
+}
+
+/// The polygons of a face and how it was taken in (see [`Mesh::add_face`]).
+fn split_face(vertices: &[Vec3], non_planar: NonPlanar) -> Result<(Split, FaceShape), PolygonError> {
+    let n = vertices.len();
+    if n < 3 {
+        return Err(PolygonError::VertexCount(n));
+    }
+    if n <= super::MAX_VERTICES {
+        // Planar convex triangles and quadrilaterals pass Polygon's checks.
+        let (relative, convex) = match Polygon::new(vertices) {
+            Ok(p) => return Ok((Split::One(p), FaceShape::Planar)),
+            Err(PolygonError::NonPlanar { relative }) => {
+                (relative, is_convex(vertices, newell(vertices).normalize()))
+            }
+            Err(PolygonError::NonConvex) => (0.0, false),
+            Err(e) => return Err(e),
+        };
+        return triangulate(vertices, relative, convex, non_planar);
+    }
+    if let Some((index, v)) = vertices.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(PolygonError::NotFinite { index, x: v.x, y: v.y, z: v.z });
+    }
+    let d = diameter(vertices);
+    let twice_area = newell(vertices);
+    if d == 0.0 || twice_area.length() <= 2.0 * DEGENERACY_TOLERANCE * d * d {
+        return Err(PolygonError::ZeroArea);
+    }
+    let relative = super::non_planarity(vertices).unwrap_or(0.0);
+    triangulate(vertices, relative, is_convex(vertices, twice_area.normalize()), non_planar)
+}
+
+/// A face of non-planarity `relative` as triangles: a fan when planar and
+/// convex, else by ear clipping; degenerate triangles are left out.
+fn triangulate(
+    vertices: &[Vec3],
+    relative: f64,
+    convex: bool,
+    non_planar: NonPlanar,
+) -> Result<(Split, FaceShape), PolygonError> {
+    let planar = relative <= PLANARITY_TOLERANCE;
+    if !planar && non_planar == NonPlanar::Refuse {
+        return Err(PolygonError::NonPlanar { relative });
+    }
+    let n = vertices.len();
+    let corners = match planar && convex {
+        true => (1..n - 1).map(|k| [0, k, k + 1]).collect(),
+        false => ear_clip(vertices),
+    };
+    let mut triangles = Vec::with_capacity(corners.len());
+    for [a, b, c] in corners {
+        match Polygon::new(&[vertices[a], vertices[b], vertices[c]]) {
+            Ok(t) => triangles.push(t),
+            Err(PolygonError::ZeroArea) => {}
+            Err(e) => return Err(e),
+        }
+    }
+    let shape = match planar && convex {
+        true => FaceShape::Planar,
+        false => FaceShape::Triangulated { non_planarity: relative, convex },
+    };
+    match triangles.is_empty() {
+        true => Err(PolygonError::ZeroArea),
+        false => Ok((Split::Many(triangles), shape)),
+    }
+}
+
 /// How finely to split each polygon into patches.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Subdivision {
@@ -176,50 +248,20 @@ impl Mesh {
         vertices: &[Vec3],
         non_planar: NonPlanar,
     ) -> Result<FaceShape, MeshError> {
-        let name = self.surfaces[surface as usize].name.clone();
-        let error = |source| MeshError::Polygon { surface: name.clone(), source };
-        let n = vertices.len();
-        if n < 3 {
-            return Err(error(PolygonError::VertexCount(n)));
-        }
-        if let Some((index, v)) = vertices.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(error(PolygonError::NotFinite { index, x: v.x, y: v.y, z: v.z }));
-        }
-        let d = diameter(vertices);
-        let twice_area = newell(vertices);
-        if d == 0.0 || twice_area.length() <= 2.0 * DEGENERACY_TOLERANCE * d * d {
-            return Err(error(PolygonError::ZeroArea));
-        }
-        let relative = super::non_planarity(vertices).unwrap_or(0.0);
-        let planar = relative <= PLANARITY_TOLERANCE;
-        if !planar && non_planar == NonPlanar::Refuse {
-            return Err(error(PolygonError::NonPlanar { relative }));
-        }
-        let convex = is_convex(vertices, twice_area.normalize());
-        if planar && convex && n <= super::MAX_VERTICES {
-            let polygon = Polygon::new(vertices).map_err(error)?;
-            self.push_patch(Patch::new(polygon, surface));
-            return Ok(FaceShape::Planar);
-        }
-        let triangles = match planar && convex {
-            true => (1..n - 1).map(|k| [0, k, k + 1]).collect(),
-            false => ear_clip(vertices),
+        let error = |m: &Mesh, source| MeshError::Polygon {
+            surface: m.surfaces[surface as usize].name.clone(),
+            source,
         };
-        let mut added = 0;
-        for [a, b, c] in triangles {
-            match Polygon::new(&[vertices[a], vertices[b], vertices[c]]) {
-                Ok(t) => {
-                    self.push_patch(Patch::new(t, surface));
-                    added += 1;
-                }
-                Err(PolygonError::ZeroArea) => {}
-                Err(e) => return Err(error(e)),
+        match split_face(vertices, non_planar) {
+            Ok((Split::One(polygon), shape)) => {
+                self.push_patch(Patch::new(polygon, surface));
+                Ok(shape)
             }
-        }
-        match (added, planar && convex) {
-            (0, _) => Err(error(PolygonError::ZeroArea)),
-            (_, true) => Ok(FaceShape::Planar),
-            (_, false) => Ok(FaceShape::Triangulated { non_planarity: relative, convex }),
+            Ok((Split::Many(triangles), shape)) => {
+                triangles.into_iter().for_each(|t| self.push_patch(Patch::new(t, surface)));
+                Ok(shape)
+            }
+            Err(source) => Err(error(self, source)),
         }
     }
 

@@ -96,6 +96,8 @@ pub struct Camera {
     half_h: f64,
     crop: Option<Crop>,
     lens: Option<ThinLens>,
+    /// The image is mirrored left to right (a mirroring camera transform).
+    mirrored: bool,
 }
 
 impl Camera {
@@ -149,6 +151,7 @@ impl Camera {
             half_h,
             crop: None,
             lens: None,
+            mirrored: false,
         })
     }
 
@@ -156,7 +159,7 @@ impl Camera {
     /// its axis; a crop window is dropped, the lens kept).
     pub fn with_size(&self, width: u32, height: u32) -> Result<Camera, CameraError> {
         let camera = Camera::new(self.eye, self.target, self.up, self.fov_deg, self.fov_axis, width, height)?;
-        Ok(Camera { lens: self.lens, ..camera })
+        Ok(Camera { lens: self.lens, mirrored: self.mirrored, ..camera })
     }
 
     /// The camera rendering only the `w x h` pixels at `(x, y)` of its
@@ -185,6 +188,12 @@ impl Camera {
             return Err(CameraError::Lens(l.aperture_radius, l.focus_distance));
         }
         Ok(Camera { lens: lens.filter(|l| l.aperture_radius > 0.0), ..*self })
+    }
+
+    /// The camera seeing the mirror image: image right points the other
+    /// way (as a camera-to-world transform with a negative determinant).
+    pub fn mirrored(&self, mirrored: bool) -> Camera {
+        Camera { mirrored, ..*self }
     }
 
     pub fn lens(&self) -> Option<ThinLens> {
@@ -235,6 +244,7 @@ impl Camera {
         let (w, h) = self.full_size();
         let (cx, cy) = self.crop_offset();
         let sx = (2.0 * (x + f64::from(cx)) / w as f64 - 1.0) * self.half_w;
+        let sx = if self.mirrored { -sx } else { sx };
         let sy = (1.0 - 2.0 * (y + f64::from(cy)) / h as f64) * self.half_h;
         (self.forward + sx * self.right + sy * self.true_up).normalize()
     }
@@ -298,6 +308,9 @@ mod tests {
         assert_eq!((crop.width(), crop.height(), crop.full_size()), (16, 8, (64, 48)));
         assert!(crop.direction(1.5, 2.5).distance(full.direction(11.5, 22.5)) < 1e-15);
         assert!(full.with_crop(60, 0, 8, 8).is_err());
+        let mirror = full.mirrored(true);
+        let (a, b) = (mirror.direction(10.0, 5.0), full.direction(54.0, 5.0));
+        assert!(a.distance(b) < 1e-15, "{a} vs {b}");
         let lens = ThinLens { aperture_radius: 0.1, focus_distance: 3.0 };
         let thin = full.with_lens(Some(lens)).unwrap();
         let pin = full.ray(40.0, 10.0);

@@ -92,9 +92,23 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
     for (line, spec) in &file.mtllibs {
         for name in mtl_files(dir, spec) {
             let mtl_path = dir.join(&name);
-            match std::fs::read_to_string(&mtl_path) {
-                Ok(mtl) => library.extend(parse_mtl(&mtl, &mtl_path)?),
-                Err(e) => warnings.push(format!(
+            // Exporters sometimes write a path from elsewhere: the file
+            // beside the OBJ is taken (with a warning) when that fails.
+            let beside =
+                Path::new(&name).file_name().map(|f| dir.join(f)).filter(|b| *b != mtl_path && b.is_file());
+            match (std::fs::read_to_string(&mtl_path), beside) {
+                (Ok(mtl), _) => library.extend(parse_mtl(&mtl, &mtl_path)?),
+                (Err(_), Some(b)) => {
+                    warnings.push(format!(
+                        "{}:{line}: mtllib {name}: not found; read {} beside the OBJ",
+                        path.display(),
+                        b.display()
+                    ));
+                    let mtl = std::fs::read_to_string(&b)
+                        .map_err(|e| at(path, *line, format!("mtllib {name}: {e}")))?;
+                    library.extend(parse_mtl(&mtl, &b)?);
+                }
+                (Err(e), None) => warnings.push(format!(
                     "{}:{line}: mtllib {name}: cannot read {}: {e}; its materials are grey",
                     path.display(),
                     mtl_path.display()

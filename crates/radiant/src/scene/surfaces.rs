@@ -9,7 +9,7 @@
 //! both follow the same rule.
 
 use crate::geom::{FaceShape, Mesh, MeshError, NonPlanar, SurfaceId, Vec3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use thiserror::Error;
 
 /// How faces are gathered into surfaces.
@@ -32,12 +32,14 @@ pub enum FaceError {
     NameClash(String),
 }
 
-/// Where a surface name came from; a group and an ungrouped face must not
-/// share one, or two different things would be merged silently.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Origin {
-    Group,
-    Face,
+/// `k` for a name `face<k>` (k written without leading zeros, as
+/// [`MeshBuilder`] names ungrouped faces); a group and an ungrouped face
+/// must not share a name, or two different things would be merged
+/// silently.
+fn face_number(name: &str) -> Option<usize> {
+    let digits = name.strip_prefix("face")?;
+    let k: usize = digits.parse().ok()?;
+    (k.to_string() == digits).then_some(k)
 }
 
 /// The faces a loader had to split into triangles, counted so that each
@@ -95,7 +97,13 @@ pub struct MeshBuilder {
     mode: SurfaceMode,
     non_planar: NonPlanar,
     mesh: Mesh,
-    by_name: HashMap<String, (SurfaceId, Origin)>,
+    /// Group surfaces by name.
+    groups: HashMap<String, SurfaceId>,
+    /// The numbers `k` of groups named `face<k>` and of ungrouped faces,
+    /// so that a clash between the two is found without a map of every
+    /// face's name.
+    group_numbers: HashSet<usize>,
+    face_numbers: HashSet<usize>,
     faces: usize,
 }
 
@@ -108,7 +116,15 @@ impl MeshBuilder {
     /// An empty builder that treats faces off their plane as `non_planar`
     /// says.
     pub fn with_policy(mode: SurfaceMode, non_planar: NonPlanar) -> MeshBuilder {
-        MeshBuilder { mode, non_planar, mesh: Mesh::new(), by_name: HashMap::new(), faces: 0 }
+        MeshBuilder {
+            mode,
+            non_planar,
+            mesh: Mesh::new(),
+            groups: HashMap::new(),
+            group_numbers: HashSet::new(),
+            face_numbers: HashSet::new(),
+            faces: 0,
+        }
     }
 
     /// The number of faces added so far (the next face is `face<faces + 1>`).
@@ -121,22 +137,34 @@ impl MeshBuilder {
     pub fn add_face(&mut self, group: Option<&str>, vertices: &[Vec3]) -> Result<FaceShape, FaceError> {
         self.faces += 1;
         let surface = match (self.mode, group) {
-            (SurfaceMode::Groups, Some(g)) => self.surface(g, Origin::Group)?,
-            _ => self.surface(&format!("face{}", self.faces), Origin::Face)?,
+            (SurfaceMode::Groups, Some(g)) => self.group_surface(g)?,
+            _ => self.face_surface()?,
         };
         Ok(self.mesh.add_face(surface, vertices, self.non_planar)?)
     }
 
-    fn surface(&mut self, name: &str, origin: Origin) -> Result<SurfaceId, FaceError> {
-        match self.by_name.get(name) {
-            Some(&(id, o)) if o == origin && origin == Origin::Group => Ok(id),
-            Some(_) => Err(FaceError::NameClash(name.to_owned())),
-            None => {
-                let id = self.mesh.add_surface(name);
-                self.by_name.insert(name.to_owned(), (id, origin));
-                Ok(id)
-            }
+    fn group_surface(&mut self, name: &str) -> Result<SurfaceId, FaceError> {
+        if let Some(&id) = self.groups.get(name) {
+            return Ok(id);
         }
+        if let Some(k) = face_number(name) {
+            if self.face_numbers.contains(&k) {
+                return Err(FaceError::NameClash(name.to_owned()));
+            }
+            self.group_numbers.insert(k);
+        }
+        let id = self.mesh.add_surface(name);
+        self.groups.insert(name.to_owned(), id);
+        Ok(id)
+    }
+
+    fn face_surface(&mut self) -> Result<SurfaceId, FaceError> {
+        let name = format!("face{}", self.faces);
+        if self.group_numbers.contains(&self.faces) {
+            return Err(FaceError::NameClash(name));
+        }
+        self.face_numbers.insert(self.faces);
+        Ok(self.mesh.add_surface(name))
     }
 
     /// The mesh; an error if no face was added.

@@ -357,7 +357,7 @@ fn shape_polygons(s: &ShapeDesc, dir: &Path, warnings: &mut Vec<String>) -> Resu
         }
         "box" => one(box_polygons(v3(need(s.min, "min", k)?), v3(need(s.max, "max", k)?))),
         "obj" => match s.materials.as_deref() {
-            None => load_obj(&dir.join(need(s.file.as_ref(), "file", k)?)),
+            None => load_mesh_file(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
             Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
             Some(other) => Err(format!("materials = {other:?}: the only choice is \"mtl\"")),
         },
@@ -378,13 +378,6 @@ fn load_mesh_file(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, 
         .build(path, super::SurfaceMode::Groups, super::SurfaceKey::Group, NonPlanar::Split)
         .map_err(|e| format!("mesh file {e}"))?;
     warnings.extend(notes.warnings(&path.display().to_string()));
-    Ok(mesh_parts(&mesh, |_| None))
-}
-
-/// The surfaces of an OBJ file (groups are surfaces), read with the same
-/// loader and checks as view-factor meshes.
-fn load_obj(path: &Path) -> Result<Vec<Part>, String> {
-    let mesh = super::load_obj(path, super::SurfaceMode::Groups).map_err(|e| format!("mesh file {e}"))?;
     Ok(mesh_parts(&mesh, |_| None))
 }
 

@@ -174,6 +174,7 @@ impl<'r, 'a> Builder<'r, 'a> {
             Some(s) => self.r.sensor(s, &mut self.warnings)?,
             None => self.default_view(root)?,
         };
+        self.warnings.extend(self.r.take_notes());
         self.warnings.extend(self.faces.warnings(&self.r.file.display().to_string()));
         let scene = Scene::new(self.mesh, self.materials, self.assign, self.emitters, view.camera)
             .map_err(|e| self.r.error(root, e.to_string()))?;

@@ -14,6 +14,7 @@ use crate::geom::Vec3;
 use crate::material::{Rgb, SampledSpectrum};
 use glam::{DMat4, DVec4};
 use roxmltree::{Document, Node};
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +30,8 @@ pub(super) struct Reader<'a> {
     ids: HashMap<String, Node<'a, 'a>>,
     /// Per document: written for Mitsuba before version 2 (camelCase names).
     legacy: Vec<bool>,
+    /// Warnings raised while reading properties (drained by the builder).
+    notes: RefCell<Vec<String>>,
 }
 
 impl<'a> Reader<'a> {
@@ -40,8 +43,16 @@ impl<'a> Reader<'a> {
         resolver: Resolver,
     ) -> Result<Reader<'a>, MitsubaError> {
         let legacy = docs.iter().map(|d| major_version(d.root_element()).is_some_and(|v| v < 2)).collect();
-        let mut reader =
-            Reader { file: &sources[0].file, sources, docs, defaults, resolver, ids: HashMap::new(), legacy };
+        let mut reader = Reader {
+            file: &sources[0].file,
+            sources,
+            docs,
+            defaults,
+            resolver,
+            ids: HashMap::new(),
+            legacy,
+            notes: RefCell::new(Vec::new()),
+        };
         reader.collect_ids()?;
         Ok(reader)
     }
@@ -89,6 +100,17 @@ impl<'a> Reader<'a> {
     /// The 1-based line where `node` starts.
     pub fn line(&self, node: Node) -> usize {
         node.document().text_pos_at(node.range().start).row as usize
+    }
+
+    /// Records a warning at `node`.
+    pub fn note(&self, node: Node, message: impl std::fmt::Display) {
+        let place = self.place(node);
+        self.notes.borrow_mut().push(format!("{place}: {message}"));
+    }
+
+    /// The warnings recorded so far.
+    pub fn take_notes(&self) -> Vec<String> {
+        self.notes.take()
     }
 
     /// `file:line` of `node`, for warnings.
@@ -288,11 +310,33 @@ impl<'a> Reader<'a> {
             ("float", Some(_)) => Ok(Some(Rgb::splat(self.number(p)?))),
             ("spectrum", Some(v)) if v.contains(':') => self.spectrum(p, &v).map(Some),
             ("spectrum", Some(_)) => Ok(Some(Rgb::splat(self.number(p)?))),
+            ("texture", _) => {
+                let kind = self.attr(p, "type")?.unwrap_or_default();
+                let mean = self.texture_mean(p, &kind)?;
+                self.note(p, format!("texture {kind:?} for `{name}`: textures are not mapped yet, its mean {mean:?} is used"));
+                Ok(Some(mean))
+            }
             (tag, _) => Err(self.error(
                 p,
                 format!("`{name}`: <{tag}> is not supported here (give <rgb>, <spectrum> or <float>; textures are not supported)"),
             )),
         }
+    }
+
+    /// A texture's mean value where the plugin gives it (a checkerboard's
+    /// two colours, Mitsuba's defaults 0.4 and 0.2), else 0.5.
+    fn texture_mean<'n>(&self, node: Node<'n, 'n>, kind: &str) -> Result<Rgb, MitsubaError>
+    where
+        'a: 'n,
+    {
+        Ok(match kind {
+            "checkerboard" => {
+                let c0 = self.color(node, "color0")?.unwrap_or(Rgb::splat(0.4));
+                let c1 = self.color(node, "color1")?.unwrap_or(Rgb::splat(0.2));
+                (c0 + c1) * 0.5
+            }
+            _ => Rgb::splat(0.5),
+        })
     }
 
     fn spectrum(&self, node: Node, text: &str) -> Result<Rgb, MitsubaError> {

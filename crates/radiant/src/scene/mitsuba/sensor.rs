@@ -61,11 +61,12 @@ impl<'a> Reader<'a> {
             m.transform_vector3(Vec3::Y),
             m.transform_vector3(Vec3::X),
         );
-        if left.dot(up.cross(forward)) < 0.0 {
-            return Err(self.error(node, "a mirroring camera transform is not supported"));
-        }
+        // Mitsuba's camera space has +x to the image's left; a transform
+        // that mirrors it shows the mirror image.
+        let mirrored = left.dot(up.cross(forward)) < 0.0;
         let camera = Camera::new(eye, eye + forward, up, fov, axis, film.width, film.height)
-            .map_err(|e| self.error(node, format!("camera: {e}")))?;
+            .map_err(|e| self.error(node, format!("camera: {e}")))?
+            .mirrored(mirrored);
         let camera = match film.crop {
             Some([x, y, w, h]) => {
                 camera.with_crop(x, y, w, h).map_err(|e| self.error(node, format!("film: {e}")))?
