@@ -1,6 +1,6 @@
 //! `radiant render` on every scene of the corpus (`tests/corpus/`): each
 //! renders to a plausible image (finite, lit, no brighter than its
-//! light), and the room renders the same from each mesh format.
+//! light, not negative but for a filter's ringing), and the room renders the same from each mesh format.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -50,7 +50,13 @@ fn every_corpus_scene_renders_a_plausible_image() {
     for scene in scenes {
         let (mean, image) = render(scene, &dir);
         assert!(mean.iter().all(|m| *m > 1e-3 && *m < 12.0), "{scene}: mean {mean:?}");
-        assert!(image.pixels.iter().all(|p| p.is_finite() && p.min_component() >= 0.0), "{scene}");
+        assert!(image.pixels.iter().all(|p| p.is_finite()), "{scene}");
+        // Mitchell's filter (thinlens_crop.xml) has negative lobes: it
+        // rings below zero beside bright edges, by a few per cent of the
+        // peak at most; every other filter's pixels are not negative.
+        let max = image.pixels.iter().map(|p| p.max_component()).fold(0.0, f64::max);
+        let floor = if scene.contains("thinlens") { -0.05 * max } else { 0.0 };
+        assert!(image.pixels.iter().all(|p| p.min_component() >= floor), "{scene}: below {floor}");
         means.push(mean);
     }
     // The five TOML scenes hold the same room from five files: the same

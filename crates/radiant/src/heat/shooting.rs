@@ -4,9 +4,11 @@
 //! from node i sends its unshot power ΔJ_i A_i along its row: node j gets
 //! irradiance ΔH_j = ΔJ_i A_i F_ij / A_j (= ΔJ_i F_ji by reciprocity) and
 //! reflects ρ_j ΔH_j, which joins its radiosity and its unshot radiosity
-//! (Cohen, Chen, Wallace & Greenberg 1988; seed's progressive refinement).
-//! Shooters are taken in order of largest |unshot power|, a block of one
-//! per thread at a time so their rows are computed in parallel. The
+//! (Cohen, Chen, Wallace & Greenberg 1988).
+//! Shooters are taken in order of largest |unshot power|, a block of
+//! [`SHOOTERS_PER_BLOCK`] at a time so their rows are computed in parallel;
+//! the block does not depend on the thread count, so neither do the
+//! results (bit for bit). The
 //! residual is max_i |ΔJ_i| / max_i |J_i|, which bounds the Gauss-Seidel
 //! residual when the factors are reciprocal.
 //!
@@ -18,6 +20,13 @@ use super::factors::NodeFactors;
 use super::gray::{GrayOutcome, GrayState, GraySystem, Observe, max_abs, relative};
 use super::result::Termination;
 use crate::formfactor::FormFactorEngine;
+use crate::progress::Flow;
+
+/// Most shooters chosen at once (their rows computed in parallel); a
+/// block is also at most 1/16 of the nodes, so that its shooters are all
+/// among the largest unshot powers (a small enclosure shoots one at a
+/// time, as Southwell's relaxation does).
+const SHOOTERS_PER_BLOCK: usize = 8;
 
 /// Shoots until the residual is at most `tolerance` or `max_shots` are
 /// done; `observe` is called after every shot.
@@ -33,7 +42,7 @@ pub(crate) fn shoot<E: FormFactorEngine>(
     let mut unshot = radiosity.clone();
     let mut state = GrayState { radiosity, irradiance: system.ambient.clone() };
     let areas = factors.areas();
-    let block = rayon::current_num_threads().clamp(1, n.max(1));
+    let block = (n / 16).clamp(1, SHOOTERS_PER_BLOCK);
     let mut slots: Vec<_> = (0..block).map(|_| factors.slot()).collect();
     let mut shots = 0;
     while shots < max_shots {
@@ -52,7 +61,7 @@ pub(crate) fn shoot<E: FormFactorEngine>(
             }
             shots += 1;
             let residual = relative(max_abs(&unshot), max_abs(&state.radiosity));
-            if observe(shots, residual, &state).is_break() {
+            if observe(shots, residual, &state) == Flow::Stop {
                 return GrayOutcome { state, iterations: shots, termination: Termination::Stopped };
             }
         }

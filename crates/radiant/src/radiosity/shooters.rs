@@ -1,7 +1,7 @@
 //! The two ways a patch shoots to the elements: from the source side
 //! through a hemi-cube at the patch (Cohen, Chen, Wallace & Greenberg 1988)
 //! and from the receiver side with an analytic factor at each element
-//! (seed ~line 1475; Wallace, Elmquist & Haines 1989; Baum et al. 1989).
+//! (Hall & Rushmeier 1993; Wallace, Elmquist & Haines 1989; Baum et al. 1989).
 //!
 //! The hemi-cube gives F_{p→e} from the patch centroid; the factor an
 //! element receives with is its reciprocal F_{e→p} = F_{p→e} A_p / A_e.
@@ -99,8 +99,12 @@ pub struct ReceiverShooter<'s> {
 }
 
 enum Visibility<'s> {
-    ItemBuffer(HemicubeEngine<'s>),
-    Ray { bvh: Bvh, offset: f64 },
+    /// Boxed: the engine is several times the size of the ray variant.
+    ItemBuffer(Box<HemicubeEngine<'s>>),
+    Ray {
+        bvh: Bvh,
+        offset: f64,
+    },
 }
 
 /// Scratch of a [`ReceiverShooter`].
@@ -121,7 +125,7 @@ impl<'s> ReceiverShooter<'s> {
         let elements = scene.elements();
         let visibility = match visibility {
             ReceiverVisibility::ItemBuffer => {
-                Visibility::ItemBuffer(HemicubeEngine::new(elements, hemicube)?)
+                Visibility::ItemBuffer(Box::new(HemicubeEngine::new(elements, hemicube)?))
             }
             ReceiverVisibility::Ray => {
                 let triangles: Vec<_> = elements

@@ -204,8 +204,7 @@ pub fn detect(file: &Path, head: &[u8], len: u64) -> Result<Format, FormatError>
 /// Reads the first bytes of `path` and its length, then [`detect`]s.
 pub fn detect_file(path: &Path) -> std::io::Result<Result<Format, FormatError>> {
     use std::io::Read;
-    let file = std::fs::File::open(path)?;
-    let len = file.metadata()?.len();
+    let (file, len) = crate::io::input::open(path)?;
     let mut head = Vec::with_capacity(4096);
     file.take(4096).read_to_end(&mut head)?;
     Ok(detect(path, &head, len))

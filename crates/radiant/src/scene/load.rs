@@ -193,7 +193,8 @@ fn read_mesh_data(path: &Path, format: Format) -> Result<(MeshData, Vec<String>)
 
 /// Every mesh of a `serialized` file, mesh `k` in group `STEM@k`.
 fn read_all_serialized(path: &Path) -> Result<MeshData, SceneLoadError> {
-    let bytes = std::fs::read(path).map_err(|source| SceneLoadError::Io { path: path.into(), source })?;
+    let bytes =
+        crate::io::input::read(path).map_err(|source| SceneLoadError::Io { path: path.into(), source })?;
     let invalid = |m: String| LoadError::new(path, None, LoadErrorKind::Invalid(m));
     let count = serialized_count(&bytes).map_err(invalid)?;
     let mut all = MeshData::default();

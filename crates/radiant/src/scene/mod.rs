@@ -22,6 +22,7 @@ mod obj_scene;
 mod ply;
 mod stl;
 mod surfaces;
+pub(crate) mod toml_finite;
 mod toml_scene;
 
 pub use builtin::{

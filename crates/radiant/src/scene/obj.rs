@@ -109,7 +109,8 @@ pub(crate) fn parse_obj_by_material_noted(bytes: &[u8], path: &Path) -> Result<(
 
 /// Reads and parses an OBJ file.
 pub(crate) fn read_obj_file(path: &Path) -> Result<ObjFile, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
+    let bytes =
+        crate::io::input::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
     parse_obj_file(&bytes, path)
 }
 
@@ -119,7 +120,7 @@ pub(crate) fn parse_obj_file(bytes: &[u8], path: &Path) -> Result<ObjFile, LoadE
     for (k, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line = String::from_utf8_lossy(raw);
         reader.statement(k + 1, line.trim()).map_err(|(problem, text)| {
-            LoadError::new(path, Some(k + 1), LoadErrorKind::Syntax { problem, text })
+            LoadError::new(path, Some(k + 1), LoadErrorKind::Syntax { problem, text: excerpt(&text) })
         })?;
     }
     if reader.file.data.faces.is_empty() {
@@ -127,6 +128,18 @@ pub(crate) fn parse_obj_file(bytes: &[u8], path: &Path) -> Result<ObjFile, LoadE
     }
     Ok(reader.file)
 }
+
+/// A line quoted in a message: at most [`EXCERPT_CHARS`] characters, so a
+/// malformed 10 MB line is not echoed whole.
+fn excerpt(line: &str) -> String {
+    match line.char_indices().nth(EXCERPT_CHARS) {
+        Some((end, _)) => format!("{}... ({} more bytes)", &line[..end], line.len() - end),
+        None => line.to_owned(),
+    }
+}
+
+/// Most characters of a line an error message quotes.
+const EXCERPT_CHARS: usize = 80;
 
 /// A problem and the text it is in.
 type Problem = (String, String);

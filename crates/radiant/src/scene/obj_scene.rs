@@ -21,6 +21,7 @@ use crate::geom::{Mesh, NonPlanar, Vec3};
 use crate::material::{Material, Rgb};
 use crate::render::{Camera, FovAxis};
 use std::collections::HashMap;
+use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -91,29 +92,36 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
     let mut library = HashMap::new();
     for (line, spec) in &file.mtllibs {
         for name in mtl_files(dir, spec) {
-            let mtl_path = dir.join(&name);
-            // Exporters sometimes write a path from elsewhere: the file
-            // beside the OBJ is taken (with a warning) when that fails.
-            let beside =
-                Path::new(&name).file_name().map(|f| dir.join(f)).filter(|b| *b != mtl_path && b.is_file());
-            match (std::fs::read_to_string(&mtl_path), beside) {
-                (Ok(mtl), _) => library.extend(parse_mtl(&mtl, &mtl_path)?),
-                (Err(_), Some(b)) => {
-                    warnings.push(format!(
-                        "{}:{line}: mtllib {name}: not found; read {} beside the OBJ",
-                        path.display(),
-                        b.display()
-                    ));
-                    let mtl = std::fs::read_to_string(&b)
-                        .map_err(|e| at(path, *line, format!("mtllib {name}: {e}")))?;
-                    library.extend(parse_mtl(&mtl, &b)?);
+            let refused = |e: &std::io::Error| at(path, *line, format!("mtllib {name}: {e}"));
+            let (mtl_path, mtl) = match read_mtl(path, Path::new(&name)) {
+                Ok(found) => found,
+                Err(e) if e.kind() == ErrorKind::PermissionDenied => return Err(refused(&e)),
+                Err(e) => {
+                    // Exporters sometimes write a path from elsewhere: the
+                    // file beside the OBJ is taken (with a warning).
+                    let file = Path::new(&name).file_name().map(Path::new).filter(|f| *f != Path::new(&name));
+                    match file.map(|f| read_mtl(path, f)) {
+                        Some(Ok((b, mtl))) => {
+                            warnings.push(format!(
+                                "{}:{line}: mtllib {name}: not found; read {} beside the OBJ",
+                                path.display(),
+                                b.display()
+                            ));
+                            (b, mtl)
+                        }
+                        Some(Err(e)) if e.kind() == ErrorKind::PermissionDenied => return Err(refused(&e)),
+                        _ => {
+                            warnings.push(format!(
+                                "{}:{line}: mtllib {name}: cannot read {}: {e}; its materials are grey",
+                                path.display(),
+                                dir.join(&name).display()
+                            ));
+                            continue;
+                        }
+                    }
                 }
-                (Err(e), None) => warnings.push(format!(
-                    "{}:{line}: mtllib {name}: cannot read {}: {e}; its materials are grey",
-                    path.display(),
-                    mtl_path.display()
-                )),
-            }
+            };
+            library.extend(parse_mtl(&mtl, &mtl_path)?);
         }
     }
     let mut unknown = std::collections::HashSet::new();
@@ -135,6 +143,14 @@ fn mtl_files(dir: &Path, spec: &str) -> Vec<String> {
         return vec![spec.to_owned()];
     }
     spec.split_whitespace().map(str::to_owned).collect()
+}
+
+/// The MTL file `name` an OBJ at `obj` refers to, and its text (within
+/// the sandbox: [`crate::io::input::reference`]).
+fn read_mtl(obj: &Path, name: &Path) -> std::io::Result<(PathBuf, String)> {
+    let path = crate::io::input::reference(obj, name)?;
+    let text = crate::io::input::read_to_string(&path)?;
+    Ok((path, text))
 }
 
 /// A material of the MTL and its emitted radiance, if any.
@@ -191,6 +207,9 @@ fn statements(text: &str, keyword: &str) -> Vec<(usize, String)> {
 /// Parses MTL text (tobj) and maps every material; `path` names the file
 /// in errors.
 fn parse_mtl(text: &str, path: &Path) -> Result<HashMap<String, MtlMaterial>, ObjSceneError> {
+    if let Some(line) = short_colour(text) {
+        return Err(at(path, line, "a colour (Ka, Kd, Ks, Ke) needs three numbers"));
+    }
     let (parsed, _) = tobj::load_mtl_buf(&mut text.as_bytes())
         .map_err(|e| at(path, first_bad_line(text), format!("cannot parse the material library: {e}")))?;
     let lines: HashMap<String, usize> = statements(text, "newmtl").into_iter().map(|(l, n)| (n, l)).collect();
@@ -214,6 +233,17 @@ fn first_bad_line(text: &str) -> usize {
             words.next().is_some_and(|w| numeric.contains(&w)) && words.any(|x| x.parse::<f64>().is_err())
         })
         .map_or(1, |k| k + 1)
+}
+
+/// The first line with a colour statement of fewer than three values:
+/// tobj 4.0 panics on those (found by the fuzz test of the MTL reader).
+fn short_colour(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|line| {
+            let mut words = line.split_whitespace();
+            words.next().is_some_and(|w| ["Ka", "Kd", "Ks", "Ke"].contains(&w)) && words.count() < 3
+        })
+        .map(|k| k + 1)
 }
 
 fn rgb(c: Option<[f64; 3]>, default: f64) -> Rgb {

@@ -152,7 +152,8 @@ fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
 /// Reads a PLY file into a [`MeshData`] (no groups: one surface per file
 /// unless faces are asked for).
 pub fn read_ply(path: &Path) -> Result<MeshData, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
+    let bytes =
+        crate::io::input::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
     parse_ply(&bytes, path)
 }
 

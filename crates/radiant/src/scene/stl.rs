@@ -17,7 +17,8 @@ use std::path::Path;
 /// Reads an STL file; facets whose stored normal disagrees with their
 /// winding are reported in `warnings`.
 pub fn read_stl(path: &Path, warnings: &mut Vec<String>) -> Result<MeshData, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
+    let bytes =
+        crate::io::input::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
     parse_stl(&bytes, path, warnings)
 }
 

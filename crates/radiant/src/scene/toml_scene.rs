@@ -188,8 +188,8 @@ pub(super) fn load_scene_noted(
     path: &Path,
     non_planar: NonPlanar,
 ) -> Result<(Scene, Vec<String>), TomlSceneError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| TomlSceneError::Io { file: path.into(), source })?;
+    let text = crate::io::input::read_to_string(path)
+        .map_err(|source| TomlSceneError::Io { file: path.into(), source })?;
     parse_scene_noted(&text, path, non_planar)
 }
 
@@ -204,6 +204,9 @@ fn parse_scene_noted(
     non_planar: NonPlanar,
 ) -> Result<(Scene, Vec<String>), TomlSceneError> {
     let src = Source { file, text };
+    if let Some((offset, key, value)) = super::toml_finite::first_non_finite(text) {
+        return Err(src.error(offset, format!("{key} = {value}: give a finite number")));
+    }
     let desc: SceneDesc = toml::from_str(text).map_err(|e| {
         let offset = e.span().map_or(0, |s| s.start);
         src.error(offset, e.message().to_string())
@@ -323,6 +326,12 @@ pub(super) fn box_polygons(min: Vec3, max: Vec3) -> Vec<Vec<Vec3>> {
     ]
 }
 
+/// The path of a file the scene refers to, checked against the sandbox
+/// ([`crate::io::input::resolve`]).
+fn referenced(dir: &Path, file: &str) -> Result<std::path::PathBuf, String> {
+    crate::io::input::resolve(dir, Path::new(file)).map_err(|e| format!("file {file:?}: {e}"))
+}
+
 /// A named part of a shape, its polygons (object space) and, for an OBJ
 /// with `materials = "mtl"`, its own material.
 type Part = (Option<String>, Vec<Vec<Vec3>>, Option<MtlMaterial>);
@@ -357,11 +366,11 @@ fn shape_polygons(s: &ShapeDesc, dir: &Path, warnings: &mut Vec<String>) -> Resu
         }
         "box" => one(box_polygons(v3(need(s.min, "min", k)?), v3(need(s.max, "max", k)?))),
         "obj" => match s.materials.as_deref() {
-            None => load_mesh_file(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
-            Some("mtl") => load_obj_mtl(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
+            None => load_mesh_file(&referenced(dir, need(s.file.as_ref(), "file", k)?)?, warnings),
+            Some("mtl") => load_obj_mtl(&referenced(dir, need(s.file.as_ref(), "file", k)?)?, warnings),
             Some(other) => Err(format!("materials = {other:?}: the only choice is \"mtl\"")),
         },
-        "mesh" => load_mesh_file(&dir.join(need(s.file.as_ref(), "file", k)?), warnings),
+        "mesh" => load_mesh_file(&referenced(dir, need(s.file.as_ref(), "file", k)?)?, warnings),
         _ => Err(format!("unknown shape type {k:?} (polygons, rectangle, box, obj, mesh)")),
     }
 }

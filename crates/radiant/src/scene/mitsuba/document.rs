@@ -103,15 +103,17 @@ pub(super) struct Resolver {
 
 impl Resolver {
     /// The file `name` names, seen from a node of `file`; the first
-    /// candidate when none exists (so the error names it).
-    pub(super) fn resolve(&self, file: &Path, name: &str) -> PathBuf {
+    /// candidate when none exists (so the error names it). An error when
+    /// it lies outside the sandbox ([`crate::io::input::resolve`]).
+    pub(super) fn resolve(&self, file: &Path, name: &str) -> std::io::Result<PathBuf> {
         let path = Path::new(name);
         if path.is_absolute() {
-            return path.into();
+            return crate::io::input::resolve(Path::new(""), path);
         }
         let here = file.parent().unwrap_or(Path::new(".")).join(path);
         let others = self.folders.iter().chain([&self.scene_dir]).map(|d| d.join(path));
-        std::iter::once(here.clone()).chain(others).find(|p| p.exists()).unwrap_or(here)
+        let found = std::iter::once(here.clone()).chain(others).find(|p| p.exists()).unwrap_or(here);
+        crate::io::input::resolve(Path::new(""), &found)
     }
 }
 
@@ -173,11 +175,11 @@ fn includes(
             };
             let name = inc.attribute("filename").ok_or_else(|| at("<include> needs a `filename`".into()))?;
             let name = substitute(name, params).map_err(|n| at(format!("${n} is not defined")))?;
-            let target = resolver.resolve(&file, &name);
+            let target = resolver.resolve(&file, &name).map_err(|e| at(format!("<include> {name}: {e}")))?;
             if chain.len() >= MAX_INCLUDE_DEPTH || chain.contains(&target) {
                 return Err(at(format!("<include> {name}: includes nest too deep or form a cycle")));
             }
-            let text = std::fs::read_to_string(&target)
+            let text = crate::io::input::read_to_string(&target)
                 .map_err(|e| at(format!("<include>: cannot read {}: {e}", target.display())))?;
             found.push((target, text));
         }

@@ -87,8 +87,8 @@ pub fn load_mitsuba(path: &Path) -> Result<MitsubaScene, MitsubaError> {
 /// [`load_mitsuba`] with parameters and a policy for what radiant cannot
 /// render.
 pub fn load_mitsuba_with(path: &Path, options: &MitsubaOptions) -> Result<MitsubaScene, MitsubaError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| MitsubaError::Io { file: path.into(), source })?;
+    let text = crate::io::input::read_to_string(path)
+        .map_err(|source| MitsubaError::Io { file: path.into(), source })?;
     import(text, path, options)
 }
 
@@ -107,7 +107,18 @@ fn import(text: String, file: &Path, options: &MitsubaOptions) -> Result<Mitsuba
     if !root.has_tag_name("scene") {
         return Err(reader.error(root, "the root element must be <scene>"));
     }
+    if let Some(version) = root.attribute("version").filter(|v| !is_version(v)) {
+        return Err(
+            reader.error(root, format!("version {version:?}: give MAJOR.MINOR.PATCH, e.g. \"3.0.0\""))
+        );
+    }
     Builder::new(&reader, options).build(root)
+}
+
+/// A scene version as Mitsuba writes it: three dot-separated numbers.
+fn is_version(text: &str) -> bool {
+    let parts: Vec<&str> = text.split('.').collect();
+    parts.len() == 3 && parts.iter().all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// Assembles the scene from the top-level elements.

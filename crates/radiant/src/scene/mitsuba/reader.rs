@@ -169,7 +169,7 @@ impl<'a> Reader<'a> {
         'a: 'n,
     {
         let name = self.attr(include, "filename").ok()??;
-        let target = self.resolver.resolve(self.file_of(include), &name);
+        let target = self.resolver.resolve(self.file_of(include), &name).ok()?;
         let k = self.sources.iter().position(|s| s.file == target)?;
         Some(self.docs[k].root_element())
     }
@@ -206,9 +206,12 @@ impl<'a> Reader<'a> {
         Ok(self.resolved(node)?.into_iter().find(|c| c.has_tag_name(tag)))
     }
 
-    /// A file name written in `node`, looked for as Mitsuba does.
-    pub fn resolve_path(&self, node: Node, name: &str) -> PathBuf {
-        self.resolver.resolve(self.file_of(node), name)
+    /// A file name written in `node`, looked for as Mitsuba does (and
+    /// refused outside the sandbox).
+    pub fn resolve_path(&self, node: Node, name: &str) -> Result<PathBuf, MitsubaError> {
+        self.resolver
+            .resolve(self.file_of(node), name)
+            .map_err(|e| self.error(node, format!("file {name:?}: {e}")))
     }
 
     /// The child element of `node` with attribute `name="..."` (a

@@ -38,7 +38,8 @@ pub fn serialized_count(bytes: &[u8]) -> Result<usize, String> {
 
 /// Reads mesh `shape_index` of a `serialized` file.
 pub fn read_serialized(path: &Path, shape_index: usize) -> Result<MeshData, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
+    let bytes =
+        crate::io::input::read(path).map_err(|e| LoadError::new(path, None, LoadErrorKind::Read(e)))?;
     parse_serialized(&bytes, shape_index).map_err(|m| LoadError::new(path, None, LoadErrorKind::Invalid(m)))
 }
 

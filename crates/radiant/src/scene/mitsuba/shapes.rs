@@ -181,7 +181,7 @@ impl<'a> Reader<'a> {
         let name = self
             .string(node, "filename")?
             .ok_or_else(|| self.error(node, format!("{kind} shape needs `filename`")))?;
-        let path = self.resolve_path(node, &name);
+        let path = self.resolve_path(node, &name)?;
         let fail = |e: String| self.error(node, format!("mesh file {e}"));
         let mut mesh = match kind {
             "obj" => {
