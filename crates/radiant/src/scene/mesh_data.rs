@@ -12,7 +12,7 @@
 
 use super::obj::{LoadError, LoadErrorKind};
 use super::surfaces::{FaceNotes, MeshBuilder, SurfaceMode};
-use crate::geom::{Mesh, NonPlanar, SurfaceId, Vec3};
+use crate::geom::{Mesh, MeshError, NonPlanar, PolygonError, SurfaceId, Vec3};
 use glam::DMat4;
 use std::path::Path;
 
@@ -228,7 +228,9 @@ impl MeshData {
 
     /// Adds every face to one surface of `mesh`, counting splits in
     /// `notes` (a face's place named after `owner`, e.g. "shape wall");
-    /// the error names the face's place.
+    /// the error names the face's place. Faces of zero area, common in
+    /// downloaded triangle meshes, are left out and counted (the surface
+    /// keeps the others; with none left the mesh is refused later).
     pub fn add_to(
         &self,
         mesh: &mut Mesh,
@@ -240,10 +242,14 @@ impl MeshData {
         let mut vertices = Vec::new();
         for (k, f) in self.faces.iter().enumerate() {
             self.face_positions(f, &mut vertices);
-            let shape = mesh
-                .add_face(surface, &vertices, non_planar)
-                .map_err(|e| format!("face {} ({}): {e}", k + 1, describe(f.place)))?;
-            notes.record(shape, || format!("{owner}, {}", describe(f.place)));
+            let place = || format!("{owner}, {}", describe(f.place));
+            match mesh.add_face(surface, &vertices, non_planar) {
+                Ok(shape) => notes.record(shape, place),
+                Err(MeshError::Polygon { source: PolygonError::ZeroArea, .. }) => {
+                    notes.record_degenerate(place)
+                }
+                Err(e) => return Err(format!("face {} ({}): {e}", k + 1, describe(f.place))),
+            }
         }
         Ok(())
     }
@@ -314,5 +320,23 @@ mod tests {
         m.flip();
         assert!((front(&m) + Vec3::Z).length() < 1e-15);
         assert_eq!(m.normals[0], -Vec3::Z);
+    }
+
+    /// A shape's faces of zero area are left out and counted; the others
+    /// keep their area.
+    #[test]
+    fn shapes_leave_out_faces_of_zero_area() {
+        let mut m = quad_strip();
+        let c = |k: &[u32]| k.iter().map(|&i| Corner::shared(i, false, false)).collect::<Vec<_>>();
+        m.push_face(&c(&[0, 1, 1]), None, None, Place::Index(3));
+        let mut mesh = Mesh::new();
+        let s = mesh.add_surface("s");
+        let mut notes = FaceNotes::default();
+        m.add_to(&mut mesh, s, NonPlanar::Split, &mut notes, "shape s").unwrap();
+        assert_eq!((notes.degenerate, notes.first_degenerate.as_deref()), (1, Some("shape s, face 3")));
+        let w = notes.warnings("t.xml").join("\n");
+        assert!(w.contains("t.xml: 1 face of zero area") && w.contains("face 3) left out"), "{w}");
+        let strip_area = 1.0 + 0.5 * Vec3::new(0.0, 1.0, 0.0).cross(Vec3::new(1.0, 0.0, 0.3)).length();
+        assert!((mesh.surfaces()[0].area - strip_area).abs() < 1e-12);
     }
 }

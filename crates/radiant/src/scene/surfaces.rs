@@ -53,6 +53,9 @@ pub struct FaceNotes {
     pub worst: Option<(f64, String)>,
     /// Planar faces that are not convex (ear-clipped).
     pub non_convex: usize,
+    /// Faces of zero area left out of a shape, and where the first is.
+    pub degenerate: usize,
+    pub first_degenerate: Option<String>,
 }
 
 impl FaceNotes {
@@ -69,6 +72,12 @@ impl FaceNotes {
         self.non_convex += usize::from(shape.is_non_convex());
     }
 
+    /// Counts a face of zero area left out; `place` names it.
+    pub fn record_degenerate(&mut self, place: impl FnOnce() -> String) {
+        self.degenerate += 1;
+        self.first_degenerate.get_or_insert_with(place);
+    }
+
     /// One warning per kind of split face, `source` naming the file.
     pub fn warnings(&self, source: &str) -> Vec<String> {
         let mut out = Vec::new();
@@ -77,6 +86,13 @@ impl FaceNotes {
             out.push(format!(
                 "{source}: {n} face{} not planar (up to {worst:.3e} of the diameter off the plane, {place}): split into triangles of their own vertices",
                 if n == 1 { " is" } else { "s are" }
+            ));
+        }
+        if let Some(place) = &self.first_degenerate {
+            let n = self.degenerate;
+            out.push(format!(
+                "{source}: {n} face{} of zero area (collinear or repeated vertices, {place}) left out",
+                if n == 1 { "" } else { "s" }
             ));
         }
         if self.non_convex > 0 {

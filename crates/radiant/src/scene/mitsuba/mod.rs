@@ -102,7 +102,7 @@ fn import(text: String, file: &Path, options: &MitsubaOptions) -> Result<Mitsuba
     let (sources, resolver) = document::read_sources(file, text, &mut params)?;
     let docs =
         sources.iter().map(|s: &Source| document::parse(&s.text, &s.file)).collect::<Result<Vec<_>, _>>()?;
-    let reader = Reader::new(&sources, &docs, params, resolver)?;
+    let reader = Reader::new(&sources, &docs, params, resolver, options.strict)?;
     let root = docs[0].root_element();
     if !root.has_tag_name("scene") {
         return Err(reader.error(root, "the root element must be <scene>"));
@@ -296,6 +296,9 @@ impl<'r, 'a> Builder<'r, 'a> {
         self.assign.push(material);
         data.add_to(&mut self.mesh, surface, self.options.non_planar, &mut self.faces, &owner)
             .map_err(|e| self.r.error(node, e))?;
+        if self.mesh.surfaces()[surface as usize].area == 0.0 {
+            return Err(self.r.error(node, "the shape has no face of non-zero area"));
+        }
         if let Some(e) = self.r.child(node, "emitter")? {
             let kind = self.r.need(e, "type")?;
             if kind != "area" {

@@ -32,15 +32,19 @@ pub(super) struct Reader<'a> {
     legacy: Vec<bool>,
     /// Warnings raised while reading properties (drained by the builder).
     notes: RefCell<Vec<String>>,
+    /// Approximations are errors ([`super::MitsubaOptions::strict`]).
+    strict: bool,
 }
 
 impl<'a> Reader<'a> {
-    /// A reader of `docs` (parsed from `sources`, the scene file first).
+    /// A reader of `docs` (parsed from `sources`, the scene file first);
+    /// `strict`: what it would approximate is an error.
     pub fn new(
         sources: &'a [Source],
         docs: &'a [Document<'a>],
         defaults: Params,
         resolver: Resolver,
+        strict: bool,
     ) -> Result<Reader<'a>, MitsubaError> {
         let legacy = docs.iter().map(|d| major_version(d.root_element()).is_some_and(|v| v < 2)).collect();
         let mut reader = Reader {
@@ -52,6 +56,7 @@ impl<'a> Reader<'a> {
             ids: HashMap::new(),
             legacy,
             notes: RefCell::new(Vec::new()),
+            strict,
         };
         reader.collect_ids()?;
         Ok(reader)
@@ -102,10 +107,15 @@ impl<'a> Reader<'a> {
         node.document().text_pos_at(node.range().start).row as usize
     }
 
-    /// Records a warning at `node`.
-    pub fn note(&self, node: Node, message: impl std::fmt::Display) {
+    /// Records a warning at `node` that something is approximated; an
+    /// error when strict.
+    pub fn approximate(&self, node: Node, message: impl std::fmt::Display) -> Result<(), MitsubaError> {
+        if self.strict {
+            return Err(self.error(node, format!("{message} (refused by --strict)")));
+        }
         let place = self.place(node);
         self.notes.borrow_mut().push(format!("{place}: {message}"));
+        Ok(())
     }
 
     /// The warnings recorded so far.
@@ -252,7 +262,10 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        self.prop(node, name).map(|p| self.number(p)).transpose()
+        match self.prop(node, name) {
+            Some(p) if p.has_tag_name("texture") => Ok(Some(self.texture_mean(p, name)?.average())),
+            p => p.map(|p| self.number(p)).transpose(),
+        }
     }
 
     /// A non-negative `<integer>` property.
@@ -313,33 +326,38 @@ impl<'a> Reader<'a> {
             ("float", Some(_)) => Ok(Some(Rgb::splat(self.number(p)?))),
             ("spectrum", Some(v)) if v.contains(':') => self.spectrum(p, &v).map(Some),
             ("spectrum", Some(_)) => Ok(Some(Rgb::splat(self.number(p)?))),
-            ("texture", _) => {
-                let kind = self.attr(p, "type")?.unwrap_or_default();
-                let mean = self.texture_mean(p, &kind)?;
-                self.note(p, format!("texture {kind:?} for `{name}`: textures are not mapped yet, its mean {mean:?} is used"));
-                Ok(Some(mean))
-            }
+            ("texture", _) => self.texture_mean(p, name).map(Some),
             (tag, _) => Err(self.error(
                 p,
-                format!("`{name}`: <{tag}> is not supported here (give <rgb>, <spectrum> or <float>; textures are not supported)"),
+                format!(
+                    "`{name}`: <{tag}> is not supported here (give <rgb>, <spectrum>, <float> or <texture>)"
+                ),
             )),
         }
     }
 
-    /// A texture's mean value where the plugin gives it (a checkerboard's
-    /// two colours, Mitsuba's defaults 0.4 and 0.2), else 0.5.
-    fn texture_mean<'n>(&self, node: Node<'n, 'n>, kind: &str) -> Result<Rgb, MitsubaError>
+    /// The uniform value that stands in for the texture `node` given for
+    /// the property `name`, with a warning: a checkerboard's mean colour
+    /// (Mitsuba's defaults 0.4 and 0.2), 0.5 for any other plugin.
+    fn texture_mean<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Rgb, MitsubaError>
     where
         'a: 'n,
     {
-        Ok(match kind {
+        let kind = self.attr(node, "type")?.unwrap_or_default();
+        let (mean, what) = match kind.as_str() {
             "checkerboard" => {
                 let c0 = self.color(node, "color0")?.unwrap_or(Rgb::splat(0.4));
                 let c1 = self.color(node, "color1")?.unwrap_or(Rgb::splat(0.2));
-                (c0 + c1) * 0.5
+                ((c0 + c1) * 0.5, "its mean")
             }
-            _ => Rgb::splat(0.5),
-        })
+            _ => (Rgb::splat(0.5), "0.5 in its place"),
+        };
+        let [r, g, b] = mean.to_array();
+        self.approximate(
+            node,
+            format!("texture {kind:?} for `{name}` is not mapped: uniform, {what} ({r}, {g}, {b})"),
+        )?;
+        Ok(mean)
     }
 
     fn spectrum(&self, node: Node, text: &str) -> Result<Rgb, MitsubaError> {

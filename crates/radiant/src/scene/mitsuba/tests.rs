@@ -176,6 +176,29 @@ fn unsupported_plugins_are_named_and_left_out() {
     assert!(e.starts_with("scenes/test.xml:5:") && e.contains("hair") && e.contains("--strict"), "{e}");
 }
 
+/// A texture stands in as a uniform value (a checkerboard's mean colour)
+/// for colours and floats, with a warning at its line; --strict refuses.
+#[test]
+fn textures_stand_in_as_their_mean() {
+    let body = r#"<shape type="rectangle"><bsdf type="roughconductor">
+<texture name="alpha" type="checkerboard"><float name="color0" value="0.1"/><float name="color1" value="0.3"/></texture>
+</bsdf></shape>
+<shape type="disk"><bsdf type="diffuse"><texture name="reflectance" type="checkerboard"/></bsdf></shape>"#;
+    let s = parse(&scene_with(body)).unwrap();
+    let w = s.warnings.join("\n");
+    assert!(
+        w.contains("scenes/test.xml:6: texture \"checkerboard\" for `alpha`")
+            && w.contains("(0.2, 0.2, 0.2)"),
+        "{w}"
+    );
+    assert!(w.contains("scenes/test.xml:8:") && w.contains("for `reflectance`"), "{w}");
+    let diffuse = s.scene.materials().iter().find(|m| matches!(m.material, Material::Lambertian(_))).unwrap();
+    let Material::Lambertian(l) = diffuse.material else { unreachable!() };
+    assert!((l.reflectance.g - 0.3).abs() < 1e-12, "Mitsuba's defaults 0.4 and 0.2: {l:?}");
+    let e = strict(&scene_with(body)).unwrap_err().to_string();
+    assert!(e.starts_with("scenes/test.xml:6:") && e.contains("--strict"), "{e}");
+}
+
 #[test]
 fn errors_name_the_file_and_the_line() {
     let e = parse(&scene_with(r#"<shape type="serialized"/>"#)).unwrap_err();
