@@ -44,4 +44,4 @@ pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use ply::{parse_ply, read_ply};
 pub use stl::{parse_stl, read_stl};
 pub use surfaces::{FaceError, FaceNotes, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};
+pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_materials, write_scene};
