@@ -98,7 +98,7 @@ fn a_written_mesh_gives_the_same_matrix() {
 /// faces give the same matrix as the OBJ.
 #[test]
 fn warped_faces_are_split_and_other_formats_read() {
-    let dir = scratch("formats");
+    let dir = scratch("warped");
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0.01\nv 0 1 0\nv 0 0 1\nv 0 1 1\nf 1 2 3 4\nf 1 4 6 5\n";
     std::fs::write(dir.join("warped.obj"), obj).unwrap();
     let out = radiant(&["viewfactors", "warped.obj", "--surfaces", "faces", "-r", "40", "-o", "a.csv"], &dir);
