@@ -19,22 +19,24 @@ macro_rules! eprintln {
     ($($arg:tt)*) => { $crate::failure::print_stderr(format_args!($($arg)*)) };
 }
 
+mod animate;
 mod bench;
 mod camera;
-mod engines;
-mod failure;
 mod fit_brdf;
 mod heat;
-mod preflight;
 mod progress;
 mod radiosity;
 mod render;
 mod render_checkpoint;
+mod render_output;
+mod render_pmm;
+mod render_watch;
 mod scene_args;
 mod serve;
 mod viewfactors;
 
 use clap::{Parser, Subcommand};
+use radiant_cli::{engines, failure, preflight};
 
 /// Progressive radiant energy transfer: form factors, radiosity, radiation
 /// heat transfer and image synthesis.
@@ -59,6 +61,10 @@ enum Command {
     /// Renders a scene (default: the built-in Cornell box) to EXR and PNG.
     #[command(after_help = render::EXAMPLES)]
     Render(Box<render::Args>),
+    /// Solves and renders an animated scene frame by frame, each frame
+    /// from the previous one's solution (interruptible, resumable).
+    #[command(after_help = animate::EXAMPLES)]
+    Animate(Box<animate::Args>),
     /// Fits Ward's or Sandford-Robertson's BRDF to measured samples, point by
     /// point and by lobe features.
     #[command(after_help = fit_brdf::EXAMPLES)]
@@ -120,6 +126,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
     let (common, served, scene) = match command {
         Command::Render(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
         Command::Radiosity(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
+        Command::Animate(a) => (&a.common, false, a.scene.as_ref()),
         Command::Viewfactors(a) => (&a.common, false, None),
         Command::Heat(a) => (&a.common, false, None),
         Command::FitBrdf(a) => (&a.common, false, None),
@@ -139,6 +146,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Heat(args) => heat::run(*args),
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
+        Command::Animate(args) => animate::run(*args),
         Command::FitBrdf(args) => fit_brdf::run(*args),
         Command::Bench(args) => bench::run(*args),
     }

@@ -12,25 +12,22 @@
 use crate::Common;
 use crate::camera::CameraArgs;
 use crate::failure::{InputContext, Stopped, bad_input_msg};
-use crate::progress::Bar;
 use crate::render_checkpoint::{DEFAULT_CHECKPOINT, Key};
+use crate::render_output::{Outputs, Summary, writable_dir, write_text};
+use crate::render_watch::Watch;
 use crate::scene_args::{SceneArgs, print_warnings};
-use crate::serve::{Gate, Preview, ServeArgs};
-use anyhow::{Context, Result};
+use crate::serve::{Preview, ServeArgs};
+use anyhow::Result;
 use clap::ValueEnum;
-use radiant::accel::Bvh;
 use radiant::geom::Subdivision;
-use radiant::material::Rgb;
-use radiant::progress::Progress as _;
-use radiant::radiosity::StopRule;
+use radiant::radiosity::{RadiositySettings, StopRule};
 use radiant::render::{
-    Adaptive, Budget, FINAL_LAYER, Film, Filter, Flow, Integrator, PathTracer, Progress, RadiositySettings,
-    RadiositySolution, RenderOptions, RenderOutput, RenderScene, Start, render_from, render_radiosity,
-    solve_radiosity,
+    Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions, RenderScene, Start,
+    render_scene,
 };
 use radiant::scene::{self, RenderHints, Scene};
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
+use std::time::Duration;
 
 pub const EXAMPLES: &str = "Examples:
   radiant render                                   # built-in Cornell box -> radiant.exr + radiant.png
@@ -45,6 +42,8 @@ pub const EXAMPLES: &str = "Examples:
   radiant render room.glb --spp 64 --exposure 9.4     # glTF nits / candela -> W: see docs/scene-format.md
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
   radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/
+  radiant render --integrator pmm --builtin pmm-room --time 30 --output room   # the 1991 test room
+  radiant render --integrator pmm --prr-stop 2s --accuracy 0.03 --serve          # watch each pass
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
   radiant render --spp 4096 --resume box.ckpt --output box    # more samples on a finished render";
@@ -57,6 +56,12 @@ pub enum IntegratorArg {
     /// Progressive refinement radiosity of the scene (diffuse parts only),
     /// then the solution seen through the camera (L = B / π).
     Radiosity,
+    /// Light tracing from the lights with connections to the camera.
+    Light,
+    /// The progressive multi-pass method (Chen et al. 1991): radiosity
+    /// pass, high-frequency pass (direct light, caustic maps, highlights),
+    /// low-frequency pass (path tracing with the radiosity solution).
+    Pmm,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -75,7 +80,10 @@ pub struct Args {
     /// .serialized; grey, framed). The format is read from the content.
     /// Default: the built-in cornell-box.
     pub scene: Option<PathBuf>,
-    /// A built-in scene: cornell-box, cornell-box-mitsuba.
+    /// A built-in scene: cornell-box, cornell-box-mitsuba, pmm-room (the 1991
+    /// multi-pass test room), pmm-spot-wall (its Fig. 8), pmm-mirror-caustic
+    /// (a spotlight reaching the floor only through a mirror),
+    /// pmm-window-spot (its equivalent without the mirror).
     #[arg(long, conflicts_with = "scene")]
     pub builtin: Option<String>,
     #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
@@ -154,81 +162,18 @@ pub struct Args {
     /// without rendering.
     #[arg(long)]
     pub write_scene: Option<PathBuf>,
+    /// Writes a built-in room (pmm-room, ...) as Mitsuba 3 XML with its
+    /// own shapes (rectangle, cube, sphere, cylinder) and exits.
+    #[arg(long, requires = "builtin")]
+    pub write_mitsuba: Option<PathBuf>,
+    #[command(flatten)]
+    pub pmm: crate::render_pmm::PmmArgs,
     #[command(flatten)]
     pub scene_args: SceneArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
     #[command(flatten)]
     pub common: Common,
-}
-
-/// Image files to write.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct Outputs {
-    exr: Vec<PathBuf>,
-    png: Vec<PathBuf>,
-    stddev: Option<PathBuf>,
-}
-
-impl Outputs {
-    fn from_args(args: &Args) -> Result<Outputs> {
-        let mut out = Outputs::default();
-        for path in &args.output {
-            match extension(path).as_deref() {
-                Some("exr") => out.exr.push(path.clone()),
-                Some("png") => out.png.push(path.clone()),
-                None => {
-                    out.exr.push(path.with_extension("exr"));
-                    out.png.push(path.with_extension("png"));
-                }
-                Some(e) => {
-                    return Err(bad_input_msg(format!(
-                        "--output {}: unknown image type .{e} (give .exr, .png or no extension for both)",
-                        path.display()
-                    )));
-                }
-            }
-        }
-        if let Some(path) = &args.stddev {
-            if extension(path).as_deref() != Some("exr") {
-                return Err(bad_input_msg(format!("--stddev {}: give an .exr file", path.display())));
-            }
-            out.stddev = Some(path.clone());
-        }
-        for path in out.all() {
-            writable_dir(path)?;
-        }
-        Ok(out)
-    }
-
-    fn all(&self) -> impl Iterator<Item = &PathBuf> {
-        self.exr.iter().chain(&self.png).chain(&self.stddev)
-    }
-
-    /// Writes every image of `film` (atomically, each file).
-    fn write(&self, film: &Film, exposure: f64) -> Result<()> {
-        let image = film.display_image();
-        for path in &self.exr {
-            radiant::io::write_exr(path, &image)?;
-        }
-        for path in &self.png {
-            radiant::io::write_png(path, &image, exposure)?;
-        }
-        if let (Some(path), Some(sd)) = (&self.stddev, film.std_error_image(FINAL_LAYER)) {
-            radiant::io::write_exr(path, &sd)?;
-        }
-        Ok(())
-    }
-}
-
-fn extension(path: &Path) -> Option<String> {
-    path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase())
-}
-
-/// Fails early (exit 2) when a file could not be created in `path`'s
-/// directory, rather than after a long render.
-fn writable_dir(path: &Path) -> Result<()> {
-    crate::preflight::writable([path])
 }
 
 /// Positive finite seconds.
@@ -263,14 +208,12 @@ fn budget(args: &Args, hints: &RenderHints) -> Result<Budget> {
 }
 
 /// Everything a render needs, checked.
-struct Plan {
-    scene: Scene,
-    options: RenderOptions,
-    /// Set for the radiosity integrator.
-    radiosity: Option<RadiositySettings>,
-    outputs: Outputs,
-    progress_every: Option<Duration>,
-    checkpoint_every: Duration,
+pub struct Plan {
+    pub scene: Scene,
+    pub options: RenderOptions,
+    pub outputs: Outputs,
+    pub progress_every: Option<Duration>,
+    pub checkpoint_every: Duration,
 }
 
 /// Loads the scene the arguments name (any format [`scene::load`] reads,
@@ -305,7 +248,13 @@ fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
 
 fn plan(args: &Args) -> Result<Plan> {
     let (scene, hints) = load_scene(args)?;
-    crate::preflight::image(scene.camera().width(), scene.camera().height(), 1)?;
+    // The film's layers and the image written from them (a pmm film has
+    // its components besides).
+    let layers = match args.integrator {
+        IntegratorArg::Pmm => 1 + radiant::render::pmm::LAYERS.len(),
+        _ => 1,
+    };
+    crate::preflight::image(scene.camera().width(), scene.camera().height(), layers)?;
     let budget = budget(args, &hints)?;
     let max_depth = args.max_depth.or(hints.max_depth).unwrap_or(65);
     if max_depth == 0 {
@@ -316,9 +265,6 @@ fn plan(args: &Args) -> Result<Plan> {
     }
     let progress_every = args.progress_every.map(|s| seconds("progress-every", s)).transpose()?;
     let checkpoint_every = seconds("checkpoint-every", args.checkpoint_every)?;
-    if args.integrator == IntegratorArg::Radiosity && (args.checkpoint.is_some() || args.resume.is_some()) {
-        return Err(bad_input_msg("--checkpoint and --resume work with --integrator path only"));
-    }
     if let Some(path) = &args.checkpoint {
         writable_dir(path)?;
     }
@@ -328,13 +274,17 @@ fn plan(args: &Args) -> Result<Plan> {
         Some(FilterArg::Gaussian) => Filter::Gaussian { stddev: 0.5 },
         None => hints.filter.unwrap_or_default(),
     };
-    let integrator = Integrator::Path(PathTracer { max_depth, ..PathTracer::default() });
-    let options = RenderOptions { integrator, budget, seed: args.seed, filter };
-    let radiosity = match args.integrator {
-        IntegratorArg::Path => None,
-        IntegratorArg::Radiosity => Some(radiosity_settings(args, &scene)?),
+    let integrator = match args.integrator {
+        IntegratorArg::Path => Integrator::Path(PathTracer { max_depth, ..PathTracer::default() }),
+        IntegratorArg::Radiosity => Integrator::Radiosity(radiosity_settings(args, &scene)?),
+        IntegratorArg::Light => Integrator::Light(LightTracer { max_depth, ..LightTracer::default() }),
+        IntegratorArg::Pmm => {
+            let depth = args.max_depth.or(hints.max_depth).unwrap_or(16);
+            Integrator::Pmm(crate::render_pmm::settings(args, radiosity_settings(args, &scene)?, depth)?)
+        }
     };
-    Ok(Plan { scene, options, radiosity, outputs, progress_every, checkpoint_every })
+    let options = RenderOptions { integrator, budget, seed: args.seed, filter };
+    Ok(Plan { scene, options, outputs, progress_every, checkpoint_every })
 }
 
 /// The radiosity flags, checked; patch sizes scale with the scene.
@@ -360,52 +310,6 @@ fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
     })
 }
 
-/// Solves the scene's radiosity (Ctrl-C, or the preview's interrupt,
-/// stops the shooting and renders what there is), printing a one-line
-/// summary.
-fn solve(
-    plan: &Plan,
-    settings: &RadiositySettings,
-    quiet: bool,
-    preview: Option<&Preview>,
-) -> Result<RadiositySolution> {
-    let bar = Bar::radiosity(quiet);
-    let start = Instant::now();
-    if let Some(p) = preview {
-        p.begin_radiosity(*plan.scene.camera(), plan.options.filter);
-    }
-    let solution = solve_radiosity(&plan.scene, settings, &mut |report, system, state| {
-        let mut flow = bar.shot(report, settings.stop.unshot_fraction);
-        if let Some(p) = preview {
-            if p.shot(report, system, state) != Gate::Go {
-                flow = radiant::progress::Flow::Stop;
-            }
-            // The solution the camera pass will show, whatever the throttle.
-            if flow == radiant::progress::Flow::Stop
-                || report.unshot_fraction <= settings.stop.unshot_fraction
-            {
-                p.radiosity_frame(system, state, true);
-            }
-        }
-        flow
-    });
-    bar.finish();
-    let solution = solution.input()?;
-    if !quiet {
-        solution.warnings.iter().for_each(|w| eprintln!("radiant: warning: {w}"));
-        eprintln!(
-            "radiosity: {} patches, {} elements, {} shots in {:.2} s, unshot {:.3e} ({:?})",
-            solution.patches,
-            solution.elements,
-            solution.shots,
-            start.elapsed().as_secs_f64(),
-            solution.unshot_fraction,
-            solution.reason
-        );
-    }
-    Ok(solution)
-}
-
 pub fn run(args: Args) -> Result<()> {
     args.common.thread_pool()?;
     if let Some(path) = &args.write_scene {
@@ -417,54 +321,38 @@ pub fn run(args: Args) -> Result<()> {
         }
         return Ok(());
     }
+    if let Some(path) = &args.write_mitsuba {
+        writable_dir(path)?;
+        let name = args.builtin.as_deref().unwrap_or_default();
+        let recipe = scene::pmm_recipe(name).ok_or_else(|| {
+            bad_input_msg(format!(
+                "--write-mitsuba: {name} is not a room built from shapes (give one of {})",
+                scene::PMM_ROOMS.join(", ")
+            ))
+        })?;
+        write_text(path, &recipe.mitsuba_xml(args.spp.unwrap_or(64)))?;
+        if !args.common.quiet {
+            eprintln!("wrote {}", path.display());
+        }
+        return Ok(());
+    }
     let plan = plan(&args)?;
-    let render_scene = RenderScene::new(&plan.scene);
-    // Checkpoints are of path-traced renders only (checked in `plan`).
-    let key = plan.radiosity.is_none().then(|| Key::new(&render_scene, &plan.options));
-    let from = match (&args.resume, &key) {
-        (Some(path), Some(key)) => Some(key.read(path)?),
-        _ => None,
-    };
+    let key = Key::new(&RenderScene::new(&plan.scene), &plan.options);
+    let from = args.resume.as_ref().map(|path| key.read(path)).transpose()?;
     let preview = Preview::start(&args.serve, args.accuracy)?;
-    let solution = (plan.radiosity.as_ref())
-        .map(|settings| solve(&plan, settings, args.common.quiet, preview.as_ref()))
-        .transpose()?;
-    preview.iter().for_each(Preview::begin_camera);
-    let bar = Bar::new(1000, "‰ of the budget", args.common.quiet);
-    let (mut last_write, mut last_checkpoint) = (Instant::now(), Instant::now());
-    let mut write_error = None;
-    let mut on_wave = |p: &Progress, film: &Film| {
-        // First, as a pause blocks here and Ctrl-C may come meanwhile.
-        let user_stop = preview.as_ref().is_some_and(|v| v.wave(p, film) == Gate::Stop);
-        let flow = bar.advance((p.fraction * 1000.0) as usize, 1000);
-        if plan.progress_every.is_some_and(|e| last_write.elapsed() >= e) {
-            last_write = Instant::now();
-            if let Err(e) = plan.outputs.write(film, args.exposure) {
-                write_error = Some(e);
-                return Flow::Stop;
-            }
-        }
-        if let (Some(path), Some(key)) = (&args.checkpoint, &key)
-            && last_checkpoint.elapsed() >= plan.checkpoint_every
-        {
-            last_checkpoint = Instant::now();
-            // A checkpoint that cannot be written (a full disk) does not
-            // end the render: it goes on and still writes its image.
-            if let Err(e) = key.write(path, film, p.position) {
-                crate::render_checkpoint::warn_unsaved(&e);
-            }
-        }
-        if flow == radiant::progress::Flow::Stop || user_stop { Flow::Stop } else { Flow::Continue }
-    };
-    let result = match &solution {
-        Some(s) => render_radiosity(&s.view, plan.scene.camera(), &plan.options, &mut on_wave),
-        None => {
-            let bvh = Bvh::new(render_scene.triangles());
-            let start = Start { from, ..Start::default() };
-            render_from(&render_scene, &bvh, &plan.options, start, &mut on_wave)
-        }
-    };
-    bar.finish();
+    let mut watch = Watch::new(
+        args.common.quiet,
+        preview.as_ref(),
+        &plan.outputs,
+        (*plan.scene.camera(), plan.options.filter),
+    );
+    watch.exposure = args.exposure;
+    watch.progress_every = plan.progress_every;
+    watch.checkpoint = args.checkpoint.as_ref().map(|path| (path, &key, plan.checkpoint_every));
+    watch.stop_fraction = stop_fraction(&plan.options);
+    let result = render_scene(&plan.scene, &plan.options, Start { from, ..Start::default() }, &mut watch);
+    watch.finish();
+    let write_error = watch.write_error.take();
     let output = result.input()?;
     if let Some(e) = write_error {
         return Err(e.context("writing a progress image"));
@@ -473,12 +361,13 @@ pub fn run(args: Args) -> Result<()> {
     let interrupted = output.stopped && !preview.as_ref().is_some_and(Preview::ended_by_user);
     let checkpoint = match (&args.checkpoint, interrupted) {
         (Some(path), _) => Some(path.clone()),
-        (None, true) => key.as_ref().map(|_| PathBuf::from(DEFAULT_CHECKPOINT)),
+        (None, true) => Some(PathBuf::from(DEFAULT_CHECKPOINT)),
         (None, false) => None,
     };
     let checkpoint = checkpoint.filter(|path| {
-        let written = key.as_ref().map(|key| key.write(path, &output.film, output.position));
-        written.is_some_and(|w| w.inspect_err(crate::render_checkpoint::warn_unsaved).is_ok())
+        key.write(path, &output.film, output.position)
+            .inspect_err(crate::render_checkpoint::warn_unsaved)
+            .is_ok()
     });
     let summary = Summary::new(&output, &plan, args.integrator);
     summary.print(args.common.json, args.common.quiet)?;
@@ -497,79 +386,12 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// Writes a text file atomically.
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    use std::io::Write;
-    let mut file = radiant::io::AtomicFile::create(path).input()?;
-    file.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    file.commit().with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
-}
-
-/// What a render reports (`--json`).
-#[derive(serde::Serialize)]
-struct Summary {
-    integrator: IntegratorArg,
-    width: u32,
-    height: u32,
-    /// Mean samples per pixel, and the fewest and most in any pixel.
-    spp: f64,
-    min_spp: u32,
-    max_spp: u32,
-    samples: u64,
-    seconds: f64,
-    samples_per_s: f64,
-    threads: usize,
-    /// Mean linear RGB radiance over the image.
-    mean_rgb: [f64; 3],
-    stopped: bool,
-    outputs: Vec<String>,
-}
-
-impl Summary {
-    fn new(output: &RenderOutput, plan: &Plan, integrator: IntegratorArg) -> Summary {
-        let film = &output.film;
-        let counts: Vec<u32> =
-            film.layer(FINAL_LAYER).map_or(Vec::new(), |l| l.pixels().iter().map(|p| p.count()).collect());
-        let pixels = (film.width() as f64 * film.height() as f64).max(1.0);
-        let seconds = output.elapsed.as_secs_f64();
-        let mean: Rgb = film.display_image().mean();
-        Summary {
-            integrator,
-            width: film.width(),
-            height: film.height(),
-            spp: output.samples as f64 / pixels,
-            min_spp: counts.iter().copied().min().unwrap_or(0),
-            max_spp: counts.iter().copied().max().unwrap_or(0),
-            samples: output.samples,
-            seconds,
-            samples_per_s: output.samples as f64 / seconds.max(1e-9),
-            threads: rayon::current_num_threads(),
-            mean_rgb: mean.to_array(),
-            stopped: output.stopped,
-            outputs: plan.outputs.all().map(|p| p.display().to_string()).collect(),
-        }
-    }
-
-    fn print(&self, json: bool, quiet: bool) -> Result<()> {
-        if json {
-            println!("{}", serde_json::to_string(self)?);
-        }
-        if !quiet {
-            let [r, g, b] = self.mean_rgb;
-            eprintln!(
-                "{} x {}, {:.1} spp ({}..{}), {:.2} s on {} threads, {:.3} Msamples/s, mean RGB ({r:.5}, {g:.5}, {b:.5})",
-                self.width,
-                self.height,
-                self.spp,
-                self.min_spp,
-                self.max_spp,
-                self.seconds,
-                self.threads,
-                self.samples_per_s / 1e6
-            );
-            eprintln!("wrote {}", self.outputs.join(", "));
-        }
-        Ok(())
+/// The unshot fraction the integrator's radiosity pre-pass stops at (for
+/// the progress bar).
+fn stop_fraction(options: &RenderOptions) -> f64 {
+    match options.integrator {
+        Integrator::Radiosity(r) => r.stop.unshot_fraction,
+        Integrator::Pmm(p) => p.prr_stop.unshot_fraction,
+        Integrator::Path(_) | Integrator::Light(_) => 0.0,
     }
 }

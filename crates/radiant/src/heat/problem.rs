@@ -83,7 +83,12 @@ pub(crate) fn check_emissivity(e: f64) -> Result<(), String> {
     if e > 0.0 && e <= 1.0 { Ok(()) } else { Err(format!("emissivity {e} is outside (0, 1]")) }
 }
 
-/// Checks a temperature: finite and >= 0 K.
+/// Largest heat flux accepted (W/m²): far beyond any physical value, and
+/// small enough that sums of them over any mesh stay within the
+/// floating-point range.
+pub const MAX_POWER: f64 = 1e200;
+
+/// Checks a temperature: finite, from 0 to [`MAX_TEMPERATURE`].
 pub(crate) fn check_temperature(t: f64) -> Result<(), String> {
     if (0.0..=MAX_TEMPERATURE).contains(&t) {
         Ok(())
@@ -98,9 +103,15 @@ pub(crate) fn check_temperature(t: f64) -> Result<(), String> {
 /// σT⁴ is infinite and the results are NaN).
 pub const MAX_TEMPERATURE: f64 = 1e6;
 
-/// Checks a heat flux: finite.
+/// Checks a heat flux: finite and within [`MAX_POWER`] in magnitude.
 pub(crate) fn check_heat_flux(q: f64) -> Result<(), String> {
-    if q.is_finite() { Ok(()) } else { Err(format!("heat flux {q} W/m^2 is not finite")) }
+    if !q.is_finite() {
+        return Err(format!("heat flux {q} W/m^2 is not finite"));
+    }
+    if q.abs() > MAX_POWER {
+        return Err(format!("heat flux {q:e} W/m^2 is out of range (at most {MAX_POWER:.0e} in magnitude)"));
+    }
+    Ok(())
 }
 
 /// Checks a band emissivity list against the bands.

@@ -254,6 +254,34 @@ impl Camera {
         (self.forward + sx * self.right + sy * self.true_up).normalize()
     }
 
+    /// Where the camera sees world point `p`: the film point (x, y) (px,
+    /// in the crop window) and the sensor's importance per unit solid
+    /// angle there, `1 / (a cos³ θ)` with `a` the pixel's area on the
+    /// image plane at distance 1 and `θ` the angle from the view axis (a
+    /// pixel is the mean radiance over its area on that plane,
+    /// `dω = cos³ θ dA`); `None` behind the camera or outside the image.
+    /// The pinhole's projection: a thin lens is not taken into account.
+    pub fn project(&self, p: Vec3) -> Option<(f64, f64, f64)> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let (w, h) = self.full_size();
+        let (cx, cy) = self.crop_offset();
+        let sx = d.dot(self.right) / z;
+        let sx = if self.mirrored { -sx } else { sx };
+        let sy = d.dot(self.true_up) / z;
+        let x = (sx / self.half_w + 1.0) * 0.5 * w as f64 - f64::from(cx);
+        let y = (1.0 - sy / self.half_h) * 0.5 * h as f64 - f64::from(cy);
+        if !(x >= 0.0 && y >= 0.0 && x < self.width as f64 && y < self.height as f64) {
+            return None;
+        }
+        let cos = z / d.length();
+        let pixel_area = 4.0 * self.half_w * self.half_h / (w as f64 * h as f64);
+        Some((x, y, 1.0 / (pixel_area * cos * cos * cos)))
+    }
+
     /// The pinhole ray through film point `(x, y)` (pixels).
     pub fn ray(&self, x: f64, y: f64) -> Ray {
         Ray::new(self.eye.as_vec3(), self.direction(x, y).as_vec3())
@@ -313,6 +341,10 @@ mod tests {
         assert_eq!((crop.width(), crop.height(), crop.full_size()), (16, 8, (64, 48)));
         assert!(crop.direction(1.5, 2.5).distance(full.direction(11.5, 22.5)) < 1e-15);
         assert!(full.with_crop(60, 0, 8, 8).is_err());
+        for camera in [full, crop, full.mirrored(true), crop.mirrored(true)] {
+            let (x, y, _) = camera.project(camera.eye + 3.0 * camera.direction(5.25, 6.5)).unwrap();
+            assert!((x - 5.25).abs() < 1e-9 && (y - 6.5).abs() < 1e-9, "projected to ({x}, {y})");
+        }
         let mirror = full.mirrored(true);
         let (a, b) = (mirror.direction(10.0, 5.0), full.direction(54.0, 5.0));
         assert!(a.distance(b) < 1e-15, "{a} vs {b}");

@@ -157,20 +157,16 @@ fn is_binary_stl(head: &[u8], len: u64) -> bool {
     n > 0 && len == 84 + 50 * n
 }
 
-/// OBJ or TOML from the first statements, or an MTL file.
+/// OBJ or TOML from the first statement, or an MTL file.
 fn text_hint(text: &str) -> Sniff {
-    for line in text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')) {
-        let word = line.split_whitespace().next().unwrap_or("");
-        match word {
-            "newmtl" => return Sniff::Foreign("a Wavefront MTL material library (give its .obj)"),
-            "v" | "vt" | "vn" | "f" | "g" | "o" | "mtllib" | "usemtl" | "s" => {
-                return Sniff::Hint(Format::Obj);
-            }
-            _ if line.starts_with('[') || line.contains('=') => return Sniff::Hint(Format::Toml),
-            _ => return Sniff::Unknown,
-        }
+    let first = text.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('#'));
+    let Some(line) = first else { return Sniff::Unknown };
+    match line.split_whitespace().next().unwrap_or("") {
+        "newmtl" => Sniff::Foreign("a Wavefront MTL material library (give its .obj)"),
+        "v" | "vt" | "vn" | "f" | "g" | "o" | "mtllib" | "usemtl" | "s" => Sniff::Hint(Format::Obj),
+        _ if line.starts_with('[') || line.contains('=') => Sniff::Hint(Format::Toml),
+        _ => Sniff::Unknown,
     }
-    Sniff::Unknown
 }
 
 fn known() -> String {

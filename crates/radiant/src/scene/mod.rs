@@ -20,14 +20,16 @@ mod model;
 mod obj;
 mod obj_scene;
 mod ply;
+mod pmm_rooms;
+mod recipe;
 mod stl;
 mod surfaces;
 pub(crate) mod toml_finite;
 mod toml_scene;
 
 pub use builtin::{
-    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry2, parallel_plates,
-    perpendicular_plates,
+    BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry1_walls, geometry2,
+    parallel_plates, perpendicular_plates,
 };
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
 pub use format::{FORMATS, Format, FormatError, detect};
@@ -42,6 +44,8 @@ pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use ply::{parse_ply, read_ply};
+pub use pmm_rooms::{PMM_ROOMS, pmm_recipe, pmm_room};
+pub use recipe::{Part, Recipe, Shape, Spot};
 pub use stl::{parse_stl, read_stl};
 pub use surfaces::{FaceError, FaceNotes, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_materials, write_scene};
+pub use toml_scene::{TomlSceneError, box_polygons, load_scene, parse_scene, write_materials, write_scene};
