@@ -108,7 +108,7 @@ fn warped_faces_are_split_and_other_formats_read() {
     let dir = scratch("warped");
     let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0.01\nv 0 1 0\nv 0 0 1\nv 0 1 1\nf 1 2 3 4\nf 1 4 6 5\n";
     std::fs::write(dir.join("warped.obj"), obj).unwrap();
-    let out = radiant(&["viewfactors", "warped.obj", "--surfaces", "faces", "-r", "40", "-o", "a.csv"], &dir);
+    let out = radiant(&["viewfactors", "warped.obj", "--surfaces", "faces", "-o", "a.csv"], &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     let warning = stderr(&out);
     assert!(
@@ -119,8 +119,7 @@ fn warped_faces_are_split_and_other_formats_read() {
     );
     let ply = "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0.01\n0 1 0\n0 0 1\n0 1 1\n4 0 1 2 3\n4 0 3 5 4\n";
     std::fs::write(dir.join("warped.ply"), ply).unwrap();
-    let out =
-        radiant(&["viewfactors", "warped.ply", "--surfaces", "faces", "-r", "40", "-o", "b.csv", "-q"], &dir);
+    let out = radiant(&["viewfactors", "warped.ply", "--surfaces", "faces", "-o", "b.csv", "-q"], &dir);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
     std::fs::write(dir.join("mesh.obj"), ply).unwrap();
