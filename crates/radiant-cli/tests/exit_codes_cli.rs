@@ -122,7 +122,7 @@ fn every_command_follows_the_exit_code_table() {
 fn every_long_command_exits_130_on_ctrl_c() {
     let dir = scratch("ctrl-c");
     let long: &[&[&str]] = &[
-        &["viewfactors", "--builtin", "geometry2", "--subdivide", "4", "-q"],
+        &["viewfactors", "--builtin", "geometry2", "--subdivide", "8", "-q"],
         &["heat", "box.toml", "--subdivide", "40", "--method", "gauss-seidel", "--ff-method", "exact", "-q"],
         &["radiosity", "--builtin", "cornell-box", "--subdivide", "8", "--stop", "0", "-q"],
         &["render", "--spp", "100000", "-q", "-o", "r"],
