@@ -186,7 +186,10 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mesh_path =
         radiant::io::input::resolve(Path::new(""), &case.mesh.value).map_err(|e| mesh_error(&e))?;
-    let mesh = scene::load_obj(&mesh_path, SurfaceMode::Groups).map_err(|e| mesh_error(&e))?;
+    let loaded =
+        scene::load_mesh(&mesh_path, SurfaceMode::Groups, &Default::default()).map_err(|e| mesh_error(&e))?;
+    crate::scene_args::print_warnings(&loaded.warnings, args.common.quiet);
+    let mesh = loaded.mesh;
     let mut problem = case.problem(&mesh).input()?;
     if args.require_closed {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };

@@ -31,6 +31,7 @@ mod render_checkpoint;
 mod render_output;
 mod render_pmm;
 mod render_watch;
+mod scene_args;
 mod serve;
 mod viewfactors;
 

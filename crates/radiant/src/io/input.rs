@@ -94,8 +94,9 @@ pub fn read(path: &Path) -> io::Result<Vec<u8>> {
     read_within(path, Limits::default().memory_bytes)
 }
 
-/// [`read`] with an explicit size limit in bytes.
-pub fn read_within(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+/// The regular file `path` opened for reading, and its size in bytes;
+/// refused, before it is opened, when it is something else.
+pub fn open(path: &Path) -> io::Result<(std::fs::File, u64)> {
     let metadata = std::fs::metadata(path)?;
     if let Some(kind) = not_regular(&metadata) {
         return Err(io::Error::new(
@@ -103,12 +104,17 @@ pub fn read_within(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
             format!("{kind}: only regular files are read (copy it to a file first)"),
         ));
     }
-    let size = metadata.len();
+    Ok((std::fs::File::open(path)?, metadata.len()))
+}
+
+/// [`read`] with an explicit size limit in bytes.
+pub fn read_within(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    let (file, size) = open(path)?;
     if size > limit {
         return Err(too_large(size, limit));
     }
     let mut bytes = Vec::with_capacity(size as usize);
-    std::fs::File::open(path)?.take(size.saturating_add(1)).read_to_end(&mut bytes)?;
+    file.take(size.saturating_add(1)).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > size {
         return Err(io::Error::other("the file grew while it was read"));
     }

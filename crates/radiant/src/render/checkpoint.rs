@@ -132,6 +132,9 @@ pub fn options_key(options: &RenderOptions) -> String {
     let filter = match options.filter {
         Filter::Box => "box".to_string(),
         Filter::Gaussian { stddev } => format!("gaussian {stddev}"),
+        Filter::Tent { radius } => format!("tent {radius}"),
+        Filter::Mitchell { b, c } => format!("mitchell {b} {c}"),
+        Filter::Lanczos { lobes } => format!("lanczos {lobes}"),
     };
     format!("{} seed {} filter {filter} {budget}", options.integrator.key(), options.seed)
 }

@@ -13,7 +13,7 @@ pub mod raster;
 mod sampler;
 mod splat;
 
-pub use camera::{Camera, CameraError, FovAxis};
+pub use camera::{Camera, CameraError, FovAxis, ThinLens};
 pub use film::{Film, Image, Layer, PixelStats, Splat};
 pub use film::{FilmLayout, LayerKind, LayoutError, Term};
 pub use filter::Filter;

@@ -155,7 +155,13 @@ fn pixel_sample(pass: &CameraPassRef, index: usize, width: usize, s: u32, out: &
     let [u, v] = sampler.next_2d();
     let (x, y) = ((index % width) as f64 + u, (index / width) as f64 + v);
     out.fill(Rgb::BLACK);
-    pass.technique.sample(pass.pass, pass.camera.ray(x, y), &mut sampler, out);
+    // The lens sample is drawn only for a thin lens, so pinhole images keep
+    // their sample streams.
+    let ray = match pass.camera.lens() {
+        Some(_) => pass.camera.sample_ray(x, y, sampler.next_2d()),
+        None => pass.camera.ray(x, y),
+    };
+    pass.technique.sample(pass.pass, ray, &mut sampler, out);
     // A non-finite sample (a numerical accident) would poison the pixel's
     // mean for good; it is dropped as black, as pbrt-v4 does.
     out.iter_mut().filter(|l| !l.is_finite()).for_each(|l| *l = Rgb::BLACK);
