@@ -146,6 +146,10 @@ pub struct Args {
     /// filter, depth and kind of budget; --spp or --time may grow).
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Renders a scene without emitters unlit (black) instead of under the
+    /// default uniform white environment.
+    #[arg(long)]
+    pub no_default_light: bool,
     /// Writes the scene (after --width/--height) as radiant TOML and exits
     /// without rendering.
     #[arg(long)]
@@ -335,6 +339,15 @@ fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
 
 fn plan(args: &Args) -> Result<Plan> {
     let (scene, hints) = load_scene(args)?;
+    let scene = if args.no_default_light {
+        scene
+    } else {
+        let (scene, warning) = scene.with_default_light();
+        if let (Some(w), false) = (warning, args.common.quiet) {
+            eprintln!("radiant: warning: {w}");
+        }
+        scene
+    };
     let budget = budget(args, &hints)?;
     let max_depth = args.max_depth.or(hints.max_depth).unwrap_or(65);
     if max_depth == 0 {

@@ -11,7 +11,7 @@
 
 use radiant::geom::Vec3;
 use radiant::material::{Material, Rgb};
-use radiant::scene::{Emitter, GltfScene, Scene, load_gltf};
+use radiant::scene::{Emitter, GltfScene, LUMENS_PER_WATT, Scene, load_gltf};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -167,18 +167,22 @@ fn emissive_strength_gives_the_lamp_radiance() {
 }
 
 #[test]
-fn point_and_spot_lights_in_watts_per_steradian_and_directional_warned() {
-    let GltfScene { scene, warnings } = load("scene.glb");
+fn point_and_spot_lights_in_watts_per_steradian_and_directional_in_watts_per_square_metre() {
+    let GltfScene { scene, .. } = load("scene.glb");
     let want = expected();
     let (point, spot) = (&want["point"], &want["spot"]);
     let lights: Vec<_> = scene.emitters().iter().filter(|e| !matches!(e, Emitter::Area { .. })).collect();
     let [
         Emitter::Point { position, intensity },
         Emitter::Spot { position: p, direction, intensity: i, cone_angle_deg, falloff_start_deg },
+        Emitter::Directional { direction: sun, irradiance },
     ] = lights[..]
     else {
-        panic!("a point and a spot light expected: {lights:?}");
+        panic!("a point, a spot and a directional light expected: {lights:?}");
     };
+    // The sun node has no transform: light along -z, 3 lux / 683 lm/W.
+    assert!((*sun - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-12);
+    assert!(close_rgb(*irradiance, Rgb::splat(3.0 / LUMENS_PER_WATT)), "{irradiance:?}");
     assert!((*position - vec3(&point["position"])).length() < 1e-6);
     assert!(close_rgb(*intensity, rgb(&point["intensity"])), "{intensity:?}");
     assert!((*p - vec3(&spot["position"])).length() < 1e-6);
@@ -186,7 +190,6 @@ fn point_and_spot_lights_in_watts_per_steradian_and_directional_warned() {
     assert!(close_rgb(*i, rgb(&spot["intensity"])));
     assert!(close(*cone_angle_deg, spot["cone_angle_deg"].as_f64().unwrap()));
     assert!(close(*falloff_start_deg, spot["falloff_start_deg"].as_f64().unwrap()));
-    assert!(warnings.iter().any(|w| w.contains("light 2") && w.contains("directional")), "{warnings:?}");
 }
 
 #[test]

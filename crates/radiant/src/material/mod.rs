@@ -18,21 +18,26 @@
 //! (seed eq. 5, lines ~1975-1990), which the progressive multi-pass method
 //! uses to route paths to radiosity or to Monte Carlo.
 
+mod bitmap;
 mod dielectric;
 mod frame;
 mod lambertian;
+mod microfacet;
 mod mirror;
 mod phong;
 mod rgb;
+mod special;
 mod spectrum;
 mod ward;
 
 #[cfg(test)]
 mod tests;
 
+pub use bitmap::{Bitmap, Encoding, Wrap, srgb_decode};
 pub use dielectric::{Dielectric, fresnel_dielectric};
 pub use frame::{Frame, concentric_disk, cosine_hemisphere, spherical};
 pub use lambertian::Lambertian;
+pub use microfacet::{Distribution, MIN_ALPHA, Microfacet};
 pub use mirror::Mirror;
 pub use phong::Phong;
 pub use rgb::Rgb;

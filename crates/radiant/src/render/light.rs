@@ -10,6 +10,7 @@
 //! square root); its area density is turned into a solid-angle density
 //! `p_A d^2 / cos(theta_l)` for multiple importance sampling.
 
+use super::environment::{Bounds, Infinite};
 use super::geometry::TriangleInfo;
 use crate::geom::Vec3;
 use crate::material::Rgb;
@@ -39,6 +40,8 @@ enum Light {
         cos_total: f64,
         cos_start: f64,
     },
+    /// A light at infinity (environment or directional).
+    Infinite(Infinite),
 }
 
 /// Light arriving at a shading point from a sampled light point.
@@ -65,6 +68,10 @@ pub struct LightSet {
     cdf: Vec<f64>,
     /// Selection probability of each triangle as a light (0 if it emits not).
     triangle_probability: Vec<f64>,
+    /// The lights at infinity that rays leaving the scene see, with their
+    /// selection probabilities.
+    environment: Vec<(usize, f64)>,
+    bounds: Bounds,
 }
 
 fn smoothstep(a: f64, b: f64, x: f64) -> f64 {
@@ -81,8 +88,9 @@ impl Light {
         if let Light::Area { area, .. } = self { *area } else { 0.0 }
     }
 
-    fn power(&self) -> f64 {
+    fn power(&self, bounds: Bounds) -> f64 {
         match self {
+            Light::Infinite(i) => i.power(bounds),
             Light::Area { area, radiance, .. } => PI * area * radiance.luminance(),
             Light::Point { intensity, .. } => 4.0 * PI * intensity.luminance(),
             Light::Spot { intensity, cos_total, cos_start, .. } => {
@@ -129,16 +137,21 @@ impl LightSet {
                     }
                 }
                 Emitter::Area { .. } => continue,
+                _ => match Infinite::of(e) {
+                    Some(i) => Light::Infinite(i),
+                    None => continue,
+                },
             };
             lights.push(light);
             owner.push(0..0);
         }
-        let total: f64 = lights.iter().map(Light::power).sum();
+        let bounds = bounding_sphere(corners);
+        let total: f64 = lights.iter().map(|l| l.power(bounds)).sum();
         let mut triangle_probability = vec![0.0; corners.len()];
         let mut cdf = Vec::with_capacity(lights.len());
         let mut acc = 0.0;
         for (l, o) in lights.iter().zip(&owner) {
-            let p = if total > 0.0 { l.power() / total } else { 1.0 / lights.len() as f64 };
+            let p = if total > 0.0 { l.power(bounds) / total } else { 1.0 / lights.len() as f64 };
             acc += p;
             cdf.push(acc);
             // Each triangle's share of its light's choice, by area, so that
@@ -150,7 +163,11 @@ impl LightSet {
         if let Some(last) = cdf.last_mut() {
             *last = 1.0;
         }
-        LightSet { lights, cdf, triangle_probability }
+        let environment = (lights.iter().enumerate())
+            .filter(|(_, l)| matches!(l, Light::Infinite(i) if !matches!(i, Infinite::Directional { .. })))
+            .map(|(k, _)| (k, cdf[k] - if k == 0 { 0.0 } else { cdf[k - 1] }))
+            .collect();
+        LightSet { lights, cdf, triangle_probability, environment, bounds }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -192,7 +209,27 @@ impl LightSet {
                 let falloff = smoothstep(cos_total, cos_start, (-s.wi).dot(axis));
                 (falloff > 0.0).then_some(LightSample { radiance: s.radiance * falloff, ..s })
             }
+            Light::Infinite(ref i) => i.sample(p, [u0, u[1]], select, self.bounds),
         }
+    }
+
+    /// Radiance arriving from direction `d` (world, unit) on a ray that
+    /// leaves the scene: the sum of the environment lights.
+    pub fn environment_radiance(&self, d: Vec3) -> Rgb {
+        self.environment.iter().fold(Rgb::BLACK, |acc, &(k, _)| match &self.lights[k] {
+            Light::Infinite(i) => acc + i.radiance(d),
+            _ => acc,
+        })
+    }
+
+    /// The solid-angle density with which [`LightSet::sample`] would have
+    /// chosen direction `d` on an environment light (for MIS of
+    /// BSDF-sampled rays that leave the scene).
+    pub fn pdf_environment(&self, d: Vec3) -> f64 {
+        self.environment.iter().fold(0.0, |acc, &(k, select)| match &self.lights[k] {
+            Light::Infinite(i) => acc + select * i.pdf(d),
+            _ => acc,
+        })
     }
 
     /// The solid-angle density with which [`LightSet::sample`] would have
@@ -202,6 +239,18 @@ impl LightSet {
         let select = self.triangle_probability.get(t as usize).copied().unwrap_or(0.0);
         if select == 0.0 || cos_l <= 0.0 { 0.0 } else { select * distance * distance / (cos_l * area) }
     }
+}
+
+/// The sphere around the triangles' bounding box.
+fn bounding_sphere(corners: &[[Vec3; 3]]) -> Bounds {
+    let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    for v in corners.iter().flatten() {
+        (lo, hi) = (lo.min(*v), hi.max(*v));
+    }
+    if corners.is_empty() {
+        return Bounds::default();
+    }
+    Bounds { centre: 0.5 * (lo + hi), radius: 0.5 * lo.distance(hi) }
 }
 
 /// The parallelogram `(corner, e1, e2)` that fan triangles `t = (a, b, c)`

@@ -3,6 +3,8 @@
 
 mod camera;
 pub mod checkpoint;
+mod distribution;
+mod environment;
 mod film;
 mod filter;
 mod geometry;
@@ -13,6 +15,7 @@ mod sampler;
 mod splat;
 
 pub use camera::{Camera, CameraError, FovAxis};
+pub use environment::EnvironmentMap;
 pub use film::{Film, Image, Layer, PixelStats, Splat};
 pub use filter::Filter;
 pub use geometry::{RenderScene, TriangleInfo};

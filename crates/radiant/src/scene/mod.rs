@@ -15,6 +15,7 @@ mod model;
 mod obj;
 mod obj_scene;
 mod surfaces;
+mod toml_lights;
 mod toml_scene;
 
 pub use builtin::{
@@ -24,7 +25,7 @@ pub use builtin::{
 pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsuba};
 pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
 pub use mitsuba::{MitsubaError, MitsubaScene, load_mitsuba, parse_mitsuba};
-pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
+pub use model::{DEFAULT_LIGHT_RADIANCE, Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};

@@ -9,7 +9,7 @@
 
 use crate::geom::{Mesh, MeshError, SurfaceId, Vec3};
 use crate::material::{Material, Rgb, SampledSpectrum};
-use crate::render::Camera;
+use crate::render::{Camera, EnvironmentMap};
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -36,7 +36,22 @@ pub enum Emitter {
     /// `cone_angle_deg`, a smoothstep in the cosine between (pbrt-v4's spot
     /// light).
     Spot { position: Vec3, direction: Vec3, intensity: Rgb, cone_angle_deg: f64, falloff_start_deg: f64 },
+    /// Uniform radiance `L` (W/(m^2 sr) per band) arriving from every
+    /// direction the scene does not block (Mitsuba's `constant`).
+    Constant { radiance: Rgb },
+    /// Radiance arriving from an equirectangular map at infinity
+    /// (Mitsuba's `envmap`).
+    Environment { map: EnvironmentMap },
+    /// Parallel light travelling along `direction`, of irradiance `E`
+    /// (W/m^2 per band) on a surface facing it (Mitsuba's `directional`,
+    /// glTF's directional lights).
+    Directional { direction: Vec3, irradiance: Rgb },
 }
+
+/// Radiance of the default environment that lights a scene without
+/// emitters (W/(m^2 sr) per band): a white sky, so a diffuse surface of
+/// albedo `rho` open to all of it shows radiance `rho`.
+pub const DEFAULT_LIGHT_RADIANCE: f64 = 1.0;
 
 /// Why a scene is inconsistent.
 #[derive(Clone, Debug, Error, PartialEq)]
@@ -118,6 +133,25 @@ impl Scene {
         &self.camera
     }
 
+    /// True when something in the scene emits light.
+    pub fn has_emitters(&self) -> bool {
+        !self.emitters.is_empty()
+    }
+
+    /// The scene, lit by a uniform white environment
+    /// ([`DEFAULT_LIGHT_RADIANCE`]) when it has no emitters, and the
+    /// warning to give the user then (the CLI's `--no-default-light`
+    /// turns it off).
+    pub fn with_default_light(mut self) -> (Scene, Option<String>) {
+        if self.has_emitters() {
+            return (self, None);
+        }
+        self.emitters.push(Emitter::Constant { radiance: Rgb::splat(DEFAULT_LIGHT_RADIANCE) });
+        let warning = "the scene has no emitters: it is lit by a uniform white environment \
+            (radiance 1 W/(m² sr) from every direction); pass --no-default-light to render it unlit";
+        (self, Some(warning.to_string()))
+    }
+
     /// The same scene seen through another camera (e.g. another size).
     pub fn with_camera(mut self, camera: Camera) -> Scene {
         self.camera = camera;
@@ -157,6 +191,14 @@ fn check_emitter(e: &Emitter, surfaces: usize) -> Result<(), String> {
                 return Err(format!("falloff start must be in [0, cone angle], got {falloff_start_deg}"));
             }
             check_rgb("intensity", *intensity)
+        }
+        Emitter::Constant { radiance } => check_rgb("radiance", *radiance),
+        Emitter::Environment { .. } => Ok(()),
+        Emitter::Directional { direction, irradiance } => {
+            if !direction.is_finite() || direction.length() == 0.0 {
+                return Err("the direction must be finite and non-zero".into());
+            }
+            check_rgb("irradiance", *irradiance)
         }
     }
 }

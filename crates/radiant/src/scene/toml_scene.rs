@@ -9,6 +9,7 @@
 use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
+use super::toml_lights::{EmitterDesc, build_emitter, emitter_desc};
 use crate::geom::{Mesh, Vec3};
 use crate::material::{Material, Phong, Rgb, SampledSpectrum, Ward};
 use crate::render::{Camera, FovAxis};
@@ -44,7 +45,7 @@ fn default_fov_axis() -> String {
 
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct SpectrumDesc {
+pub(super) struct SpectrumDesc {
     wavelengths: Vec<f64>,
     values: Vec<f64>,
 }
@@ -121,29 +122,6 @@ struct ShapeDesc {
     translate: Option<[f64; 3]>,
 }
 
-#[derive(Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct EmitterDesc {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    surface: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    radiance: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectrum: Option<SpectrumDesc>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    position: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    intensity: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    direction: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cone_angle: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    falloff_start: Option<f64>,
-}
-
 /// The plain description of a scene file.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -158,8 +136,8 @@ struct SceneDesc {
 }
 
 /// Turns byte offsets into `file:line` errors.
-struct Source<'a> {
-    file: &'a Path,
+pub(super) struct Source<'a> {
+    pub(super) file: &'a Path,
     text: &'a str,
 }
 
@@ -169,7 +147,7 @@ impl Source<'_> {
         TomlSceneError::Invalid { file: self.file.into(), line, message: message.into() }
     }
 
-    fn at<T>(&self, item: &Spanned<T>, message: impl Into<String>) -> TomlSceneError {
+    pub(super) fn at<T>(&self, item: &Spanned<T>, message: impl Into<String>) -> TomlSceneError {
         self.error(item.span().start, message)
     }
 }
@@ -191,11 +169,11 @@ pub fn parse_scene(text: &str, file: &Path) -> Result<Scene, TomlSceneError> {
     build(&desc, &src)
 }
 
-fn rgb(a: [f64; 3]) -> Rgb {
+pub(super) fn rgb(a: [f64; 3]) -> Rgb {
     Rgb::from_array(a)
 }
 
-fn v3(a: [f64; 3]) -> Vec3 {
+pub(super) fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
 
@@ -216,8 +194,9 @@ fn build(desc: &SceneDesc, src: &Source) -> Result<Scene, TomlSceneError> {
         materials.push(NamedMaterial { name: name.clone(), material, spectrum });
     }
     let (mesh, assign, mtl_emitters) = build_shapes(desc, src, &mut materials)?;
+    let dir = src.file.parent().unwrap_or(Path::new("."));
     let mut emitters =
-        desc.emitter.iter().map(|e| build_emitter(e, src, &mesh)).collect::<Result<Vec<_>, _>>()?;
+        desc.emitter.iter().map(|e| build_emitter(e, src, &mesh, dir)).collect::<Result<Vec<_>, _>>()?;
     emitters.extend(mtl_emitters);
     Scene::new(mesh, materials, assign, emitters, camera).map_err(|e| match e {
         super::SceneError::Emitter { index, message } if index < desc.emitter.len() => {
@@ -227,11 +206,11 @@ fn build(desc: &SceneDesc, src: &Source) -> Result<Scene, TomlSceneError> {
     })
 }
 
-fn build_spectrum(s: &SpectrumDesc) -> Result<SampledSpectrum, String> {
+pub(super) fn build_spectrum(s: &SpectrumDesc) -> Result<SampledSpectrum, String> {
     SampledSpectrum::new(s.wavelengths.clone(), s.values.clone()).map_err(|e| e.to_string())
 }
 
-fn need<T: Copy>(v: Option<T>, what: &str, kind: &str) -> Result<T, String> {
+pub(super) fn need<T: Copy>(v: Option<T>, what: &str, kind: &str) -> Result<T, String> {
     v.ok_or_else(|| format!("type {kind:?} needs `{what}`"))
 }
 
@@ -419,46 +398,11 @@ fn build_shapes(
     Ok((mesh, assign, emitters))
 }
 
-fn build_emitter(item: &Spanned<EmitterDesc>, src: &Source, mesh: &Mesh) -> Result<Emitter, TomlSceneError> {
-    let e = item.get_ref();
-    let k = e.kind.as_str();
-    let fail = |m: String| src.at(item, format!("emitter: {m}"));
-    match k {
-        "area" => {
-            let name = need(e.surface.as_ref(), "surface", k).map_err(fail)?;
-            let surface = mesh.surfaces().iter().position(|s| s.name == *name);
-            let surface = surface.ok_or_else(|| fail(format!("unknown surface {name:?}")))? as u32;
-            let spectrum = e.spectrum.as_ref().map(build_spectrum).transpose().map_err(fail)?;
-            let radiance = match (&e.radiance, &spectrum) {
-                (Some(r), _) => rgb(*r),
-                (None, Some(s)) => s.to_linear_srgb(),
-                (None, None) => return Err(fail("type \"area\" needs `radiance` or `spectrum`".into())),
-            };
-            Ok(Emitter::Area { surface, radiance, spectrum })
-        }
-        "point" => Ok(Emitter::Point {
-            position: v3(need(e.position, "position", k).map_err(fail)?),
-            intensity: rgb(need(e.intensity, "intensity", k).map_err(fail)?),
-        }),
-        "spot" => {
-            let cone = need(e.cone_angle, "cone_angle", k).map_err(fail)?;
-            Ok(Emitter::Spot {
-                position: v3(need(e.position, "position", k).map_err(fail)?),
-                direction: v3(need(e.direction, "direction", k).map_err(fail)?),
-                intensity: rgb(need(e.intensity, "intensity", k).map_err(fail)?),
-                cone_angle_deg: cone,
-                falloff_start_deg: e.falloff_start.unwrap_or(cone),
-            })
-        }
-        _ => Err(fail(format!("unknown emitter type {k:?} (area, point, spot)"))),
-    }
-}
-
 fn spanned<T>(value: T) -> Spanned<T> {
     Spanned::new(0..0, value)
 }
 
-fn spectrum_desc(s: &SampledSpectrum) -> SpectrumDesc {
+pub(super) fn spectrum_desc(s: &SampledSpectrum) -> SpectrumDesc {
     SpectrumDesc { wavelengths: s.wavelengths_nm().to_vec(), values: s.values().to_vec() }
 }
 
@@ -483,33 +427,6 @@ fn material_desc(m: &NamedMaterial) -> MaterialDesc {
             alpha_x: Some(w.alpha().0),
             alpha_y: Some(w.alpha().1),
             ..base("ward")
-        },
-    }
-}
-
-fn emitter_desc(e: &Emitter, mesh: &Mesh) -> EmitterDesc {
-    match e {
-        Emitter::Area { surface, radiance, spectrum } => EmitterDesc {
-            kind: "area".into(),
-            surface: Some(mesh.surfaces()[*surface as usize].name.clone()),
-            radiance: Some(radiance.to_array()),
-            spectrum: spectrum.as_ref().map(spectrum_desc),
-            ..Default::default()
-        },
-        Emitter::Point { position, intensity } => EmitterDesc {
-            kind: "point".into(),
-            position: Some(position.to_array()),
-            intensity: Some(intensity.to_array()),
-            ..Default::default()
-        },
-        Emitter::Spot { position, direction, intensity, cone_angle_deg, falloff_start_deg } => EmitterDesc {
-            kind: "spot".into(),
-            position: Some(position.to_array()),
-            direction: Some(direction.to_array()),
-            intensity: Some(intensity.to_array()),
-            cone_angle: Some(*cone_angle_deg),
-            falloff_start: Some(*falloff_start_deg),
-            ..Default::default()
         },
     }
 }

@@ -150,3 +150,53 @@ fn writing_then_reading_gives_the_same_scene() {
         assert_same_scene(&scene, &back);
     }
 }
+
+/// Lights at infinity in the TOML format, and their round trip.
+#[test]
+fn constant_directional_and_envmap_emitters_round_trip() {
+    let dir = std::env::temp_dir().join(format!("radiant-toml-envmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    image::RgbImage::from_raw(4, 2, vec![128; 24]).unwrap().save(dir.join("sky.png")).unwrap();
+    let text = format!(
+        "{EXAMPLE}\n{}",
+        r#"
+[[emitter]]
+type = "constant"
+radiance = [0.1, 0.2, 0.3]
+
+[[emitter]]
+type = "directional"
+direction = [0, -1, 0.5]
+irradiance = [2, 2, 2]
+
+[[emitter]]
+type = "envmap"
+file = "sky.png"
+scale = 3
+rotate = [1, 0, 0, -90]
+"#
+    );
+    let file = dir.join("scene.toml");
+    let scene = parse_scene(&text, &file).unwrap();
+    let at_infinity = |s: &Scene| -> Vec<Emitter> {
+        let far = |e: &&Emitter| {
+            matches!(e, Emitter::Constant { .. } | Emitter::Directional { .. } | Emitter::Environment { .. })
+        };
+        s.emitters().iter().filter(far).cloned().collect()
+    };
+    let infinite = at_infinity(&scene);
+    assert_eq!(infinite.len(), 3, "{infinite:?}");
+    assert_eq!(infinite[0], Emitter::Constant { radiance: Rgb::new(0.1, 0.2, 0.3) });
+    let Emitter::Environment { map } = &infinite[2] else { panic!() };
+    assert_eq!(map.scale(), 3.0);
+    let again = parse_scene(&write_scene(&scene), &file).unwrap();
+    let back = at_infinity(&again);
+    let Emitter::Environment { map: back_map } = &back[2] else { panic!("{back:?}") };
+    assert!(
+        (back_map.world_from_map() - map.world_from_map()).to_cols_array().iter().all(|x| x.abs() < 1e-12)
+    );
+    assert_eq!(back[..2], infinite[..2]);
+    let err = parse_scene(&text.replace("sky.png", "none.png"), &file).unwrap_err();
+    assert!(err.to_string().contains("none.png"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

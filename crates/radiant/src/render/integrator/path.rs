@@ -3,8 +3,9 @@
 //!
 //! Estimates the rendering equation (seed eq. 4, lines ~1965):
 //! `L_o = L_e + integral f_r L_i cos(theta_i) dw_i`. At each non-delta
-//! vertex one light is sampled (area, point or spot) and one BSDF direction
-//! is drawn; for area lights the two are combined with Veach's power
+//! vertex one light is sampled (area, point, spot, environment or
+//! directional) and one BSDF direction is drawn; for area and environment
+//! lights the two are combined with Veach's power
 //! heuristic `w = p_a^2 / (p_a^2 + p_b^2)` (Veach & Guibas 1995). Paths are
 //! ended by Russian roulette after `rr_depth` vertices with survival
 //! probability `min(max(beta), 0.95)` (as Mitsuba 3; the seed's eq. 11
@@ -64,7 +65,10 @@ impl PathTracer {
         let mut last_pdf: Option<f64> = None;
         let mut last_p = ray.origin.as_dvec3();
         for depth in 1..=self.max_depth {
-            let Some(hit) = caster.intersect(&ray) else { break };
+            let Some(hit) = caster.intersect(&ray) else {
+                l += beta * self.escaped(scene, &ray, last_pdf);
+                break;
+            };
             let v = self.vertex(scene, &ray, hit.t, hit.triangle);
             if v.wo.z > 0.0 && !v.info.emission.is_black() {
                 let weight = match last_pdf {
@@ -97,6 +101,18 @@ impl PathTracer {
             ray = self.spawn(scene, &v, wi);
         }
         l
+    }
+
+    /// Radiance from the lights at infinity along a ray that leaves the
+    /// scene, MIS-weighted against their sampling in [`Self::direct`].
+    fn escaped(&self, scene: &RenderScene, ray: &Ray, last_pdf: Option<f64>) -> Rgb {
+        let d = ray.direction.as_dvec3().normalize();
+        let l = scene.lights().environment_radiance(d);
+        match last_pdf {
+            _ if l.is_black() => l,
+            None => l,
+            Some(pb) => l * power_heuristic(pb, scene.lights().pdf_environment(d)),
+        }
     }
 
     fn vertex<'a>(&self, scene: &'a RenderScene, ray: &Ray, t: f32, triangle: u32) -> Vertex<'a> {

@@ -63,7 +63,9 @@ impl DiffuseOptics {
                         *x += PI * l;
                     }
                 }
-                _ => warnings.push("point and spot lights are ignored by radiosity".to_string()),
+                _ => warnings.push(
+                    "point, spot, environment and directional lights are ignored by radiosity".to_string(),
+                ),
             }
         }
         warnings.dedup();

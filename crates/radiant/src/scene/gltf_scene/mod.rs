@@ -20,8 +20,9 @@
 //!   W/sr; `range` is ignored, the falloff stays inverse-square); the spot
 //!   cone's `outerConeAngle` and `innerConeAngle` become radiant's cone
 //!   and falloff-start angles (radiant blends by a smoothstep in the cosine,
-//!   glTF by a squared linear ramp). Directional lights have no radiant
-//!   counterpart: they are skipped with a warning.
+//!   glTF by a squared linear ramp). Directional lights (lux / 683 lm/W =
+//!   W/m^2, travelling along their node's -z) are radiant's directional
+//!   light.
 //! - Camera: the first node, in depth-first order, with a perspective
 //!   camera: `yfov` is the vertical field of view, `aspectRatio` sets the
 //!   width of a 512-pixel-high image (square when absent); it looks down
@@ -338,10 +339,9 @@ impl Builder {
                 cone_angle_deg: f64::from(outer_cone_angle).to_degrees(),
                 falloff_start_deg: f64::from(inner_cone_angle).to_degrees(),
             },
-            Kind::Directional => {
-                self.warnings.push(format!("{element}: directional lights are not supported; skipped"));
-                return;
-            }
+            // Illuminance in lux (lm/m^2) over 683 lm/W: the irradiance
+            // (W/m^2) on a surface facing the light; it travels along -z.
+            Kind::Directional => Emitter::Directional { direction, irradiance: intensity },
         };
         self.emitters.push(emitter);
         self.emitter_elements.push(element);

@@ -17,6 +17,7 @@
 //! the cosine in radiant (same cone and full-intensity widths; warning).
 
 mod bsdf;
+mod emitters;
 mod reader;
 mod shapes;
 
@@ -293,14 +294,18 @@ impl<'r, 'a> Builder<'r, 'a> {
                     falloff_start_deg: beam.min(cutoff),
                 }
             }
-            other => {
-                return Err(r.error(
-                    node,
-                    format!(
-                        "unsupported emitter plugin {other:?} (supported: point, spot; area inside a shape)"
-                    ),
-                ));
-            }
+            other => match r.infinite_emitter(node, other)? {
+                Some(e) => e,
+                None => {
+                    return Err(r.error(
+                        node,
+                        format!(
+                            "unsupported emitter plugin {other:?} (supported: point, spot, {}; area inside a shape)",
+                            emitters::SUPPORTED
+                        ),
+                    ));
+                }
+            },
         };
         self.emitters.push(emitter);
         Ok(())

@@ -166,8 +166,10 @@ fn errors_name_the_plugin_the_file_and_the_line() {
     );
     let e = parse(&scene_with("\n<bsdf type=\"principled\" id=\"p\"/>")).unwrap_err();
     assert!(line_of(&e) == 6 && e.to_string().contains("supported: diffuse"), "{e}");
+    let e = parse(&scene_with(r#"<emitter type="skydome"/>"#)).unwrap_err();
+    assert!(e.to_string().contains("skydome") && e.to_string().contains("point, spot, constant"), "{e}");
     let e = parse(&scene_with(r#"<emitter type="envmap"/>"#)).unwrap_err();
-    assert!(e.to_string().contains("envmap") && e.to_string().contains("point, spot"), "{e}");
+    assert!(e.to_string().contains("envmap needs `filename`"), "{e}");
     let e = parse(&scene_with(r#"<shape type="cube"><ref id="nope"/></shape>"#)).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
     let e = parse(&scene_with(r#"<texture type="bitmap"/>"#)).unwrap_err();
@@ -185,4 +187,33 @@ fn errors_name_the_plugin_the_file_and_the_line() {
     .unwrap_err();
     assert!(line_of(&e) == 2 && e.to_string().contains("missing.obj"), "{e}");
     assert_eq!(line_of(&parse("<scene>\n<shape type=\"cube\">\n</scene>").unwrap_err()), 3);
+}
+
+#[test]
+fn emitters_at_infinity() {
+    let dir = std::env::temp_dir().join(format!("radiant-envmap-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let image = image::RgbImage::from_raw(4, 2, vec![255; 24]).unwrap();
+    image.save(dir.join("sky.png")).unwrap();
+    let body = r#"
+<emitter type="constant"><rgb name="radiance" value="0.5, 1, 2"/></emitter>
+<emitter type="directional"><vector name="direction" x="0" y="-2" z="0"/><rgb name="irradiance" value="3"/></emitter>
+<emitter type="envmap"><string name="filename" value="sky.png"/><float name="scale" value="2"/>
+<transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>
+<shape type="disk"/>"#;
+    let s = parse_mitsuba(&scene_with(body), &dir.join("scene.xml")).unwrap();
+    let e = s.scene.emitters();
+    assert_eq!(e[0], Emitter::Constant { radiance: Rgb::new(0.5, 1.0, 2.0) });
+    assert_eq!(
+        e[1],
+        Emitter::Directional { direction: Vec3::new(0.0, -2.0, 0.0), irradiance: Rgb::splat(3.0) }
+    );
+    let Emitter::Environment { map } = &e[2] else { panic!("{:?}", e[2]) };
+    // White sRGB texels, scale 2; map +y turned to world +z.
+    assert!((map.radiance(Vec3::X) - Rgb::splat(2.0)).max_component().abs() < 1e-6);
+    assert!(map.uv(Vec3::Z)[1] < 1e-9, "{:?}", map.uv(Vec3::Z));
+    let bad = body.replace("sky.png", "none.png");
+    let err = parse_mitsuba(&scene_with(&bad), &dir.join("scene.xml")).unwrap_err();
+    assert!(line_of(&err) == 8 && err.to_string().contains("none.png"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
