@@ -19,29 +19,43 @@
 //! uses to route paths to radiosity or to Monte Carlo.
 
 mod bitmap;
+mod composite;
+mod conductor;
 mod dielectric;
 mod frame;
+mod fresnel;
+mod ior;
 mod lambertian;
 mod microfacet;
 mod mirror;
 mod phong;
+mod plastic;
 mod rgb;
+mod rough_dielectric;
 mod special;
 mod spectrum;
+mod thin_dielectric;
 mod ward;
 
 #[cfg(test)]
 mod tests;
 
 pub use bitmap::{Bitmap, Encoding, Wrap, srgb_decode};
+pub use composite::{Blend, Mask, TwoSided};
+pub use conductor::Conductor;
 pub use dielectric::{Dielectric, fresnel_dielectric};
 pub use frame::{Frame, concentric_disk, cosine_hemisphere, spherical};
+pub use fresnel::{diffuse_fresnel_reflectance, fresnel_conductor};
+pub use ior::{DIELECTRIC_IORS, conductor_ior, conductor_names, dielectric_ior};
 pub use lambertian::Lambertian;
 pub use microfacet::{Distribution, MIN_ALPHA, Microfacet};
 pub use mirror::Mirror;
 pub use phong::Phong;
+pub use plastic::Plastic;
 pub use rgb::Rgb;
+pub use rough_dielectric::RoughDielectric;
 pub use spectrum::{SampledSpectrum, SpectrumError};
+pub use thin_dielectric::ThinDielectric;
 pub use ward::Ward;
 
 use crate::geom::Vec3;
@@ -85,13 +99,22 @@ pub struct DirectionalSplit {
 }
 
 /// A reflectance model.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Material {
     Lambertian(Lambertian),
     Mirror(Mirror),
     Dielectric(Dielectric),
     Phong(Phong),
     Ward(Ward),
+    /// Smooth or rough metal.
+    Conductor(Conductor),
+    RoughDielectric(RoughDielectric),
+    ThinDielectric(ThinDielectric),
+    /// Smooth or rough coated diffuse.
+    Plastic(Plastic),
+    TwoSided(Box<TwoSided>),
+    Blend(Box<Blend>),
+    Mask(Box<Mask>),
 }
 
 impl Material {
@@ -109,10 +132,57 @@ impl Material {
 
     /// A smooth dielectric with relative index `ior` > 0 (glass 1.5).
     pub fn dielectric(ior: f64) -> Result<Material, MaterialError> {
-        if !(ior > 0.0 && ior.is_finite()) {
-            return Err(MaterialError::Parameter(format!("index of refraction must be > 0, got {ior}")));
-        }
+        check_ior(ior)?;
         Ok(Material::Dielectric(Dielectric { ior }))
+    }
+
+    /// A metal of complex index `eta + i k` (finite, `eta, k >= 0`) scaled
+    /// by `specular` in [0, 1]; rough when `roughness` is given.
+    pub fn conductor(
+        eta: Rgb,
+        k: Rgb,
+        specular: Rgb,
+        roughness: Option<Microfacet>,
+    ) -> Result<Material, MaterialError> {
+        check_reflectances(specular, Rgb::BLACK)?;
+        if !(eta.is_finite() && k.is_finite() && eta.min_component() >= 0.0 && k.min_component() >= 0.0) {
+            return Err(MaterialError::Parameter(format!(
+                "conductor eta {eta:?} and k {k:?} must be finite and >= 0"
+            )));
+        }
+        Ok(Material::Conductor(Conductor { eta, k, specular, roughness }))
+    }
+
+    /// A rough dielectric interface of relative index `ior`.
+    pub fn rough_dielectric(ior: f64, roughness: Microfacet) -> Result<Material, MaterialError> {
+        check_ior(ior)?;
+        Ok(Material::RoughDielectric(RoughDielectric { ior, roughness }))
+    }
+
+    /// A thin dielectric sheet of relative index `ior`.
+    pub fn thin_dielectric(ior: f64) -> Result<Material, MaterialError> {
+        check_ior(ior)?;
+        Ok(Material::ThinDielectric(ThinDielectric { ior }))
+    }
+
+    /// The two sides' materials; each must be one-sided.
+    pub fn two_sided(front: Material, back: Material) -> Result<Material, MaterialError> {
+        if front.is_two_sided() || back.is_two_sided() {
+            return Err(MaterialError::Parameter("twosided needs one-sided materials inside".into()));
+        }
+        Ok(Material::TwoSided(Box::new(TwoSided { front, back })))
+    }
+
+    /// `(1 - weight) a + weight b`, `weight` in [0, 1].
+    pub fn blend(weight: f64, a: Material, b: Material) -> Result<Material, MaterialError> {
+        check_fraction("blend weight", weight)?;
+        Ok(Material::Blend(Box::new(Blend { weight, a, b })))
+    }
+
+    /// `inner` seen with opacity `opacity` in [0, 1].
+    pub fn mask(opacity: f64, inner: Material) -> Result<Material, MaterialError> {
+        check_fraction("opacity", opacity)?;
+        Ok(Material::Mask(Box::new(Mask { opacity, inner })))
     }
 
     /// The BRDF value `f_r(w_o, w_i)` (1/sr); zero for delta lobes.
@@ -121,7 +191,13 @@ impl Material {
             Material::Lambertian(m) => m.eval(wo, wi),
             Material::Phong(m) => m.eval(wo, wi),
             Material::Ward(m) => m.eval(wo, wi),
-            Material::Mirror(_) | Material::Dielectric(_) => Rgb::BLACK,
+            Material::Conductor(m) => m.eval(wo, wi),
+            Material::RoughDielectric(m) => m.eval(wo, wi),
+            Material::Plastic(m) => m.eval(wo, wi),
+            Material::TwoSided(m) => m.eval(wo, wi),
+            Material::Blend(m) => m.eval(wo, wi),
+            Material::Mask(m) => m.eval(wo, wi),
+            Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => Rgb::BLACK,
         }
     }
 
@@ -132,7 +208,13 @@ impl Material {
             Material::Lambertian(m) => m.pdf(wo, wi),
             Material::Phong(m) => m.pdf(wo, wi),
             Material::Ward(m) => m.pdf(wo, wi),
-            Material::Mirror(_) | Material::Dielectric(_) => 0.0,
+            Material::Conductor(m) => m.pdf(wo, wi),
+            Material::RoughDielectric(m) => m.pdf(wo, wi),
+            Material::Plastic(m) => m.pdf(wo, wi),
+            Material::TwoSided(m) => m.pdf(wo, wi),
+            Material::Blend(m) => m.pdf(wo, wi),
+            Material::Mask(m) => m.pdf(wo, wi),
+            Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => 0.0,
         }
     }
 
@@ -144,31 +226,84 @@ impl Material {
             Material::Dielectric(m) => m.sample(wo, u[0]),
             Material::Phong(m) => m.sample(wo, u),
             Material::Ward(m) => m.sample(wo, u),
+            Material::Conductor(m) => m.sample(wo, [u[1], u[2]]),
+            Material::RoughDielectric(m) => m.sample(wo, u),
+            Material::ThinDielectric(m) => m.sample(wo, u[0]),
+            Material::Plastic(m) => m.sample(wo, u),
+            Material::TwoSided(m) => m.sample(wo, u),
+            Material::Blend(m) => m.sample(wo, u),
+            Material::Mask(m) => m.sample(wo, u),
         }
     }
 
     /// True when every lobe is a Dirac delta (light sampling is useless).
     pub fn is_delta(&self) -> bool {
-        matches!(self, Material::Mirror(_) | Material::Dielectric(_))
+        match self {
+            Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => true,
+            Material::Conductor(c) => c.roughness.is_none(),
+            Material::TwoSided(t) => t.front.is_delta() && t.back.is_delta(),
+            Material::Blend(b) => b.a.is_delta() && b.b.is_delta(),
+            Material::Mask(m) => m.inner.is_delta(),
+            _ => false,
+        }
     }
 
     /// True when light can arrive from and leave to the back side.
     pub fn is_two_sided(&self) -> bool {
-        matches!(self, Material::Dielectric(_))
+        match self {
+            Material::Dielectric(_)
+            | Material::RoughDielectric(_)
+            | Material::ThinDielectric(_)
+            | Material::TwoSided(_)
+            | Material::Mask(_) => true,
+            Material::Blend(b) => b.a.is_two_sided() || b.b.is_two_sided(),
+            _ => false,
+        }
     }
 
-    /// The seed's `rho_l + rho_h` decomposition. Diffuse lobes are weakly
-    /// directional; glossy lobes (Phong, Ward), mirrors and dielectrics are
-    /// strongly directional.
+    /// The seed's `rho_l + rho_h` decomposition at normal incidence.
+    /// Diffuse lobes (Lambertian, the plastics' substrate) are weakly
+    /// directional; glossy lobes (Phong, Ward, microfacets), mirrors,
+    /// dielectrics and a mask's pass-through are strongly directional.
     pub fn split(&self) -> DirectionalSplit {
         let (weak, strong) = match self {
             Material::Lambertian(m) => (m.reflectance, Rgb::BLACK),
             Material::Mirror(m) => (Rgb::BLACK, m.reflectance),
-            Material::Dielectric(_) => (Rgb::BLACK, Rgb::WHITE),
+            Material::Dielectric(_) | Material::RoughDielectric(_) | Material::ThinDielectric(_) => {
+                (Rgb::BLACK, Rgb::WHITE)
+            }
             Material::Phong(m) => (m.kd(), m.ks()),
             Material::Ward(m) => (m.rho_d(), m.rho_s()),
+            Material::Conductor(c) => (Rgb::BLACK, c.fresnel(1.0)),
+            Material::Plastic(p) => p.split(),
+            Material::TwoSided(t) => return t.front.split(),
+            Material::Blend(b) => {
+                let (a, c) = (b.a.split(), b.b.split());
+                let w = b.weight;
+                (a.weak * (1.0 - w) + c.weak * w, a.strong * (1.0 - w) + c.strong * w)
+            }
+            Material::Mask(m) => {
+                let s = m.inner.split();
+                (s.weak * m.opacity, s.strong * m.opacity + Rgb::splat(1.0 - m.opacity))
+            }
         };
         DirectionalSplit { weak, strong }
+    }
+}
+
+fn check_ior(ior: f64) -> Result<(), MaterialError> {
+    if ior > 0.0 && ior.is_finite() {
+        Ok(())
+    } else {
+        Err(MaterialError::Parameter(format!("index of refraction must be > 0, got {ior}")))
+    }
+}
+
+fn check_fraction(what: &str, x: f64) -> Result<(), MaterialError> {
+    if (0.0..=1.0).contains(&x) {
+        Ok(())
+    } else {
+        Err(MaterialError::Parameter(format!("{what} must be in [0, 1], got {x}")))
     }
 }
 

@@ -27,6 +27,65 @@ fn glossy_models() -> Vec<(&'static str, Material)> {
         ("ward iso 0.1", Material::Ward(Ward::new(c(0.3, 0.3, 0.3), c(0.7, 0.6, 0.5), 0.1, 0.1).unwrap())),
         ("ward iso 0.5", Material::Ward(Ward::new(c(0.0, 0.0, 0.0), c(1.0, 1.0, 1.0), 0.5, 0.5).unwrap())),
         ("ward aniso", Material::Ward(Ward::new(c(0.1, 0.2, 0.1), c(0.9, 0.8, 0.9), 0.05, 0.3).unwrap())),
+        ("roughconductor beckmann 0.3", rough_metal(Distribution::Beckmann, 0.3, 0.3)),
+        ("roughconductor ggx aniso", rough_metal(Distribution::Ggx, 0.05, 0.4)),
+        ("roughplastic beckmann 0.1", rough_plastic(Distribution::Beckmann, 0.1)),
+        ("roughplastic ggx 0.5", rough_plastic(Distribution::Ggx, 0.5)),
+        ("plastic", plastic(None)),
+        (
+            "blend",
+            Material::blend(
+                0.3,
+                rough_metal(Distribution::Ggx, 0.2, 0.2),
+                rough_plastic(Distribution::Ggx, 0.3),
+            )
+            .unwrap(),
+        ),
+        (
+            "twosided",
+            Material::two_sided(
+                rough_plastic(Distribution::Ggx, 0.3),
+                rough_metal(Distribution::Ggx, 0.1, 0.1),
+            )
+            .unwrap(),
+        ),
+    ]
+}
+
+fn microfacet(d: Distribution, ax: f64, ay: f64) -> Microfacet {
+    Microfacet::new(d, ax, ay).unwrap()
+}
+
+/// Gold-like complex index.
+fn rough_metal(d: Distribution, ax: f64, ay: f64) -> Material {
+    let (eta, k) = (Rgb::new(0.14, 0.38, 1.44), Rgb::new(3.98, 2.39, 1.60));
+    Material::conductor(eta, k, Rgb::WHITE, Some(microfacet(d, ax, ay))).unwrap()
+}
+
+fn plastic(roughness: Option<Microfacet>) -> Material {
+    Material::Plastic(Plastic::new(Rgb::new(0.7, 0.4, 0.1), Rgb::WHITE, 1.5, false, roughness).unwrap())
+}
+
+fn rough_plastic(d: Distribution, alpha: f64) -> Material {
+    plastic(Some(microfacet(d, alpha, alpha)))
+}
+
+/// Models that transmit: their directions cover the whole sphere.
+fn transmissive_models() -> Vec<(&'static str, Material)> {
+    vec![
+        (
+            "roughdielectric beckmann 0.1",
+            Material::rough_dielectric(1.5, microfacet(Distribution::Beckmann, 0.1, 0.1)).unwrap(),
+        ),
+        (
+            "roughdielectric ggx 0.4",
+            Material::rough_dielectric(1.33, microfacet(Distribution::Ggx, 0.4, 0.4)).unwrap(),
+        ),
+        (
+            "roughdielectric ggx aniso",
+            Material::rough_dielectric(1.5, microfacet(Distribution::Ggx, 0.1, 0.5)).unwrap(),
+        ),
+        ("mask", Material::mask(0.6, rough_plastic(Distribution::Ggx, 0.3)).unwrap()),
     ]
 }
 
@@ -34,7 +93,8 @@ fn outgoing(cos_theta: f64) -> Vec3 {
     spherical(cos_theta, 0.7)
 }
 
-/// Directional albedo `integral f cos dw` by uniform hemisphere sampling:
+/// Directional albedo `integral f cos dw` by uniform hemisphere sampling
+/// (non-delta lobes only, so not for the smooth plastic):
 /// independent of each model's own sampler.
 fn albedo_uniform(m: &Material, wo: Vec3, n: usize, r: &mut Pcg64Mcg) -> Rgb {
     let sum = (0..n).fold(Rgb::BLACK, |acc, _| {
@@ -60,7 +120,15 @@ fn albedo_is_at_most_one_and_samplers_agree() {
             // Importance-sampled weights are bounded (<= ~1), so their mean
             // has a standard error below 1/sqrt(n) = 0.005; 4 sigma = 0.02.
             assert!(sampled.max_component() <= 1.0 + 0.02, "{name} cos {cos_o}: albedo {sampled:?}");
-            if name != "phong n=500" && name != "ward aniso" && name != "ward iso 0.1" {
+            let peaked = [
+                "phong n=500",
+                "ward aniso",
+                "ward iso 0.1",
+                "roughconductor ggx aniso",
+                "roughplastic beckmann 0.1",
+                "plastic",
+            ];
+            if !peaked.contains(&name) {
                 // Uniform sampling of a peaked lobe has a large variance; only
                 // compare on the broad ones (std error < 0.01 there).
                 let uniform = albedo_uniform(&m, wo, 200_000, &mut r);
@@ -102,12 +170,13 @@ fn brdfs_are_reciprocal() {
 #[test]
 fn sample_weights_equal_eval_over_pdf() {
     let mut r = rng(14);
-    for (name, m) in glossy_models() {
-        for _ in 0..2000 {
-            let wo = outgoing(r.random::<f64>().max(0.01));
-            let Some(s) = m.sample(wo, u3(&mut r)) else { continue };
+    for (name, m) in glossy_models().into_iter().chain(transmissive_models()) {
+        for k in 0..2000 {
+            let cos = r.random::<f64>().max(0.01);
+            let wo = outgoing(if m.is_two_sided() && k % 2 == 1 { -cos } else { cos });
+            let Some(s) = m.sample(wo, u3(&mut r)).filter(|s| !s.delta) else { continue };
             assert!((s.pdf - m.pdf(wo, s.wi)).abs() <= 1e-9 * s.pdf, "{name}");
-            let expected = m.eval(wo, s.wi) * (s.wi.z / s.pdf);
+            let expected = m.eval(wo, s.wi) * (s.wi.z.abs() / s.pdf);
             assert!((s.weight - expected).map(f64::abs).max_component() < 1e-9, "{name}");
         }
     }
@@ -134,53 +203,41 @@ fn cell_integral(m: &Material, wo: Vec3, c: (f64, f64), p: (f64, f64)) -> f64 {
 /// root normal approximation (good to ~1e-3 in p for dof >= 10).
 fn chi_square_p_value(chi2: f64, dof: f64) -> f64 {
     let z = ((chi2 / dof).cbrt() - (1.0 - 2.0 / (9.0 * dof))) / (2.0 / (9.0 * dof)).sqrt();
-    0.5 * erfc(z / 2f64.sqrt())
-}
-
-/// Complementary error function (Numerical Recipes `erfcc`, |error| < 1.2e-7).
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807
-                            + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
-    let r = t * poly.exp();
-    if x >= 0.0 { r } else { 2.0 - r }
+    0.5 * (1.0 - special::erf(z / 2f64.sqrt()))
 }
 
 /// Histogram of samples in a (cos theta, phi) grid against the integrated
 /// pdf; cells expecting fewer than 5 are pooled, as are rejected samples
 /// (expected: the pdf mass missing from the hemisphere).
 fn chi_square(m: &Material, wo: Vec3, r: &mut Pcg64Mcg) -> f64 {
-    const NC: usize = 16;
     const NP: usize = 32;
     const N: usize = 200_000;
-    let mut observed = vec![0.0; NC * NP + 1];
+    // Cells of 1/16 in cos(theta) over the hemisphere, or the sphere for
+    // models that transmit; delta samples are pooled with the rejected.
+    let (lo, nc) = if m.is_two_sided() { (-1.0, 32) } else { (0.0, 16) };
+    let cell = (1.0 - lo) / nc as f64;
+    let mut observed = vec![0.0; nc * NP + 1];
     for _ in 0..N {
-        match m.sample(wo, u3(r)) {
+        match m.sample(wo, u3(r)).filter(|s| !s.delta) {
             Some(s) => {
-                let ci = ((s.wi.z * NC as f64) as usize).min(NC - 1);
+                let ci = (((s.wi.z - lo) / cell) as usize).min(nc - 1);
                 let phi = s.wi.y.atan2(s.wi.x).rem_euclid(2.0 * PI);
                 let pi = ((phi / (2.0 * PI) * NP as f64) as usize).min(NP - 1);
                 observed[ci * NP + pi] += 1.0;
             }
-            None => observed[NC * NP] += 1.0,
+            None => observed[nc * NP] += 1.0,
         }
     }
-    let mut expected = vec![0.0; NC * NP + 1];
-    for ci in 0..NC {
+    let mut expected = vec![0.0; nc * NP + 1];
+    for ci in 0..nc {
         for pi in 0..NP {
-            let c = (ci as f64 / NC as f64, (ci + 1) as f64 / NC as f64);
+            let c = (lo + ci as f64 * cell, lo + (ci + 1) as f64 * cell);
             let p = (2.0 * PI * pi as f64 / NP as f64, 2.0 * PI * (pi + 1) as f64 / NP as f64);
             expected[ci * NP + pi] = N as f64 * cell_integral(m, wo, c, p);
         }
     }
     let mass: f64 = expected.iter().sum();
-    expected[NC * NP] = (N as f64 - mass).max(0.0);
+    expected[nc * NP] = (N as f64 - mass).max(0.0);
     let (mut chi2, mut cells, mut pool_o, mut pool_e) = (0.0, 0usize, 0.0, 0.0);
     for (o, e) in observed.iter().zip(&expected) {
         if *e < 5.0 {
@@ -200,13 +257,13 @@ fn chi_square(m: &Material, wo: Vec3, r: &mut Pcg64Mcg) -> f64 {
 #[test]
 fn samplers_match_their_pdf_chi_square() {
     let mut r = rng(15);
-    let models = glossy_models();
-    let incidences = [0.95, 0.5, 0.15];
+    let models: Vec<_> = glossy_models().into_iter().chain(transmissive_models()).collect();
+    let incidences = [0.95, 0.5, 0.15, -0.6];
     // Significance 1 % over all tests (Bonferroni), as in pbrt's and
     // Mitsuba's chi-square tests.
     let alpha = 0.01 / (models.len() * incidences.len()) as f64;
     for (name, m) in &models {
-        for cos_o in incidences {
+        for cos_o in incidences.into_iter().filter(|c| *c > 0.0 || m.is_two_sided()) {
             let p = chi_square(m, outgoing(cos_o), &mut r);
             assert!(p > alpha, "{name} at cos {cos_o}: chi-square p = {p:.2e}");
         }
@@ -216,19 +273,21 @@ fn samplers_match_their_pdf_chi_square() {
 #[test]
 fn pdfs_integrate_to_the_accepted_fraction() {
     let mut r = rng(16);
-    for (name, m) in glossy_models() {
+    for (name, m) in glossy_models().into_iter().chain(transmissive_models()) {
         let wo = outgoing(0.6);
-        let (nc, np) = (32, 64);
+        let (lo, nc, np) = if m.is_two_sided() { (-1.0, 64, 64) } else { (0.0, 32, 64) };
+        let cell = (1.0 - lo) / nc as f64;
         let mut total = 0.0;
         for ci in 0..nc {
             for pi in 0..np {
-                let c = (ci as f64 / nc as f64, (ci + 1) as f64 / nc as f64);
+                let c = (lo + ci as f64 * cell, lo + (ci + 1) as f64 * cell);
                 let p = (2.0 * PI * pi as f64 / np as f64, 2.0 * PI * (pi + 1) as f64 / np as f64);
                 total += cell_integral(&m, wo, c, p);
             }
         }
         let n = 100_000;
-        let accepted = (0..n).filter(|_| m.sample(wo, u3(&mut r)).is_some()).count() as f64 / n as f64;
+        let accepted =
+            (0..n).filter(|_| m.sample(wo, u3(&mut r)).is_some_and(|s| !s.delta)).count() as f64 / n as f64;
         // Binomial standard error < 0.5/sqrt(n) = 0.0016; quadrature error
         // of the peaked lobes ~1e-3.
         assert!(total <= 1.0 + 3e-3, "{name}: pdf integrates to {total}");
@@ -266,4 +325,97 @@ fn split_adds_up_and_rejects_energy_creation() {
     assert!(Phong::new(Rgb::splat(0.6), Rgb::splat(0.5), 10.0).is_err());
     assert!(Ward::new(Rgb::splat(0.2), Rgb::splat(0.2), 0.0, 0.1).is_err());
     assert!(Material::lambertian(Rgb::new(1.1, 0.0, 0.0)).is_err());
+}
+
+/// Energy of the microfacet interfaces: a white rough conductor (a
+/// perfect reflector) and a rough dielectric (reflection plus transmission
+/// with the radiance change undone) keep all energy except what Smith's
+/// single-scattering model loses to multiple bounces between microfacets:
+/// 1-7 % at alpha 0.1 (GGX's long tail sends more below the horizon,
+/// most at grazing incidence) and up to about a third at alpha 0.5 for
+/// GGX with the separable Smith term (0.688 at normal incidence by an
+/// independent quadrature; Heitz et al. 2016, "Multiple-scattering
+/// microfacet BSDFs with the Smith model", fig. 1, shows losses of this
+/// size). The bounds guard against gross loss; the metal's albedo is also
+/// checked against a quadrature independent of its sampler.
+#[test]
+fn microfacet_energy_loss_is_only_multiple_scattering() {
+    let mut r = rng(18);
+    let n = 40_000;
+    for d in [Distribution::Beckmann, Distribution::Ggx] {
+        for (alpha, least) in [(0.1, 0.9), (0.5, 0.6)] {
+            let white = Material::conductor(
+                Rgb::BLACK,
+                Rgb::splat(1e6),
+                Rgb::WHITE,
+                Some(microfacet(d, alpha, alpha)),
+            )
+            .unwrap();
+            let glass = RoughDielectric { ior: 1.5, roughness: microfacet(d, alpha, alpha) };
+            for cos_o in [1.0, 0.6, 0.3] {
+                let wo = outgoing(cos_o);
+                let metal = albedo_sampled(&white, wo, n, &mut r).r;
+                // The sampler's mean against a quadrature of f cos over
+                // half vectors (dw_i = 4 (wo.h) dh), independent of it.
+                let quadrature = half_vector_albedo(&white, wo);
+                assert!((metal - quadrature).abs() < 0.01, "{d:?} {alpha} {cos_o}: {metal} vs {quadrature}");
+                let flux = (0..n).fold(0.0, |acc, _| {
+                    let Some(s) = glass.sample(wo, u3(&mut r)) else { return acc };
+                    acc + s.weight.r * if s.wi.z < 0.0 { 2.25 } else { 1.0 }
+                }) / n as f64;
+                for (what, e) in [("metal", metal), ("glass", flux)] {
+                    assert!(e <= 1.0 + 0.01 && e >= least, "{d:?} alpha {alpha} cos {cos_o} {what}: {e}");
+                }
+            }
+        }
+    }
+}
+
+/// `integral f cos dw_i` of a reflection model by the midpoint rule over
+/// the half vector's (cos theta, phi), 800 x 800 cells.
+fn half_vector_albedo(m: &Material, wo: Vec3) -> f64 {
+    let n = 800;
+    let mut sum = 0.0;
+    for a in 0..n {
+        for b in 0..n {
+            let h = spherical((a as f64 + 0.5) / n as f64, 2.0 * PI * (b as f64 + 0.5) / n as f64);
+            let wi = 2.0 * wo.dot(h) * h - wo;
+            if wi.z > 0.0 && wo.dot(h) > 0.0 {
+                sum += m.eval(wo, wi).r * wi.z * 4.0 * wo.dot(h);
+            }
+        }
+    }
+    sum * 2.0 * PI / (n * n) as f64
+}
+
+#[test]
+fn thin_sheet_and_mask_split_light_as_stated() {
+    let mut r = rng(19);
+    let n = 20_000;
+    let sheet = Material::thin_dielectric(1.5).unwrap();
+    let wo = outgoing(0.5);
+    let reflected = (0..n).filter(|_| sheet.sample(wo, u3(&mut r)).unwrap().wi.z > 0.0).count();
+    let f = fresnel_dielectric(0.5, 1.5);
+    // Binomial: 4 sd < 0.015.
+    assert!((reflected as f64 / n as f64 - 2.0 * f / (1.0 + f)).abs() < 0.015);
+    let through = sheet.sample(wo, [0.99, 0.5, 0.5]).unwrap();
+    assert!(through.delta && (through.wi + wo).length() < 1e-15);
+    let mask = Material::mask(0.25, Material::lambertian(Rgb::splat(0.5)).unwrap()).unwrap();
+    let passed = (0..n).filter(|_| mask.sample(wo, u3(&mut r)).is_some_and(|s| s.wi == -wo)).count();
+    assert!((passed as f64 / n as f64 - 0.75).abs() < 0.015);
+    let split = mask.split();
+    assert!((split.weak.r - 0.125).abs() < 1e-12 && (split.strong.r - 0.75).abs() < 1e-12);
+}
+
+/// The plastics' split: the coat's share is its normal-incidence Fresnel
+/// reflectance, the substrate's never more than what enters.
+#[test]
+fn plastic_split_is_coat_fresnel_and_substrate() {
+    for m in [plastic(None), rough_plastic(Distribution::Ggx, 0.2)] {
+        let s = m.split();
+        assert!((s.strong.r - 0.04).abs() < 0.01, "{s:?}");
+        assert!(s.weak.r > 0.5 && s.weak.r + s.strong.r <= 1.0, "{s:?}");
+    }
+    let metal = rough_metal(Distribution::Ggx, 0.2, 0.2).split();
+    assert!(metal.weak.is_black() && metal.strong.r > 0.9 && metal.strong.b < 0.5, "{metal:?}");
 }

@@ -72,7 +72,7 @@ impl RenderScene {
         RenderScene {
             triangles,
             info,
-            materials: scene.materials().iter().map(|m| m.material).collect(),
+            materials: scene.materials().iter().map(|m| m.material.clone()).collect(),
             lights,
             camera: *scene.camera(),
             epsilon: 1e-5 * extent.max(1e-3),

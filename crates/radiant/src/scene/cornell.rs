@@ -261,7 +261,7 @@ mod tests {
         let original = cornell_box();
         let mitsuba = cornell_box_mitsuba();
         for name in ["white", "green", "red"] {
-            let find = |s: &Scene| s.materials().iter().find(|m| m.name == name).map(|m| m.material);
+            let find = |s: &Scene| s.materials().iter().find(|m| m.name == name).map(|m| m.material.clone());
             let (Some(Material::Lambertian(a)), Some(Material::Lambertian(b))) =
                 (find(&original), find(&mitsuba))
             else {

@@ -16,6 +16,7 @@ mod obj;
 mod obj_scene;
 mod surfaces;
 mod toml_lights;
+mod toml_materials;
 mod toml_scene;
 
 pub use builtin::{

@@ -81,7 +81,7 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<(Mesh, HashMap<String, MtlMate
 }
 
 /// A material of the MTL and its emitted radiance, if any.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(super) struct MtlMaterial {
     pub(super) material: Material,
     /// Emitted radiance `Ke` (W/(m² sr) per band).
@@ -107,7 +107,7 @@ fn assemble(
         let k = *index.entry(surface.name.as_str()).or_insert_with(|| {
             materials.push(NamedMaterial {
                 name: surface.name.clone(),
-                material: m.material,
+                material: m.material.clone(),
                 spectrum: None,
             });
             materials.len() - 1

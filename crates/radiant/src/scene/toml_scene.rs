@@ -10,8 +10,9 @@ use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
 use super::toml_lights::{EmitterDesc, build_emitter, emitter_desc};
+use super::toml_materials::{MaterialDesc, build_material, material_desc};
 use crate::geom::{Mesh, Vec3};
-use crate::material::{Material, Phong, Rgb, SampledSpectrum, Ward};
+use crate::material::{Rgb, SampledSpectrum};
 use crate::render::{Camera, FovAxis};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -48,33 +49,6 @@ fn default_fov_axis() -> String {
 pub(super) struct SpectrumDesc {
     wavelengths: Vec<f64>,
     values: Vec<f64>,
-}
-
-#[derive(Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialDesc {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reflectance: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ior: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    kd: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ks: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    exponent: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rho_d: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rho_s: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    alpha_x: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    alpha_y: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectrum: Option<SpectrumDesc>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -214,27 +188,6 @@ pub(super) fn need<T: Copy>(v: Option<T>, what: &str, kind: &str) -> Result<T, S
     v.ok_or_else(|| format!("type {kind:?} needs `{what}`"))
 }
 
-fn build_material(m: &MaterialDesc) -> Result<Material, String> {
-    let k = m.kind.as_str();
-    let result = match k {
-        "diffuse" => Material::lambertian(rgb(need(m.reflectance, "reflectance", k)?)),
-        "mirror" => Material::mirror(rgb(m.reflectance.unwrap_or([1.0; 3]))),
-        "dielectric" => Material::dielectric(need(m.ior, "ior", k)?),
-        "phong" => {
-            Phong::new(rgb(need(m.kd, "kd", k)?), rgb(need(m.ks, "ks", k)?), need(m.exponent, "exponent", k)?)
-                .map(Material::Phong)
-        }
-        "ward" => {
-            let ax = need(m.alpha_x, "alpha_x", k)?;
-            let ay = m.alpha_y.unwrap_or(ax);
-            Ward::new(rgb(need(m.rho_d, "rho_d", k)?), rgb(need(m.rho_s, "rho_s", k)?), ax, ay)
-                .map(Material::Ward)
-        }
-        _ => return Err(format!("unknown material type {k:?} (diffuse, mirror, dielectric, phong, ward)")),
-    };
-    result.map_err(|e| e.to_string())
-}
-
 /// Scale, then rotate (Rodrigues, about a unit axis through the origin),
 /// then translate.
 /// True when the shape's scale mirrors it, which turns its winding.
@@ -319,7 +272,7 @@ fn load_obj(path: &Path) -> Result<Vec<Part>, String> {
 /// material (faces without one take the shape's `material`).
 fn load_obj_mtl(path: &Path) -> Result<Vec<Part>, String> {
     let (mesh, library) = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
-    Ok(mesh_parts(&mesh, |name| library.get(name).copied()))
+    Ok(mesh_parts(&mesh, |name| library.get(name).cloned()))
 }
 
 fn mesh_parts(mesh: &Mesh, material: impl Fn(&str) -> Option<MtlMaterial>) -> Vec<Part> {
@@ -366,6 +319,7 @@ fn build_shapes(
                 Some(p) if !single => format!("{base}/{p}"),
                 _ => base.clone(),
             };
+            let emission = mtl.as_ref().and_then(|m| m.emission);
             let material = match mtl {
                 Some(m) => {
                     materials.push(NamedMaterial {
@@ -377,7 +331,7 @@ fn build_shapes(
                 }
                 None => shape_material(materials)?,
             };
-            if let Some(radiance) = mtl.and_then(|m| m.emission) {
+            if let Some(radiance) = emission {
                 let surface = mesh.surfaces().len() as u32;
                 emitters.push(Emitter::Area { surface, radiance, spectrum: None });
             }
@@ -404,31 +358,6 @@ fn spanned<T>(value: T) -> Spanned<T> {
 
 pub(super) fn spectrum_desc(s: &SampledSpectrum) -> SpectrumDesc {
     SpectrumDesc { wavelengths: s.wavelengths_nm().to_vec(), values: s.values().to_vec() }
-}
-
-fn material_desc(m: &NamedMaterial) -> MaterialDesc {
-    let spectrum = m.spectrum.as_ref().map(spectrum_desc);
-    let base = |kind: &str| MaterialDesc { kind: kind.into(), spectrum, ..Default::default() };
-    match m.material {
-        Material::Lambertian(l) => {
-            MaterialDesc { reflectance: Some(l.reflectance.to_array()), ..base("diffuse") }
-        }
-        Material::Mirror(l) => MaterialDesc { reflectance: Some(l.reflectance.to_array()), ..base("mirror") },
-        Material::Dielectric(d) => MaterialDesc { ior: Some(d.ior), ..base("dielectric") },
-        Material::Phong(p) => MaterialDesc {
-            kd: Some(p.kd().to_array()),
-            ks: Some(p.ks().to_array()),
-            exponent: Some(p.exponent()),
-            ..base("phong")
-        },
-        Material::Ward(w) => MaterialDesc {
-            rho_d: Some(w.rho_d().to_array()),
-            rho_s: Some(w.rho_s().to_array()),
-            alpha_x: Some(w.alpha().0),
-            alpha_y: Some(w.alpha().1),
-            ..base("ward")
-        },
-    }
 }
 
 /// The scene in this format: one `polygons` shape per surface (its patches,

@@ -200,3 +200,52 @@ rotate = [1, 0, 0, -90]
     assert!(err.to_string().contains("none.png"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Every microfacet and composite material survives a write and a read.
+#[test]
+fn microfacet_and_composite_materials_round_trip() {
+    let materials = r#"
+[materials.gold]
+type = "conductor"
+metal = "Au"
+distribution = "beckmann"
+alpha_x = 0.05
+alpha_y = 0.3
+
+[materials.frosted]
+type = "rough_dielectric"
+ior = 1.5
+alpha_x = 0.2
+
+[materials.pane]
+type = "thin_dielectric"
+ior = 1.33
+
+[materials.shiny]
+type = "plastic"
+diffuse = [0.2, 0.5, 0.7]
+alpha_x = 0.1
+nonlinear = true
+
+[materials.sheet]
+type = "twosided"
+front = { type = "plastic" }
+back = { type = "diffuse", reflectance = [0.1, 0.1, 0.1] }
+
+[materials.mix]
+type = "blend"
+weight = 0.3
+a = { type = "conductor", eta = [0.2, 0.4, 1.2], k = [3, 2.5, 2] }
+b = { type = "mask", opacity = 0.5, inner = { type = "diffuse", reflectance = [0.5, 0.5, 0.5] } }
+"#;
+    let text = EXAMPLE.replacen("[[shape]]", &format!("{materials}\n[[shape]]"), 1);
+    let scene = parse(&text).unwrap();
+    assert_eq!(scene.materials().len(), 8);
+    let back = parse(&write_scene(&scene)).unwrap();
+    for m in scene.materials() {
+        let other = back.materials().iter().find(|b| b.name == m.name).unwrap();
+        assert_eq!(m, other);
+    }
+    let bad = text.replace("metal = \"Au\"", "metal = \"Xx\"");
+    assert!(parse(&bad).unwrap_err().to_string().contains("Xx"));
+}

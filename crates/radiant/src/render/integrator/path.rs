@@ -142,7 +142,8 @@ impl PathTracer {
         let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
         let wi = v.info.frame.to_local(ls.wi);
         let f = v.material.eval(v.wo, wi);
-        if f.is_black() || wi.z <= 0.0 {
+        // Transmissive materials take light from below (wi.z < 0) too.
+        if f.is_black() || wi.z == 0.0 {
             return Rgb::BLACK;
         }
         let shadow = self.spawn(scene, v, ls.wi);
@@ -154,6 +155,6 @@ impl PathTracer {
             return Rgb::BLACK;
         }
         let weight = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, v.material.pdf(v.wo, wi)) };
-        f * ls.radiance * (wi.z * weight / ls.pdf)
+        f * ls.radiance * (wi.z.abs() * weight / ls.pdf)
     }
 }

@@ -3,6 +3,7 @@
 //! and errors with file:line.
 
 use super::*;
+use crate::material::{Distribution, Microfacet};
 use crate::scene::cornell_box_mitsuba;
 use std::path::PathBuf;
 
@@ -120,17 +121,34 @@ fn bsdfs_map_onto_radiant_materials() {
 <bsdf type="conductor" id="metal"><rgb name="eta" value="0.2 0.4 1.2"/><rgb name="k" value="3 2.5 2"/></bsdf>
 <bsdf type="dielectric" id="glass"><string name="int_ior" value="bk7"/><float name="ext_ior" value="1"/></bsdf>
 <bsdf type="twosided" id="two"><bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf></bsdf>
+<bsdf type="roughconductor" id="brushed"><string name="material" value="Au"/><string name="distribution" value="ggx"/>
+<float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/></bsdf>
+<bsdf type="blendbsdf" id="mix"><float name="weight" value="0.25"/><bsdf type="diffuse"/><bsdf type="thindielectric"/></bsdf>
+<bsdf type="mask" id="leaf"><float name="opacity" value="0.3"/><bsdf type="roughdielectric"/></bsdf>
 <shape type="rectangle"><ref id="metal"/></shape>"#;
     let s = parse(&scene_with(body)).unwrap();
-    let m = s.scene.materials();
-    let f0 = |n: f64, k: f64| ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
-    let Material::Mirror(mirror) = m[0].material else { panic!("{:?}", m[0]) };
-    assert!((mirror.reflectance.r - f0(0.2, 3.0)).abs() < 1e-12);
-    assert_eq!(m[1].material, Material::dielectric(1.5046).unwrap());
-    let Material::Ward(w) = m[2].material else { panic!("{:?}", m[2]) };
-    let plastic_f0 = ((1.49f64 / 1.00028 - 1.0) / (1.49 / 1.00028 + 1.0)).powi(2);
-    assert!((w.rho_s().g - plastic_f0).abs() < 1e-12 && w.alpha() == (0.2, 0.2));
-    assert!(s.warnings.iter().any(|w| w.contains("one-sided")), "{:?}", s.warnings);
+    let m: Vec<&Material> = s.scene.materials().iter().map(|m| &m.material).collect();
+    let Material::Conductor(metal) = m[0] else { panic!("{:?}", m[0]) };
+    assert_eq!(
+        (metal.eta, metal.k, metal.roughness),
+        (Rgb::new(0.2, 0.4, 1.2), Rgb::new(3.0, 2.5, 2.0), None)
+    );
+    assert_eq!(*m[1], Material::dielectric(1.5046).unwrap());
+    let Material::TwoSided(two) = m[2] else { panic!("{:?}", m[2]) };
+    let Material::Plastic(p) = &two.front else { panic!() };
+    let r = p.roughness().unwrap();
+    assert_eq!((r.distribution, r.alpha_x, p.ior()), (Distribution::Beckmann, 0.2, 1.49 / 1.00028));
+    assert_eq!(two.front, two.back);
+    let Material::Conductor(gold) = m[3] else { panic!() };
+    assert_eq!(gold.roughness, Some(Microfacet::new(Distribution::Ggx, 0.05, 0.3).unwrap()));
+    assert!(gold.eta.b > 1.0 && gold.k.r > 3.0, "{gold:?}");
+    let Material::Blend(mix) = m[4] else { panic!() };
+    assert_eq!((mix.weight, &mix.b), (0.25, &Material::thin_dielectric(1.5046 / 1.00028).unwrap()));
+    let Material::Mask(leaf) = m[5] else { panic!() };
+    assert!(leaf.opacity == 0.3 && matches!(leaf.inner, Material::RoughDielectric(_)));
+    let e =
+        parse(&scene_with(r#"<bsdf type="conductor" id="x"><string name="material" value="Xx"/></bsdf>"#));
+    assert!(e.unwrap_err().to_string().contains("Au"));
 }
 
 #[test]
