@@ -34,6 +34,7 @@ mod rgb;
 mod rough_dielectric;
 mod special;
 mod spectrum;
+mod texture;
 mod thin_dielectric;
 mod ward;
 
@@ -55,6 +56,7 @@ pub use plastic::Plastic;
 pub use rgb::Rgb;
 pub use rough_dielectric::RoughDielectric;
 pub use spectrum::{SampledSpectrum, SpectrumError};
+pub use texture::{Param, Texture, Textured, UvTransform};
 pub use thin_dielectric::ThinDielectric;
 pub use ward::Ward;
 
@@ -115,6 +117,9 @@ pub enum Material {
     TwoSided(Box<TwoSided>),
     Blend(Box<Blend>),
     Mask(Box<Mask>),
+    /// A material with textured parameters; resolved per point by
+    /// [`Material::at`], and seen with the textures' means otherwise.
+    Textured(Box<Textured>),
 }
 
 impl Material {
@@ -197,6 +202,7 @@ impl Material {
             Material::TwoSided(m) => m.eval(wo, wi),
             Material::Blend(m) => m.eval(wo, wi),
             Material::Mask(m) => m.eval(wo, wi),
+            Material::Textured(t) => t.base.eval(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => Rgb::BLACK,
         }
     }
@@ -214,6 +220,7 @@ impl Material {
             Material::TwoSided(m) => m.pdf(wo, wi),
             Material::Blend(m) => m.pdf(wo, wi),
             Material::Mask(m) => m.pdf(wo, wi),
+            Material::Textured(t) => t.base.pdf(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => 0.0,
         }
     }
@@ -233,6 +240,7 @@ impl Material {
             Material::TwoSided(m) => m.sample(wo, u),
             Material::Blend(m) => m.sample(wo, u),
             Material::Mask(m) => m.sample(wo, u),
+            Material::Textured(t) => t.base.sample(wo, u),
         }
     }
 
@@ -244,6 +252,7 @@ impl Material {
             Material::TwoSided(t) => t.front.is_delta() && t.back.is_delta(),
             Material::Blend(b) => b.a.is_delta() && b.b.is_delta(),
             Material::Mask(m) => m.inner.is_delta(),
+            Material::Textured(t) => t.base.is_delta(),
             _ => false,
         }
     }
@@ -257,6 +266,7 @@ impl Material {
             | Material::TwoSided(_)
             | Material::Mask(_) => true,
             Material::Blend(b) => b.a.is_two_sided() || b.b.is_two_sided(),
+            Material::Textured(t) => t.base.is_two_sided(),
             _ => false,
         }
     }
@@ -277,6 +287,7 @@ impl Material {
             Material::Conductor(c) => (Rgb::BLACK, c.fresnel(1.0)),
             Material::Plastic(p) => p.split(),
             Material::TwoSided(t) => return t.front.split(),
+            Material::Textured(t) => return t.base.split(),
             Material::Blend(b) => {
                 let (a, c) = (b.a.split(), b.b.split());
                 let w = b.weight;

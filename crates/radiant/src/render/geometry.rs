@@ -7,7 +7,22 @@ use super::light::LightSet;
 use crate::accel::Vec3f;
 use crate::geom::{SurfaceId, Vec3};
 use crate::material::{Frame, Material, Rgb};
-use crate::scene::{Emitter, Scene};
+use crate::scene::{Emitter, Scene, VertexAttributes};
+
+/// Triangle `j` of patch `k`'s fan (corners 0, j + 1, j + 2 of the patch).
+fn triangle_corners(a: &VertexAttributes, k: usize, j: usize, t: &[Vec3; 3]) -> Corners {
+    let ids = [0, j + 1, j + 2];
+    let normals = a.normals(k).map(|n| ids.map(|i| n[i]));
+    let uvs = a.uvs(k).map(|u| ids.map(|i| u[i]));
+    let dp_du = uvs.and_then(|u| {
+        let (du1, dv1, du2, dv2) =
+            (u[1][0] - u[0][0], u[1][1] - u[0][1], u[2][0] - u[0][0], u[2][1] - u[0][1]);
+        let det = du1 * dv2 - dv1 * du2;
+        let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+        (det.abs() > 1e-20).then(|| (dv2 * e1 - dv1 * e2) / det)
+    });
+    Corners { normals, uvs, dp_du }
+}
 
 /// A triangle's shading data.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,11 +43,23 @@ pub struct TriangleInfo {
     pub area: f64,
 }
 
+/// A triangle's interpolated shading data: corner normals and texture
+/// coordinates (from the scene's vertex attributes), and the surface's
+/// direction of increasing `u`, `dp/du` (for anisotropic materials).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Corners {
+    normals: Option<[Vec3; 3]>,
+    uvs: Option<[[f64; 2]; 3]>,
+    dp_du: Option<Vec3>,
+}
+
 /// Triangles, their data and the light sources of one [`Scene`].
 #[derive(Clone, Debug)]
 pub struct RenderScene {
     triangles: Vec<[Vec3f; 3]>,
     info: Vec<TriangleInfo>,
+    /// Per triangle; empty when the scene has no vertex attributes.
+    corners: Vec<Corners>,
     materials: Vec<Material>,
     lights: LightSet,
     camera: Camera,
@@ -51,8 +78,13 @@ impl RenderScene {
             }
         }
         let (mut triangles, mut info, mut corners) = (Vec::new(), Vec::new(), Vec::new());
+        let attributes = scene.vertex_attributes();
+        let mut shading = Vec::new();
         for (k, p) in scene.mesh().patches().iter().enumerate() {
-            for t in p.polygon.triangles() {
+            for (j, t) in p.polygon.triangles().enumerate() {
+                if !attributes.is_empty() {
+                    shading.push(triangle_corners(attributes, k, j, &t));
+                }
                 triangles.push(t.map(|v| v.as_vec3()));
                 corners.push(t);
                 info.push(TriangleInfo {
@@ -72,11 +104,34 @@ impl RenderScene {
         RenderScene {
             triangles,
             info,
+            corners: shading,
             materials: scene.materials().iter().map(|m| m.material.clone()).collect(),
             lights,
             camera: *scene.camera(),
             epsilon: 1e-5 * extent.max(1e-3),
         }
+    }
+
+    /// The shading frame (its normal the interpolated shading normal, its
+    /// first axis along `dp/du` where the triangle has texture
+    /// coordinates) and the texture coordinates at barycentric coordinates
+    /// `b` (`point = (1 - b0 - b1) p0 + b0 p1 + b1 p2`) of triangle `t`.
+    /// Without texture coordinates `uv` is `b`, as in Mitsuba 3.
+    pub fn shading(&self, t: u32, b: [f64; 2]) -> (Frame, [f64; 2]) {
+        let info = &self.info[t as usize];
+        let Some(c) = self.corners.get(t as usize) else { return (info.frame, b) };
+        let w = [1.0 - b[0] - b[1], b[0], b[1]];
+        let n = c.normals.map_or(info.normal, |n| {
+            (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]).try_normalize().unwrap_or(info.normal)
+        });
+        let uv = c.uvs.map_or(b, |u| [0, 1].map(|i| w[0] * u[0][i] + w[1] * u[1][i] + w[2] * u[2][i]));
+        let s = c.dp_du.and_then(|d| (d - n * n.dot(d)).try_normalize());
+        let frame = match s {
+            Some(s) => Frame { s, t: n.cross(s), n },
+            None if c.normals.is_none() => info.frame,
+            None => Frame::from_z(n),
+        };
+        (frame, uv)
     }
 
     /// The triangles to build a ray caster from (`Bvh::new(scene.triangles())`).

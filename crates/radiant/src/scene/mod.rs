@@ -7,6 +7,7 @@
 //! Loaders only build and check; they never solve (ARCHITECTURE.md, data
 //! flow). Every error from a file names the file and the line.
 
+mod attributes;
 mod builtin;
 mod cornell;
 mod gltf_scene;
@@ -19,6 +20,7 @@ mod toml_lights;
 mod toml_materials;
 mod toml_scene;
 
+pub use attributes::{FaceAttributes, VertexAttributes};
 pub use builtin::{
     BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry2, parallel_plates,
     perpendicular_plates,

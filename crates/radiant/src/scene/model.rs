@@ -7,6 +7,7 @@
 //! Measured spectra, where a scene has them, are kept beside the RGB values
 //! for spectral rendering later.
 
+use super::attributes::VertexAttributes;
 use crate::geom::{Mesh, MeshError, SurfaceId, Vec3};
 use crate::material::{Material, Rgb, SampledSpectrum};
 use crate::render::{Camera, EnvironmentMap};
@@ -66,6 +67,8 @@ pub enum SceneError {
     UnknownBuiltin(String),
     #[error("emitter {index}: {message}")]
     Emitter { index: usize, message: String },
+    #[error("{0}")]
+    Attributes(String),
 }
 
 /// Everything an integrator needs; see [`Scene::new`].
@@ -76,6 +79,7 @@ pub struct Scene {
     surface_materials: Vec<usize>,
     emitters: Vec<Emitter>,
     camera: Camera,
+    attributes: VertexAttributes,
 }
 
 impl Scene {
@@ -104,7 +108,14 @@ impl Scene {
         for (index, e) in emitters.iter().enumerate() {
             check_emitter(e, surfaces.len()).map_err(|message| SceneError::Emitter { index, message })?;
         }
-        Ok(Scene { mesh, materials, surface_materials, emitters, camera })
+        Ok(Scene {
+            mesh,
+            materials,
+            surface_materials,
+            emitters,
+            camera,
+            attributes: VertexAttributes::new(),
+        })
     }
 
     pub fn mesh(&self) -> &Mesh {
@@ -131,6 +142,21 @@ impl Scene {
 
     pub fn camera(&self) -> &Camera {
         &self.camera
+    }
+
+    /// The same scene with shading normals and texture coordinates at the
+    /// corners of its patches (checked against the mesh).
+    pub fn with_vertex_attributes(mut self, mut attributes: VertexAttributes) -> Result<Scene, SceneError> {
+        attributes.check(self.mesh.patches().len()).map_err(SceneError::Attributes)?;
+        attributes.pad_to(self.mesh.patches().len());
+        self.attributes = attributes;
+        Ok(self)
+    }
+
+    /// Shading normals and texture coordinates per patch corner (empty
+    /// when the loader had none).
+    pub fn vertex_attributes(&self) -> &VertexAttributes {
+        &self.attributes
     }
 
     /// True when something in the scene emits light.

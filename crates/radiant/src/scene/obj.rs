@@ -10,10 +10,13 @@
 //!
 //! [`parse_obj`] ignores materials; [`parse_obj_by_material`] gathers the
 //! faces by their `usemtl` material instead of their group (the MTL files
-//! themselves are read by the OBJ scene loader). Texture coordinates and
-//! normals are ignored; `l` (polyline) statements are skipped, since they
+//! themselves are read by the OBJ scene loader). The `_with_attributes`
+//! twins also return each face's normals (`vn`) and texture coordinates
+//! (`vt`, with `v` flipped to the top-left origin of Mitsuba and glTF) as
+//! [`VertexAttributes`]; `l` (polyline) statements are skipped, since they
 //! have no area.
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use super::surfaces::{FaceError, MeshBuilder, SurfaceMode};
 use crate::geom::{Mesh, Vec3};
 use std::fmt;
@@ -70,6 +73,14 @@ pub enum LoadErrorKind {
 /// surfaces as `mode` says. Faces of more than four vertices are split
 /// into triangle fans by [`Mesh::add_polygon`].
 pub fn load_obj(path: impl AsRef<Path>, mode: SurfaceMode) -> Result<Mesh, LoadError> {
+    load_obj_with_attributes(path, mode).map(|(mesh, _)| mesh)
+}
+
+/// [`load_obj`] and the faces' normals and texture coordinates.
+pub fn load_obj_with_attributes(
+    path: impl AsRef<Path>,
+    mode: SurfaceMode,
+) -> Result<(Mesh, VertexAttributes), LoadError> {
     let path = path.as_ref();
     let error = |line, kind| LoadError { path: path.to_owned(), line, kind };
     let bytes = std::fs::read(path).map_err(|e| error(None, LoadErrorKind::Read(e)))?;
@@ -78,17 +89,25 @@ pub fn load_obj(path: impl AsRef<Path>, mode: SurfaceMode) -> Result<Mesh, LoadE
         let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
         error(Some(line), LoadErrorKind::NotUtf8)
     })?;
-    parse_obj(&text, path, mode)
+    build(&text, path, mode, Key::Group)
 }
 
 /// Parses OBJ text; `path` only names the source in errors.
 pub fn parse_obj(text: &str, path: &Path, mode: SurfaceMode) -> Result<Mesh, LoadError> {
-    build(text, path, mode, Key::Group)
+    build(text, path, mode, Key::Group).map(|(mesh, _)| mesh)
 }
 
 /// Parses OBJ text into one surface per `usemtl` material, named after it
 /// (faces before any `usemtl` are surfaces `face<k>`).
 pub fn parse_obj_by_material(text: &str, path: &Path) -> Result<Mesh, LoadError> {
+    parse_obj_by_material_with_attributes(text, path).map(|(mesh, _)| mesh)
+}
+
+/// [`parse_obj_by_material`] and the faces' normals and texture coordinates.
+pub fn parse_obj_by_material_with_attributes(
+    text: &str,
+    path: &Path,
+) -> Result<(Mesh, VertexAttributes), LoadError> {
     build(text, path, SurfaceMode::Groups, Key::Material)
 }
 
@@ -99,7 +118,12 @@ enum Key {
     Material,
 }
 
-fn build(text: &str, path: &Path, mode: SurfaceMode, key: Key) -> Result<Mesh, LoadError> {
+fn build(
+    text: &str,
+    path: &Path,
+    mode: SurfaceMode,
+    key: Key,
+) -> Result<(Mesh, VertexAttributes), LoadError> {
     let error = |line, kind| LoadError { path: path.to_owned(), line, kind };
     let statements = scan(text).map_err(|(line, kind)| error(Some(line), kind))?;
     let faces = tobj_faces(text).map_err(|(line, kind)| error(Some(line), kind))?;
@@ -108,18 +132,19 @@ fn build(text: &str, path: &Path, mode: SurfaceMode, key: Key) -> Result<Mesh, L
         return Err(error(None, kind));
     }
     let mut builder = MeshBuilder::new(mode);
-    for (statement, vertices) in statements.iter().zip(faces) {
+    for (statement, face) in statements.iter().zip(faces) {
         if let Statement::Face { line, group, material } = statement {
             let name = match key {
                 Key::Group => group,
                 Key::Material => material,
             };
-            builder.add_face(name.as_deref(), &vertices).map_err(|source| {
+            let data = FaceAttributes { normals: face.normals.as_deref(), uvs: face.uvs.as_deref() };
+            builder.add_face_with(name.as_deref(), &face.positions, data).map_err(|source| {
                 error(Some(*line), LoadErrorKind::Face { face: builder.faces(), source })
             })?;
         }
     }
-    builder.finish().map_err(|_| error(None, LoadErrorKind::Empty))
+    builder.finish_with_attributes().map_err(|_| error(None, LoadErrorKind::Empty))
 }
 
 /// A statement tobj turns into a face, in file order.
@@ -165,9 +190,17 @@ fn scan(text: &str) -> Result<Vec<Statement>, (usize, LoadErrorKind)> {
     Ok(statements)
 }
 
-/// Runs tobj over `text`: the vertex positions of every face and polyline in
+/// A face's (or polyline's) vertices and, where the file gives them for
+/// every vertex, their normals and texture coordinates.
+struct ObjFace {
+    positions: Vec<Vec3>,
+    normals: Option<Vec<Vec3>>,
+    uvs: Option<Vec<[f64; 2]>>,
+}
+
+/// Runs tobj over `text`: the vertices of every face and polyline in
 /// file order, or the offending line and what is wrong.
-fn tobj_faces(text: &str) -> Result<Vec<Vec<Vec3>>, (usize, LoadErrorKind)> {
+fn tobj_faces(text: &str) -> Result<Vec<ObjFace>, (usize, LoadErrorKind)> {
     let models = match run_tobj(text) {
         Ok(models) => models,
         Err(_) => return Err(locate_tobj_error(text)),
@@ -183,10 +216,21 @@ fn tobj_faces(text: &str) -> Result<Vec<Vec<Vec3>>, (usize, LoadErrorKind)> {
             let p = &mesh.positions[3 * i as usize..3 * i as usize + 3];
             Vec3::new(p[0], p[1], p[2])
         };
+        let normal = |i: u32| {
+            let n = &mesh.normals[3 * i as usize..3 * i as usize + 3];
+            Vec3::new(n[0], n[1], n[2])
+        };
+        let uv = |i: u32| [mesh.texcoords[2 * i as usize], 1.0 - mesh.texcoords[2 * i as usize + 1]];
         let mut start = 0;
         for arity in arities {
             let end = start + arity as usize;
-            faces.push(mesh.indices[start..end].iter().map(|&i| position(i)).collect());
+            let range = start..end;
+            let positions = mesh.indices[range.clone()].iter().map(|&i| position(i)).collect();
+            let normals = (mesh.normal_indices.len() >= end)
+                .then(|| mesh.normal_indices[range.clone()].iter().map(|&i| normal(i)).collect());
+            let uvs = (mesh.texcoord_indices.len() >= end)
+                .then(|| mesh.texcoord_indices[range].iter().map(|&i| uv(i)).collect());
+            faces.push(ObjFace { positions, normals, uvs });
             start = end;
         }
     }

@@ -13,8 +13,9 @@
 //! Lambertian. Errors name the file and the line (the `mtllib` or `usemtl`
 //! statement of the OBJ; the material's statement in the MTL).
 
+use super::attributes::VertexAttributes;
 use super::model::{Emitter, NamedMaterial, Scene, SceneError};
-use super::obj::{LoadError, parse_obj_by_material};
+use super::obj::{LoadError, parse_obj_by_material_with_attributes};
 use crate::geom::{Mesh, Vec3};
 use crate::material::{Material, Rgb};
 use crate::render::{Camera, FovAxis};
@@ -49,21 +50,21 @@ fn at(path: &Path, line: usize, message: impl Into<String>) -> ObjSceneError {
 /// `camera` None frames the scene's bounds from +z ([`frame_bounds`]).
 pub fn load_obj_scene(path: impl AsRef<Path>, camera: Option<Camera>) -> Result<Scene, ObjSceneError> {
     let path = path.as_ref();
-    let (mesh, library) = load_obj_mtl(path)?;
+    let (mesh, library, attributes) = load_obj_mtl(path)?;
     let camera = match camera {
         Some(c) => c,
         None => frame_bounds(&mesh, DEFAULT_SIZE, DEFAULT_SIZE)
             .ok_or_else(|| at(path, 1, "cannot frame a default camera on this geometry"))?,
     };
-    assemble(mesh, &library, camera)
+    Ok(assemble(mesh, &library, camera)?.with_vertex_attributes(attributes)?)
 }
 
 /// The OBJ's surfaces (one per `usemtl` material, named after it) and its
 /// MTL materials by name, every `usemtl` checked against them.
-pub(super) fn load_obj_mtl(path: &Path) -> Result<(Mesh, HashMap<String, MtlMaterial>), ObjSceneError> {
+pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjWithMaterials, ObjSceneError> {
     let text =
         std::fs::read_to_string(path).map_err(|e| at(path, 1, format!("cannot read the file: {e}")))?;
-    let mesh = parse_obj_by_material(&text, path)?;
+    let (mesh, attributes) = parse_obj_by_material_with_attributes(&text, path)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut library = HashMap::new();
     for (line, file) in statements(&text, "mtllib") {
@@ -77,8 +78,11 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<(Mesh, HashMap<String, MtlMate
             return Err(at(path, line, format!("usemtl {name}: no such material in the mtllib files")));
         }
     }
-    Ok((mesh, library))
+    Ok((mesh, library, attributes))
 }
+
+/// An OBJ's mesh, its MTL materials by name and its vertex attributes.
+pub(super) type ObjWithMaterials = (Mesh, HashMap<String, MtlMaterial>, VertexAttributes);
 
 /// A material of the MTL and its emitted radiance, if any.
 #[derive(Clone, Debug)]

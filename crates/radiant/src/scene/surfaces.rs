@@ -8,6 +8,7 @@
 //! built-in geometries feed faces in order through one [`MeshBuilder`], so
 //! both follow the same rule.
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use crate::geom::{Mesh, MeshError, SurfaceId, Vec3};
 use std::collections::HashMap;
 use thiserror::Error;
@@ -48,12 +49,19 @@ pub struct MeshBuilder {
     mesh: Mesh,
     by_name: HashMap<String, (SurfaceId, Origin)>,
     faces: usize,
+    attributes: VertexAttributes,
 }
 
 impl MeshBuilder {
     /// An empty builder.
     pub fn new(mode: SurfaceMode) -> MeshBuilder {
-        MeshBuilder { mode, mesh: Mesh::new(), by_name: HashMap::new(), faces: 0 }
+        MeshBuilder {
+            mode,
+            mesh: Mesh::new(),
+            by_name: HashMap::new(),
+            faces: 0,
+            attributes: VertexAttributes::new(),
+        }
     }
 
     /// The number of faces added so far (the next face is `face<faces + 1>`).
@@ -64,13 +72,28 @@ impl MeshBuilder {
     /// Adds the next face: a convex planar polygon, counter-clockwise seen
     /// from the front, in `group` (`None`: outside any group).
     pub fn add_face(&mut self, group: Option<&str>, vertices: &[Vec3]) -> Result<(), FaceError> {
+        self.add_face_with(group, vertices, FaceAttributes::default())
+    }
+
+    /// [`MeshBuilder::add_face`] with the face's per-vertex normals and
+    /// texture coordinates, given to the patches it becomes.
+    pub fn add_face_with(
+        &mut self,
+        group: Option<&str>,
+        vertices: &[Vec3],
+        data: FaceAttributes,
+    ) -> Result<(), FaceError> {
         self.faces += 1;
         let (name, origin) = match (self.mode, group) {
             (SurfaceMode::Groups, Some(g)) => (g.to_owned(), Origin::Group),
             _ => (format!("face{}", self.faces), Origin::Face),
         };
         let surface = self.surface(name, origin)?;
+        let first = self.mesh.patches().len();
         self.mesh.add_polygon(surface, vertices)?;
+        if data.normals.is_some() || data.uvs.is_some() {
+            self.attributes.add_face(first, &self.mesh.patches()[first..], vertices, data);
+        }
         Ok(())
     }
 
@@ -88,8 +111,14 @@ impl MeshBuilder {
 
     /// The mesh; an error if no face was added.
     pub fn finish(self) -> Result<Mesh, MeshError> {
+        self.finish_with_attributes().map(|(mesh, _)| mesh)
+    }
+
+    /// The mesh and the vertex attributes of its patches.
+    pub fn finish_with_attributes(mut self) -> Result<(Mesh, VertexAttributes), MeshError> {
         self.mesh.validate()?;
-        Ok(self.mesh)
+        self.attributes.pad_to(self.mesh.patches().len());
+        Ok((self.mesh, self.attributes))
     }
 }
 

@@ -203,6 +203,9 @@ fn desc(m: &Material) -> MaterialDesc {
         Material::Mask(m) => {
             MaterialDesc { opacity: Some(m.opacity), inner: boxed(&m.inner), ..base("mask") }
         }
+        // The format has no textures: a textured material is written with
+        // the textures' mean values.
+        Material::Textured(t) => desc(&t.base),
     }
 }
 

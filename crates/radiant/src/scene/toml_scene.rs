@@ -271,7 +271,7 @@ fn load_obj(path: &Path) -> Result<Vec<Part>, String> {
 /// The surfaces of an OBJ file by `usemtl` material, each with its MTL
 /// material (faces without one take the shape's `material`).
 fn load_obj_mtl(path: &Path) -> Result<Vec<Part>, String> {
-    let (mesh, library) = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
+    let (mesh, library, _) = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
     Ok(mesh_parts(&mesh, |name| library.get(name).cloned()))
 }
 

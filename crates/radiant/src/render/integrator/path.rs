@@ -14,11 +14,12 @@
 //! Depth counts path segments as Mitsuba's `max_depth` does: 1 sees emitters
 //! only, 2 adds direct illumination.
 
-use crate::accel::{Ray, RayCaster};
+use crate::accel::{Hit, Ray, RayCaster};
 use crate::geom::Vec3;
-use crate::material::{Material, Rgb};
+use crate::material::{Frame, Material, Rgb};
 use crate::render::geometry::{RenderScene, TriangleInfo};
 use crate::render::sampler::Sampler;
+use std::borrow::Cow;
 
 /// Path tracer settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,7 +46,10 @@ fn power_heuristic(a: f64, b: f64) -> f64 {
 struct Vertex<'a> {
     p: Vec3,
     info: &'a TriangleInfo,
-    material: &'a Material,
+    /// The material at the point (its textures looked up).
+    material: Cow<'a, Material>,
+    /// The shading frame (interpolated normal, tangent along dp/du).
+    frame: Frame,
     /// Outgoing direction (toward the previous vertex), local frame.
     wo: Vec3,
 }
@@ -69,7 +73,7 @@ impl PathTracer {
                 l += beta * self.escaped(scene, &ray, last_pdf);
                 break;
             };
-            let v = self.vertex(scene, &ray, hit.t, hit.triangle);
+            let v = self.vertex(scene, &ray, &hit);
             if v.wo.z > 0.0 && !v.info.emission.is_black() {
                 let weight = match last_pdf {
                     None => 1.0,
@@ -97,7 +101,7 @@ impl PathTracer {
                 }
                 beta = beta / q;
             }
-            let wi = v.info.frame.to_world(bs.wi);
+            let wi = v.frame.to_world(bs.wi);
             ray = self.spawn(scene, &v, wi);
         }
         l
@@ -115,11 +119,12 @@ impl PathTracer {
         }
     }
 
-    fn vertex<'a>(&self, scene: &'a RenderScene, ray: &Ray, t: f32, triangle: u32) -> Vertex<'a> {
-        let info = scene.triangle(triangle);
-        let p = ray.origin.as_dvec3() + t as f64 * ray.direction.as_dvec3();
-        let wo = info.frame.to_local(-ray.direction.as_dvec3().normalize());
-        Vertex { p, info, material: &scene.materials()[info.material as usize], wo }
+    fn vertex<'a>(&self, scene: &'a RenderScene, ray: &Ray, hit: &Hit) -> Vertex<'a> {
+        let info = scene.triangle(hit.triangle);
+        let p = ray.origin.as_dvec3() + hit.t as f64 * ray.direction.as_dvec3();
+        let (frame, uv) = scene.shading(hit.triangle, [hit.u as f64, hit.v as f64]);
+        let wo = frame.to_local(-ray.direction.as_dvec3().normalize());
+        Vertex { p, info, material: scene.materials()[info.material as usize].at(uv), frame, wo }
     }
 
     /// A ray leaving `v` along world direction `wi`, its origin pushed off
@@ -140,7 +145,7 @@ impl PathTracer {
         s: &mut Sampler,
     ) -> Rgb {
         let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
-        let wi = v.info.frame.to_local(ls.wi);
+        let wi = v.frame.to_local(ls.wi);
         let f = v.material.eval(v.wo, wi);
         // Transmissive materials take light from below (wi.z < 0) too.
         if f.is_black() || wi.z == 0.0 {
