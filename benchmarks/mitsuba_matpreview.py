@@ -21,10 +21,13 @@ Steps, for each BSDF scene named on the command line (default: the table's):
   3. radiant: `radiant render` renders the flattened scene;
   4. compare: both images are box-downsampled by --down (8), and per
      pixel the relative difference |r - m| / m of the mean of the three
-     bands is taken; the table gives its median and 95th percentile.
+     bands is taken; the table gives its median and 95th percentile;
+  noise (optional step): Mitsuba renders the flattened scene again with
+     another seed, and compare also gives Mitsuba against itself: the
+     noise floor of the two statistics at this sample count.
 
 Usage: mitsuba_matpreview.py --data MITSUBA_DATA --out DIR [--scale 2]
-       [--spp 256] [--radiant target/release/radiant] [--steps flatten,mitsuba,radiant,compare]
+       [--spp 256] [--radiant target/release/radiant] [--steps flatten,mitsuba,noise,radiant,compare]
        [bsdf_diffuse_plain ...]
 --scale S renders at (960 / S) x (720 / S) and downsamples by --down / S,
 so the compared pixels are the same at every scale.
@@ -176,6 +179,13 @@ def render_mitsuba(args, name, mi):
         mi.Bitmap(image).write(os.path.join(out, "mitsuba_original.exr"))
 
 
+def render_noise(args, name, mi):
+    out = os.path.join(args.out, name)
+    scene = mi.load_file(os.path.join(out, "scene.xml"))
+    image = mi.render(scene, spp=args.spp, seed=2)
+    mi.Bitmap(image).write(os.path.join(out, "mitsuba_seed2.exr"))
+
+
 def render_radiant(args, name):
     out = os.path.join(args.out, name)
     start = time.time()
@@ -199,13 +209,13 @@ def downsample(image, k):
     return image[:h, :w].reshape(h // k, k, w // k, k, -1).mean(axis=(1, 3))
 
 
-def compare(args, name, mi, reference="mitsuba.exr"):
+def compare(args, name, mi, reference="mitsuba.exr", candidate="radiant.exr"):
     import numpy as np
 
     out = os.path.join(args.out, name)
     k = args.down // args.scale
     m = downsample(read_exr(os.path.join(out, reference), mi), k).mean(axis=2)
-    r = downsample(read_exr(os.path.join(out, "radiant.exr"), mi), k).mean(axis=2)
+    r = downsample(read_exr(os.path.join(out, candidate), mi), k).mean(axis=2)
     rel = np.abs(r - m) / np.maximum(m, 1e-6)
     return {
         "median": float(np.median(rel)),
@@ -228,23 +238,29 @@ def main():
             flatten(args, name, mi)
         if "mitsuba" in steps:
             render_mitsuba(args, name, mi)
+        if "noise" in steps:
+            render_noise(args, name, mi)
         if "radiant" in steps:
             render_radiant(args, name)
         if "compare" in steps:
             row = {"scene": name, **compare(args, name, mi)}
             if args.check_original:
                 row["flattening"] = compare(args, name, mi, "mitsuba_original.exr")
+            if os.path.exists(os.path.join(args.out, name, "mitsuba_seed2.exr")):
+                row["noise"] = compare(args, name, mi, candidate="mitsuba_seed2.exr")
             rows.append(row)
             print(json.dumps(row), flush=True)
     if rows:
         label = dict((n, l) for l, n in SCENES)
-        print("\n| BSDF | scene | median | 95th percentile | mean ratio radiant / Mitsuba | pass |")
-        print("|---|---|---|---|---|---|")
+        print("\n| BSDF | scene | median | 95th percentile | mean ratio radiant / Mitsuba | Mitsuba vs Mitsuba (median / p95) | pass |")
+        print("|---|---|---|---|---|---|---|")
         for r in rows:
             ok = r["median"] < 0.02 and r["p95"] < 0.08
+            noise = r.get("noise")
+            floor = f"{100 * noise['median']:.2f} % / {100 * noise['p95']:.2f} %" if noise else "-"
             print(
                 f"| {label.get(r['scene'], r['scene'])} | {r['scene']} | {100 * r['median']:.2f} % | "
-                f"{100 * r['p95']:.2f} % | {r['mean_ratio']:.4f} | {'yes' if ok else 'no'} |"
+                f"{100 * r['p95']:.2f} % | {r['mean_ratio']:.4f} | {floor} | {'yes' if ok else 'no'} |"
             )
 
 

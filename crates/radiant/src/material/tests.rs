@@ -42,6 +42,21 @@ fn glossy_models() -> Vec<(&'static str, Material)> {
             .unwrap(),
         ),
         (
+            "textured roughplastic",
+            Material::textured(
+                rough_plastic(Distribution::Ggx, 0.2),
+                vec![(
+                    Param::DiffuseReflectance,
+                    Texture::Checkerboard {
+                        color0: Rgb::new(0.9, 0.1, 0.1),
+                        color1: Rgb::new(0.1, 0.1, 0.9),
+                        to_uv: UvTransform::default(),
+                    },
+                )],
+            )
+            .unwrap(),
+        ),
+        (
             "twosided",
             Material::two_sided(
                 rough_plastic(Distribution::Ggx, 0.3),

@@ -29,7 +29,9 @@ pub use cornell::{BUILTIN_SCENES, builtin_scene, cornell_box, cornell_box_mitsub
 pub use gltf_scene::{GltfError, GltfScene, LUMENS_PER_WATT, load_gltf};
 pub use mitsuba::{MitsubaError, MitsubaScene, load_mitsuba, parse_mitsuba};
 pub use model::{DEFAULT_LIGHT_RADIANCE, Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
-pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
+pub use obj::{
+    LoadError, LoadErrorKind, load_obj, load_obj_with_attributes, parse_obj, parse_obj_by_material,
+};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
 pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};

@@ -74,12 +74,18 @@ impl PathTracer {
                 break;
             };
             let v = self.vertex(scene, &ray, &hit);
-            if v.wo.z > 0.0 && !v.info.emission.is_black() {
+            // Emitters radiate from their geometric front (shading normals
+            // change how they reflect, not where they emit).
+            let cos_emit = -v.info.normal.dot(ray.direction.as_dvec3().normalize());
+            if cos_emit > 0.0 && !v.info.emission.is_black() {
                 let weight = match last_pdf {
                     None => 1.0,
                     Some(pb) => {
                         let d = v.p.distance(last_p);
-                        power_heuristic(pb, scene.lights().pdf_triangle(hit.triangle, v.info.area, d, v.wo.z))
+                        power_heuristic(
+                            pb,
+                            scene.lights().pdf_triangle(hit.triangle, v.info.area, d, cos_emit),
+                        )
                     }
                 };
                 l += beta * v.info.emission * weight;

@@ -13,13 +13,16 @@
 //! | `blendbsdf` | `weight` (0.5) between the first and the second nested BSDF |
 //! | `mask` | `opacity` (0.5) over the nested BSDF |
 //!
-//! Textured parameters (`<texture>` or `<ref>` to one) are read by
-//! [`super::textures`]. `sample_visible` is accepted and always true.
+//! Textured parameters (`<texture>` or `<ref>` to one, see
+//! [`super::textures`]): `diffuse.reflectance`,
+//! `plastic.diffuse_reflectance`, `conductor.specular_reflectance`,
+//! `blendbsdf.weight`, `mask.opacity`; a texture elsewhere is an error
+//! naming its line. `sample_visible` is accepted and always true.
 
 use super::MitsubaError;
 use super::reader::Reader;
 use crate::material::{
-    Distribution, Material, Microfacet, Plastic, Rgb, conductor_ior, conductor_names, dielectric_ior,
+    Distribution, Material, Microfacet, Param, Plastic, Rgb, conductor_ior, conductor_names, dielectric_ior,
 };
 use roxmltree::Node;
 
@@ -35,11 +38,24 @@ impl Reader<'_> {
             let inner = node.children().filter(|c| c.is_element() && c.tag_name().name() == "bsdf");
             inner.map(|c| self.bsdf(c, w)).collect()
         };
+        let mut tex = Vec::new();
         let material = match kind.as_str() {
-            "diffuse" => Material::lambertian(self.color(node, "reflectance")?.unwrap_or(Rgb::splat(0.5))),
+            "diffuse" => Material::lambertian(self.color_param(
+                node,
+                "reflectance",
+                Param::Reflectance,
+                Rgb::splat(0.5),
+                &mut tex,
+            )?),
             "conductor" | "roughconductor" => {
                 let (eta, k) = self.conductor_index(node)?;
-                let specular = self.color(node, "specular_reflectance")?.unwrap_or(Rgb::WHITE);
+                let specular = self.color_param(
+                    node,
+                    "specular_reflectance",
+                    Param::SpecularReflectance,
+                    Rgb::WHITE,
+                    &mut tex,
+                )?;
                 let rough = if kind == "roughconductor" { Some(self.roughness(node, true)?) } else { None };
                 Material::conductor(eta, k, specular, rough)
             }
@@ -51,7 +67,13 @@ impl Reader<'_> {
             "plastic" | "roughplastic" => {
                 let rough = if kind == "roughplastic" { Some(self.roughness(node, false)?) } else { None };
                 Plastic::new(
-                    self.color(node, "diffuse_reflectance")?.unwrap_or(Rgb::splat(0.5)),
+                    self.color_param(
+                        node,
+                        "diffuse_reflectance",
+                        Param::DiffuseReflectance,
+                        Rgb::splat(0.5),
+                        &mut tex,
+                    )?,
                     self.color(node, "specular_reflectance")?.unwrap_or(Rgb::WHITE),
                     self.relative_ior(node, 1.49)?,
                     self.boolean(node, "nonlinear")?,
@@ -65,11 +87,18 @@ impl Reader<'_> {
                 _ => return Err(self.error(node, "twosided needs one or two nested <bsdf>")),
             },
             "blendbsdf" => match &nested(warnings)?[..] {
-                [a, b] => Material::blend(self.float(node, "weight")?.unwrap_or(0.5), a.clone(), b.clone()),
+                [a, b] => Material::blend(
+                    self.float_param(node, "weight", Param::Weight, 0.5, &mut tex)?,
+                    a.clone(),
+                    b.clone(),
+                ),
                 _ => return Err(self.error(node, "blendbsdf needs two nested <bsdf>")),
             },
             "mask" => match &nested(warnings)?[..] {
-                [inner] => Material::mask(self.float(node, "opacity")?.unwrap_or(0.5), inner.clone()),
+                [inner] => Material::mask(
+                    self.float_param(node, "opacity", Param::Opacity, 0.5, &mut tex)?,
+                    inner.clone(),
+                ),
                 _ => return Err(self.error(node, "mask needs one nested <bsdf>")),
             },
             other => {
@@ -78,7 +107,9 @@ impl Reader<'_> {
                 );
             }
         };
-        material.map_err(|e| self.error(node, format!("bsdf {kind:?}: {e}")))
+        material
+            .and_then(|m| Material::textured(m, tex))
+            .map_err(|e| self.error(node, format!("bsdf {kind:?}: {e}")))
     }
 
     /// `(eta, k)` from the properties or the named `material`.

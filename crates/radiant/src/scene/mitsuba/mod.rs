@@ -20,7 +20,9 @@ mod bsdf;
 mod emitters;
 mod reader;
 mod shapes;
+mod textures;
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use crate::geom::{Mesh, Vec3};
@@ -50,7 +52,7 @@ pub struct MitsubaScene {
 }
 
 /// Top-level elements this importer knows.
-const TOP_LEVEL: &str = "default, integrator, sensor, bsdf, shape, emitter";
+const TOP_LEVEL: &str = "default, integrator, sensor, bsdf, texture, shape, emitter";
 
 /// Loads a Mitsuba 3 scene file; mesh files are found relative to it.
 pub fn load_mitsuba(path: &Path) -> Result<MitsubaScene, MitsubaError> {
@@ -88,6 +90,8 @@ struct Builder<'r, 'a> {
     assign: Vec<usize>,
     emitters: Vec<Emitter>,
     warnings: Vec<String>,
+    /// Shading normals and texture coordinates of the shapes' patches.
+    attributes: VertexAttributes,
 }
 
 impl<'r, 'a> Builder<'r, 'a> {
@@ -100,6 +104,7 @@ impl<'r, 'a> Builder<'r, 'a> {
             assign: Vec::new(),
             emitters: Vec::new(),
             warnings: Vec::new(),
+            attributes: VertexAttributes::new(),
         }
     }
 
@@ -111,7 +116,8 @@ impl<'r, 'a> Builder<'r, 'a> {
         let (mut sensor, mut max_depth) = (None, None);
         for node in root.children().filter(Node::is_element) {
             match node.tag_name().name() {
-                "default" => {}
+                // Textures are read where a BSDF refers to them.
+                "default" | "texture" => {}
                 "integrator" => max_depth = self.integrator(node)?,
                 "sensor" if sensor.is_some() => self.warn(node, "only the first sensor is used"),
                 "sensor" => sensor = Some(node),
@@ -132,6 +138,7 @@ impl<'r, 'a> Builder<'r, 'a> {
         let sensor = sensor.ok_or_else(|| self.r.error(root, "the scene has no <sensor>"))?;
         let (camera, filter, spp) = self.sensor(sensor)?;
         let scene = Scene::new(self.mesh, self.materials, self.assign, self.emitters, camera)
+            .and_then(|s| s.with_vertex_attributes(self.attributes))
             .map_err(|e| self.r.error(root, e.to_string()))?;
         Ok(MitsubaScene { scene, filter, max_depth, spp, warnings: self.warnings })
     }
@@ -254,12 +261,27 @@ impl<'r, 'a> Builder<'r, 'a> {
         let reverse = r.boolean(node, "flip_normals")? != (shape.analytic && m.determinant() < 0.0);
         let surface = self.mesh.add_surface(name);
         self.assign.push(material);
-        for mut p in shape.polygons {
+        // Normals transform by the inverse transpose; `flip_normals` turns
+        // them (the analytic shapes' orientation follows them already).
+        let to_normal = m.inverse().transpose();
+        let sign = if r.boolean(node, "flip_normals")? { -1.0 } else { 1.0 };
+        for (k, mut p) in shape.polygons.into_iter().enumerate() {
             p.iter_mut().for_each(|v| *v = m.transform_point3(*v));
+            let mut normals: Option<Vec<Vec3>> = shape.normals.as_ref().map(|n| {
+                n[k].iter().map(|v| sign * to_normal.transform_vector3(*v).normalize_or_zero()).collect()
+            });
+            let mut uvs = shape.uvs.as_ref().map(|u| u[k].clone());
             if reverse {
                 p.reverse();
+                normals.iter_mut().for_each(|n| n.reverse());
+                uvs.iter_mut().for_each(|u| u.reverse());
             }
+            let first = self.mesh.patches().len();
             self.mesh.add_polygon(surface, &p).map_err(|e| r.error(node, e.to_string()))?;
+            let data = FaceAttributes { normals: normals.as_deref(), uvs: uvs.as_deref() };
+            if data.normals.is_some() || data.uvs.is_some() {
+                self.attributes.add_face(first, &self.mesh.patches()[first..], &p, data);
+            }
         }
         if let Some(e) = node.children().find(|c| c.tag_name().name() == "emitter") {
             let kind = r.need(e, "type")?;
