@@ -199,7 +199,7 @@ mod tests {
         assert_eq!(t.eval([0.07, 0.01]), Rgb::splat(0.4));
         assert_eq!(t.eval([0.07, 0.07]), Rgb::splat(0.2));
         assert_eq!(t.eval([-0.01, 0.01]), Rgb::splat(0.4));
-        assert!((t.mean().luminance() - 0.3).abs() < 1e-15);
+        assert!(t.mean().to_array().iter().all(|c| (c - 0.3).abs() < 1e-15), "{:?}", t.mean());
     }
 
     #[test]

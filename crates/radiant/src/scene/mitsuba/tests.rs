@@ -190,8 +190,12 @@ fn errors_name_the_plugin_the_file_and_the_line() {
     assert!(e.to_string().contains("envmap needs `filename`"), "{e}");
     let e = parse(&scene_with(r#"<shape type="cube"><ref id="nope"/></shape>"#)).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
-    let e = parse(&scene_with(r#"<texture type="bitmap"/>"#)).unwrap_err();
-    assert!(e.to_string().contains("<texture>"), "{e}");
+    let body = r#"<texture type="bitmap" id="t"/><bsdf type="diffuse" id="d"><ref name="reflectance" id="t"/></bsdf>"#;
+    let e = parse(&scene_with(body)).unwrap_err();
+    assert!(line_of(&e) == 5 && e.to_string().contains("needs `filename`"), "{e}");
+    let e = parse(&scene_with(r#"<texture type="noise" id="t"/><bsdf type="diffuse" id="d"><ref name="reflectance" id="t"/></bsdf>"#))
+        .unwrap_err();
+    assert!(e.to_string().contains("supported: bitmap, checkerboard"), "{e}");
     let e =
         parse(r#"<scene><sensor type="perspective"><float name="fov" value="$missing"/></sensor></scene>"#)
             .unwrap_err();

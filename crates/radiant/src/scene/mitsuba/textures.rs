@@ -201,14 +201,16 @@ mod tests {
         let s = scene(&bsdf(r#"<string name="filter_type" value="nearest"/>"#), &file).unwrap();
         let m = &s.scene.materials()[0].material;
         assert_eq!(reflectance(m, [0.25, 0.5]), Rgb::new(1.0, 0.0, 0.0));
-        assert!((reflectance(m, [0.75, 0.5]).b - srgb_decode(128.0 / 255.0)).abs() < 1e-12);
+        // 8-bit texels reach [0, 1] in f32 (the image crate), then decode.
+        let level = f64::from(128.0f32 / 255.0);
+        assert_eq!(reflectance(m, [0.75, 0.5]).b, srgb_decode(level));
         let raw = scene(
             &bsdf(r#"<boolean name="raw" value="true"/><string name="filter_type" value="nearest"/>"#),
             &file,
         )
         .unwrap();
         let b = reflectance(&raw.scene.materials()[0].material, [0.75, 0.5]).b;
-        assert!((b - 128.0 / 255.0).abs() < 1e-12, "{b}");
+        assert_eq!(b, level);
         // Bilinear, repeat: halfway between the texel centres the colours mix.
         let mixed = reflectance(m, [0.5, 0.5]);
         assert_eq!(mixed, m.at([0.5, 0.5]).split().weak);
