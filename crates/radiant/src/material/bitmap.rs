@@ -101,7 +101,7 @@ impl Bitmap {
             let image = crate::io::read_exr(path).map_err(|e| e.to_string())?;
             return Bitmap::new(image.width as usize, image.height as usize, image.pixels, name);
         }
-        let bytes = std::fs::read(path).map_err(|e| format!("{name}: cannot read the file: {e}"))?;
+        let bytes = crate::io::input::read(path).map_err(|e| format!("{name}: cannot read the file: {e}"))?;
         Bitmap::decode(&bytes, encoding, name)
     }
 

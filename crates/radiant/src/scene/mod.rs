@@ -16,6 +16,7 @@ mod model;
 mod obj;
 mod obj_scene;
 mod surfaces;
+pub(crate) mod toml_finite;
 mod toml_lights;
 mod toml_materials;
 mod toml_scene;

@@ -97,7 +97,7 @@ pub(super) fn build_emitter(
 /// and an axis-angle rotation (degrees) into the world.
 fn envmap(e: &EmitterDesc, dir: &Path) -> Result<Emitter, String> {
     let file = need(e.file.as_ref(), "file", "envmap")?;
-    let path = dir.join(file);
+    let path = crate::io::input::resolve(dir, Path::new(file)).map_err(|err| format!("{file}: {err}"))?;
     let path = std::fs::canonicalize(&path).map_err(|err| format!("{}: {err}", path.display()))?;
     let bitmap = Bitmap::read(&path, Encoding::ByFormat)?;
     let rotation = match e.rotate {

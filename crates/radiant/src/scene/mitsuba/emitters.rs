@@ -42,8 +42,8 @@ impl Reader<'_> {
     fn envmap(&self, node: Node) -> Result<Emitter, MitsubaError> {
         let name =
             self.string(node, "filename")?.ok_or_else(|| self.error(node, "envmap needs `filename`"))?;
-        let dir = self.file.parent().unwrap_or(Path::new("."));
-        let path = dir.join(&name);
+        let path = crate::io::input::reference(self.file, Path::new(&name))
+            .map_err(|e| self.error(node, format!("envmap {name:?}: {e}")))?;
         let bitmap =
             Bitmap::read(&path, Encoding::ByFormat).map_err(|e| self.error(node, format!("envmap: {e}")))?;
         let m = self.transform(node, "to_world")?;

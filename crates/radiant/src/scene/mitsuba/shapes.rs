@@ -132,11 +132,11 @@ impl Reader<'_> {
                 let name = self
                     .string(node, "filename")?
                     .ok_or_else(|| self.error(node, "obj shape needs `filename`"))?;
-                let (mesh, attributes) = crate::scene::load_obj_with_attributes(
-                    dir.join(&name),
-                    crate::scene::SurfaceMode::Groups,
-                )
-                .map_err(|e| self.error(node, format!("mesh file {e}")))?;
+                let path = crate::io::input::resolve(dir, std::path::Path::new(&name))
+                    .map_err(|e| self.error(node, format!("mesh file {name:?}: {e}")))?;
+                let (mesh, attributes) =
+                    crate::scene::load_obj_with_attributes(path, crate::scene::SurfaceMode::Groups)
+                        .map_err(|e| self.error(node, format!("mesh file {e}")))?;
                 Ok(obj_polygons(&mesh, &attributes))
             }
             other => {

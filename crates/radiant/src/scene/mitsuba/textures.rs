@@ -95,7 +95,8 @@ impl Reader<'_> {
                     .string(node, "filename")?
                     .ok_or_else(|| self.error(node, "bitmap texture needs `filename`"))?;
                 let encoding = if self.boolean(node, "raw")? { Encoding::Linear } else { Encoding::ByFormat };
-                let path = self.file.parent().unwrap_or(std::path::Path::new(".")).join(&file);
+                let path = crate::io::input::reference(self.file, std::path::Path::new(&file))
+                    .map_err(|e| self.error(node, format!("bitmap {file:?}: {e}")))?;
                 let bitmap =
                     Bitmap::read(&path, encoding).map_err(|e| self.error(node, format!("bitmap: {e}")))?;
                 let wrap_name = self.string(node, "wrap_mode")?.unwrap_or_else(|| "repeat".into());
