@@ -23,6 +23,7 @@ mod bench;
 mod camera;
 mod engines;
 mod failure;
+mod fit_brdf;
 mod heat;
 mod preflight;
 mod progress;
@@ -57,9 +58,13 @@ enum Command {
     /// Renders a scene (default: the built-in Cornell box) to EXR and PNG.
     #[command(after_help = render::EXAMPLES)]
     Render(Box<render::Args>),
+    /// Fits Ward's or Sandford-Robertson's BRDF to measured samples, point by
+    /// point and by lobe features.
+    #[command(after_help = fit_brdf::EXAMPLES)]
+    FitBrdf(Box<fit_brdf::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
-    Bench(bench::Args),
+    Bench(Box<bench::Args>),
 }
 
 /// Options every subcommand shares.
@@ -116,6 +121,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
         Command::Radiosity(a) => (&a.common, a.serve.serve.is_some(), a.scene.as_ref()),
         Command::Viewfactors(a) => (&a.common, false, None),
         Command::Heat(a) => (&a.common, false, None),
+        Command::FitBrdf(a) => (&a.common, false, None),
         Command::Bench(a) => (&a.common, false, None),
     };
     let scene_dir = || scene.and_then(|s| s.parent()).filter(|d| !d.as_os_str().is_empty());
@@ -132,7 +138,8 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Heat(args) => heat::run(*args),
         Command::Radiosity(args) => radiosity::run(*args),
         Command::Render(args) => render::run(*args),
-        Command::Bench(args) => bench::run(args),
+        Command::FitBrdf(args) => fit_brdf::run(*args),
+        Command::Bench(args) => bench::run(*args),
     }
 }
 

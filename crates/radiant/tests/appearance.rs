@@ -54,9 +54,9 @@ fn on_plane(camera: &Camera, x: f64, y: f64) -> Vec3 {
 /// quad against `expected` (a function of the point on the plane, or None
 /// where the pixel is not to be checked) averaged over an 8 x 8 grid of
 /// the pixel; returns how many pixels were checked.
-fn check_pixels(scene: &Scene, spp: u32, expected: impl Fn(&[Vec3]) -> Option<f64>) -> usize {
+fn check_pixels(scene: &Scene, spp: u32, mut expected: impl FnMut(&[Vec3]) -> Option<f64>) -> usize {
     let rs = RenderScene::new(scene);
-    let bvh = Bvh::new(rs.triangles()).unwrap();
+    let bvh = Bvh::new(rs.triangles());
     let options =
         RenderOptions { budget: Budget::Samples(spp), seed: 7, filter: Filter::Box, ..Default::default() };
     let out = render(&rs, &bvh, &options, &mut |_, _| Flow::Continue).unwrap();

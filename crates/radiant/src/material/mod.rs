@@ -32,6 +32,7 @@ mod phong;
 mod plastic;
 mod rgb;
 mod rough_dielectric;
+mod sandford_robertson;
 mod special;
 mod spectrum;
 mod texture;
@@ -55,10 +56,11 @@ pub use phong::Phong;
 pub use plastic::Plastic;
 pub use rgb::Rgb;
 pub use rough_dielectric::RoughDielectric;
+pub use sandford_robertson::{SandfordRobertson, grazing_mean};
 pub use spectrum::{SampledSpectrum, SpectrumError};
 pub use texture::{Param, Texture, Textured, UvTransform};
 pub use thin_dielectric::ThinDielectric;
-pub use ward::Ward;
+pub use ward::{Ward, WardNormalisation};
 
 use crate::geom::Vec3;
 use thiserror::Error;
@@ -89,6 +91,35 @@ pub struct BsdfSample {
     pub delta: bool,
 }
 
+impl BsdfSample {
+    /// A sample of a mixture of the cosine distribution and a glossy lobe
+    /// (Ward's, Sandford-Robertson's): with probability `p_lobe` the lobe's
+    /// half vector `half_vector(u[1..])` reflected about `wo`, else a
+    /// cosine-distributed direction; weighted by `f cos(theta_i) / pdf` of
+    /// the mixture (`f` and `pdf` as functions of `wi`). `None` below the
+    /// surface or where the density vanishes.
+    pub(crate) fn glossy_mixture(
+        wo: Vec3,
+        u: [f64; 3],
+        p_lobe: f64,
+        half_vector: impl FnOnce([f64; 2]) -> Vec3,
+        f: impl FnOnce(Vec3) -> Rgb,
+        pdf: impl FnOnce(Vec3) -> f64,
+    ) -> Option<BsdfSample> {
+        let wi = if u[0] < p_lobe {
+            let h = half_vector([u[1], u[2]]);
+            2.0 * wo.dot(h) * h - wo
+        } else {
+            frame::cosine_hemisphere([u[1], u[2]])
+        };
+        let pdf = pdf(wi);
+        if wi.z <= 0.0 || pdf <= 0.0 || !pdf.is_finite() {
+            return None;
+        }
+        Some(BsdfSample { wi, weight: f(wi) * (wi.z / pdf), pdf, delta: false })
+    }
+}
+
 /// The split `rho_bd = rho_l + rho_h` (Chen, Rushmeier, Miller & Turner 1991, eq. 5) as the hemispherical
 /// reflectance (normal incidence) of each part.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +133,10 @@ pub struct DirectionalSplit {
 
 /// A reflectance model.
 #[derive(Clone, Debug, PartialEq)]
+#[expect(
+    clippy::large_enum_variant,
+    reason = "Sandford-Robertson carries its 64-node lobe normalisation table inline"
+)]
 pub enum Material {
     Lambertian(Lambertian),
     Mirror(Mirror),
@@ -120,6 +155,7 @@ pub enum Material {
     /// A material with textured parameters; resolved per point by
     /// [`Material::at`], and seen with the textures' means otherwise.
     Textured(Box<Textured>),
+    SandfordRobertson(SandfordRobertson),
 }
 
 impl Material {
@@ -203,6 +239,7 @@ impl Material {
             Material::Blend(m) => m.eval(wo, wi),
             Material::Mask(m) => m.eval(wo, wi),
             Material::Textured(t) => t.base.eval(wo, wi),
+            Material::SandfordRobertson(m) => m.eval(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => Rgb::BLACK,
         }
     }
@@ -221,6 +258,7 @@ impl Material {
             Material::Blend(m) => m.pdf(wo, wi),
             Material::Mask(m) => m.pdf(wo, wi),
             Material::Textured(t) => t.base.pdf(wo, wi),
+            Material::SandfordRobertson(m) => m.pdf(wo, wi),
             Material::Mirror(_) | Material::Dielectric(_) | Material::ThinDielectric(_) => 0.0,
         }
     }
@@ -241,6 +279,7 @@ impl Material {
             Material::Blend(m) => m.sample(wo, u),
             Material::Mask(m) => m.sample(wo, u),
             Material::Textured(t) => t.base.sample(wo, u),
+            Material::SandfordRobertson(m) => m.sample(wo, u),
         }
     }
 
@@ -274,8 +313,8 @@ impl Material {
     /// The `rho_l + rho_h` decomposition of Chen, Rushmeier, Miller &
     /// Turner 1991 (eq. 5), at normal incidence. Diffuse lobes (Lambertian,
     /// the plastics' substrate) are weakly directional; glossy lobes (Phong,
-    /// Ward, microfacets), mirrors, dielectrics and a mask's pass-through
-    /// are strongly directional.
+    /// Ward, Sandford-Robertson, microfacets), mirrors, dielectrics and a
+    /// mask's pass-through are strongly directional.
     pub fn split(&self) -> DirectionalSplit {
         let (weak, strong) = match self {
             Material::Lambertian(m) => (m.reflectance, Rgb::BLACK),
@@ -298,6 +337,7 @@ impl Material {
                 let s = m.inner.split();
                 (s.weak * m.opacity, s.strong * m.opacity + Rgb::splat(1.0 - m.opacity))
             }
+            Material::SandfordRobertson(m) => (m.diffuse_reflectance(1.0), m.specular_reflectance(1.0)),
         };
         DirectionalSplit { weak, strong }
     }

@@ -35,4 +35,4 @@ pub use obj::{
 };
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
 pub use surfaces::{FaceError, MeshBuilder, SurfaceMode};
-pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_scene};
+pub use toml_scene::{TomlSceneError, load_scene, parse_scene, write_materials, write_scene};

@@ -5,7 +5,10 @@
 
 use super::model::NamedMaterial;
 use super::toml_scene::{SpectrumDesc, need, rgb, spectrum_desc};
-use crate::material::{Conductor, Distribution, Material, Microfacet, Phong, Plastic, Ward, conductor_ior};
+use crate::material::{
+    Conductor, Distribution, Material, Microfacet, Phong, Plastic, SandfordRobertson, Ward,
+    WardNormalisation, conductor_ior,
+};
 use serde::{Deserialize, Serialize};
 
 /// One `[materials.NAME]` table (or an inline part of a composite).
@@ -32,6 +35,15 @@ pub(super) struct MaterialDesc {
     alpha_x: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     alpha_y: Option<f64>,
+    /// Ward: `"bounded"` (default) or `"ward1992"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    normalisation: Option<String>,
+    /// Sandford-Robertson: hemispherical emissivity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    epsilon: Option<[f64; 3]>,
+    /// Sandford-Robertson: lobe width.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    e: Option<f64>,
     /// `ggx` (default) or `beckmann`.
     #[serde(skip_serializing_if = "Option::is_none")]
     distribution: Option<String>,
@@ -57,16 +69,26 @@ pub(super) struct MaterialDesc {
     back: Option<Box<MaterialDesc>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     a: Option<Box<MaterialDesc>>,
+    /// A blend's second part, or Sandford-Robertson's grazing parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
-    b: Option<Box<MaterialDesc>>,
+    b: Option<NumberOrPart>,
     #[serde(skip_serializing_if = "Option::is_none")]
     inner: Option<Box<MaterialDesc>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) spectrum: Option<SpectrumDesc>,
 }
 
-const KINDS: &str = "diffuse, mirror, dielectric, phong, ward, conductor, rough_dielectric, thin_dielectric, \
-                     plastic, twosided, blend, mask";
+/// `b`: a number (Sandford-Robertson's `b`) or an inline material (a
+/// blend's second part).
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+enum NumberOrPart {
+    Number(f64),
+    Part(Box<MaterialDesc>),
+}
+
+const KINDS: &str = "diffuse, mirror, dielectric, phong, ward, sandford-robertson, conductor, rough_dielectric, \
+                     thin_dielectric, plastic, twosided, blend, mask";
 
 /// The roughness of a microfacet material: none without `alpha_x`.
 fn roughness(m: &MaterialDesc) -> Result<Option<Microfacet>, String> {
@@ -94,8 +116,31 @@ pub(super) fn build_material(m: &MaterialDesc) -> Result<Material, String> {
         "ward" => {
             let ax = need(m.alpha_x, "alpha_x", k)?;
             let ay = m.alpha_y.unwrap_or(ax);
+            let normalisation = match m.normalisation.as_deref() {
+                None | Some("bounded") => WardNormalisation::BoundedAlbedo,
+                Some("ward1992") => WardNormalisation::Ward1992,
+                Some(other) => {
+                    return Err(format!("unknown Ward normalisation {other:?} (bounded, ward1992)"));
+                }
+            };
             Ward::new(rgb(need(m.rho_d, "rho_d", k)?), rgb(need(m.rho_s, "rho_s", k)?), ax, ay)
-                .map(Material::Ward)
+                .map(|w| Material::Ward(w.with_normalisation(normalisation)))
+        }
+        "sandford-robertson" => {
+            let b = match &m.b {
+                Some(NumberOrPart::Number(b)) => *b,
+                Some(NumberOrPart::Part(_)) => {
+                    return Err("type \"sandford-robertson\": `b` must be a number".into());
+                }
+                None => return Err("type \"sandford-robertson\" needs `b`".into()),
+            };
+            SandfordRobertson::new(
+                rgb(need(m.rho_d, "rho_d", k)?),
+                rgb(need(m.epsilon, "epsilon", k)?),
+                b,
+                need(m.e, "e", k)?,
+            )
+            .map(Material::SandfordRobertson)
         }
         "conductor" => {
             let (eta, kk) = match (&m.metal, m.eta, m.k) {
@@ -125,7 +170,16 @@ pub(super) fn build_material(m: &MaterialDesc) -> Result<Material, String> {
             let back = if m.back.is_some() { part(&m.back, "back", k)? } else { front.clone() };
             Material::two_sided(front, back)
         }
-        "blend" => Material::blend(need(m.weight, "weight", k)?, part(&m.a, "a", k)?, part(&m.b, "b", k)?),
+        "blend" => {
+            let second = match &m.b {
+                Some(NumberOrPart::Part(p)) => build_material(p)?,
+                Some(NumberOrPart::Number(_)) => {
+                    return Err("type \"blend\": `b` must be a material table".into());
+                }
+                None => return Err("type \"blend\" needs `b`".into()),
+            };
+            Material::blend(need(m.weight, "weight", k)?, part(&m.a, "a", k)?, second)
+        }
         "mask" => Material::mask(need(m.opacity, "opacity", k)?, part(&m.inner, "inner", k)?),
         _ => return Err(format!("unknown material type {k:?} ({KINDS})")),
     };
@@ -169,7 +223,15 @@ fn desc(m: &Material) -> MaterialDesc {
             rho_s: Some(w.rho_s().to_array()),
             alpha_x: Some(w.alpha().0),
             alpha_y: Some(w.alpha().1),
+            normalisation: (w.normalisation() == WardNormalisation::Ward1992).then(|| "ward1992".into()),
             ..base("ward")
+        },
+        Material::SandfordRobertson(m) => MaterialDesc {
+            rho_d: Some(m.rho_d().to_array()),
+            epsilon: Some(m.epsilon().to_array()),
+            b: Some(NumberOrPart::Number(m.b())),
+            e: Some(m.e()),
+            ..base("sandford-robertson")
         },
         Material::Conductor(Conductor { eta, k, specular, roughness }) => rough_desc(
             *roughness,
@@ -198,7 +260,8 @@ fn desc(m: &Material) -> MaterialDesc {
             MaterialDesc { front: boxed(&t.front), back: boxed(&t.back), ..base("twosided") }
         }
         Material::Blend(b) => {
-            MaterialDesc { weight: Some(b.weight), a: boxed(&b.a), b: boxed(&b.b), ..base("blend") }
+            let second = boxed(&b.b).map(NumberOrPart::Part);
+            MaterialDesc { weight: Some(b.weight), a: boxed(&b.a), b: second, ..base("blend") }
         }
         Material::Mask(m) => {
             MaterialDesc { opacity: Some(m.opacity), inner: boxed(&m.inner), ..base("mask") }
