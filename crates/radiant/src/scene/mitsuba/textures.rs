@@ -216,11 +216,11 @@ mod tests {
         let mixed = reflectance(m, [0.5, 0.5]);
         assert_eq!(mixed, m.at([0.5, 0.5]).split().weak);
         let e = scene(&bsdf(r#"<string name="wrap_mode" value="spiral"/>"#), &file).unwrap_err();
-        assert!(e.to_string().contains("t.xml:7") && e.to_string().contains("spiral"), "{e}");
+        assert!(e.to_string().contains("t.xml:5") && e.to_string().contains("spiral"), "{e}");
         let alpha = r#"<bsdf type="roughconductor" id="b">
 <texture type="checkerboard" name="alpha"/></bsdf>"#;
         let e = scene(alpha, &file).unwrap_err();
-        assert!(e.to_string().contains("t.xml:7"), "{e}");
+        assert!(e.to_string().contains("t.xml:6") && e.to_string().contains("alpha"), "{e}");
         let e = scene(r#"<bsdf type="diffuse" id="b"><ref name="reflectance" id="nothing"/></bsdf>"#, &file)
             .unwrap_err();
         assert!(e.to_string().contains("nothing"), "{e}");
