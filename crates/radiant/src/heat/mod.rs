@@ -17,6 +17,7 @@ mod banded;
 mod case;
 mod choice;
 mod direct;
+mod enclosure;
 mod factors;
 mod gauss_seidel;
 mod gray;
@@ -31,9 +32,12 @@ pub use banded::{Bands, BandsError, SECOND_RADIATION_CONSTANT, blackbody_fractio
 pub use case::{CaseError, DEFAULT_CLOSURE_TOLERANCE, HeatCase, Located, Properties, SurfaceEntry};
 pub use choice::{DIRECT_MAX_NODES, method_for_size, size_choice_note};
 pub use direct::direct_memory_bytes;
+pub use enclosure::{EnclosureShape, enclosure_shape};
 pub use factors::Nodes;
 pub use problem::{Boundary, Emissivity, HeatProblem, Openings, ProblemError, SurfaceCondition};
-pub use result::{Closure, HeatSolution, Method, NodeResult, SurfaceRow, Termination};
+pub use result::{
+    Closure, CorrectionOutcome, FactorCorrection, HeatSolution, Method, NodeResult, SurfaceRow, Termination,
+};
 pub use solve::{Progress, SolveError, SolveOptions, solve};
 
 /// Stefan-Boltzmann constant σ (W m⁻² K⁻⁴), CODATA 2018.

@@ -23,7 +23,9 @@ mod vtu;
 
 pub use atomic::{AtomicFile, check_writable, write_verified};
 pub use csv::CsvWriter;
-pub use image::{ImageWriteError, read_exr, srgb_encode, write_exr, write_png, write_png_rgb8};
+pub use image::{
+    ImageWriteError, read_exr, srgb_encode, write_exr, write_exr_layers, write_png, write_png_rgb8,
+};
 pub use npy::{NpyWriter, ReadError, read_npy_f64};
 pub use npz::NpzWriter;
 pub use obj::write_obj;
@@ -212,6 +214,28 @@ impl RowCounter {
         }
         if self.rows == self.n {
             return Err(WriteError::RowCount { path: path(), got: self.rows + 1, expected: self.n });
+        }
+        self.rows += 1;
+        Ok(self.rows - 1)
+    }
+
+    /// Checks the next row given by its column indices (ascending).
+    fn next_sparse(&mut self, columns: impl Iterator<Item = usize>) -> Result<usize, WriteError> {
+        let mut last = None;
+        for j in columns {
+            if j >= self.n || last.is_some_and(|l| j <= l) {
+                let source =
+                    std::io::Error::other(format!("row {}: column {j} out of order or range", self.rows + 1));
+                return Err(WriteError::Io { path: self.path.clone(), source });
+            }
+            last = Some(j);
+        }
+        if self.rows == self.n {
+            return Err(WriteError::RowCount {
+                path: self.path.clone(),
+                got: self.rows + 1,
+                expected: self.n,
+            });
         }
         self.rows += 1;
         Ok(self.rows - 1)
