@@ -35,7 +35,8 @@ fn glb_and_gltf_render_lit_images_with_the_same_pixels() {
         let out = render(&dir, &fixture(scene), output);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{scene}: {stderr}");
-        assert!(stderr.contains("directional lights are not supported"), "{scene}: {stderr}");
+        // glTF directional lights are lights at infinity now, not skipped.
+        assert!(!stderr.contains("directional lights are not supported"), "{scene}: {stderr}");
         let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!((summary["width"].as_u64(), summary["height"].as_u64()), (Some(32), Some(32)));
         let image = radiant::io::read_exr(&dir.join(format!("{output}.exr"))).unwrap();

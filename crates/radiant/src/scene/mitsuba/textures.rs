@@ -220,7 +220,7 @@ mod tests {
         let alpha = r#"<bsdf type="roughconductor" id="b">
 <texture type="checkerboard" name="alpha"/></bsdf>"#;
         let e = scene(alpha, &file).unwrap_err();
-        assert!(e.to_string().contains("t.xml:6") && e.to_string().contains("alpha"), "{e}");
+        assert!(e.to_string().contains("t.xml:6") && e.to_string().contains("<texture>"), "{e}");
         let e = scene(r#"<bsdf type="diffuse" id="b"><ref name="reflectance" id="nothing"/></bsdf>"#, &file)
             .unwrap_err();
         assert!(e.to_string().contains("nothing"), "{e}");
