@@ -119,7 +119,7 @@ mod tests {
             / (nx * ny) as f64;
         assert!((total - 1.0).abs() < 1e-12);
         let n = 64;
-        let mut counts = vec![0usize; 12];
+        let mut counts = [0usize; 12];
         for a in 0..n {
             for b in 0..n {
                 let (p, pdf) = d.sample([(a as f64 + 0.5) / n as f64, (b as f64 + 0.5) / n as f64]);
