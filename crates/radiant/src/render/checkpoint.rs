@@ -116,6 +116,9 @@ fn material_numbers(m: &Material) -> (&'static str, Vec<f64>) {
             "sandford-robertson",
             [m.rho_d().to_array(), m.epsilon().to_array(), [m.b(), m.e(), 0.0]].concat(),
         ),
+        // Microfacet, composite and textured models: every parameter is in
+        // their debug text (a bitmap by its file name).
+        other => ("material", format!("{other:?}").bytes().map(f64::from).collect()),
     }
 }
 

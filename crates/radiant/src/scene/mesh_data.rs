@@ -10,6 +10,7 @@
 //! its own `vn` and `vt` indices; PLY and `serialized` corners share the
 //! vertex's), for shading attributes.
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use super::obj::{LoadError, LoadErrorKind};
 use super::surfaces::{FaceNotes, MeshBuilder, SurfaceMode};
 use crate::geom::{Mesh, MeshError, NonPlanar, PolygonError, SurfaceId, Vec3};
@@ -204,6 +205,18 @@ impl MeshData {
         key: SurfaceKey,
         non_planar: NonPlanar,
     ) -> Result<(Mesh, FaceNotes), LoadError> {
+        self.build_with_attributes(path, mode, key, non_planar).map(|(mesh, notes, _)| (mesh, notes))
+    }
+
+    /// [`MeshData::build`] and the shading normals and texture coordinates
+    /// of the patches the faces became.
+    pub fn build_with_attributes(
+        &self,
+        path: &Path,
+        mode: SurfaceMode,
+        key: SurfaceKey,
+        non_planar: NonPlanar,
+    ) -> Result<(Mesh, FaceNotes, VertexAttributes), LoadError> {
         let mut builder = MeshBuilder::with_policy(mode, non_planar);
         let mut notes = FaceNotes::default();
         let mut vertices = Vec::new();
@@ -213,38 +226,64 @@ impl MeshData {
                 SurfaceKey::Material => f.material,
             };
             self.face_positions(f, &mut vertices);
+            let (normals, uvs) = self.face_attributes(f);
+            let data = FaceAttributes { normals: normals.as_deref(), uvs: uvs.as_deref() };
             let shape = builder
-                .add_face(name.map(|k| self.names[k as usize].as_str()), &vertices)
+                .add_face_with(name.map(|k| self.names[k as usize].as_str()), &vertices, data)
                 .map_err(|source| face_error(path, f.place, builder.faces(), source))?;
             notes.record(shape, || describe(f.place));
         }
-        let mesh = builder.finish().map_err(|_| LoadError {
+        let (mesh, attributes) = builder.finish_with_attributes().map_err(|_| LoadError {
             path: path.into(),
             line: None,
             kind: LoadErrorKind::Empty,
         })?;
-        Ok((mesh, notes))
+        Ok((mesh, notes, attributes))
+    }
+
+    /// The face's corner normals and uvs, each where every corner has one.
+    fn face_attributes(&self, f: &Face) -> (Option<Vec<Vec3>>, Option<Vec<[f64; 2]>>) {
+        let corners = self.corners_of(f);
+        let normals = corners.iter().map(|c| c.normal.map(|i| self.normals[i as usize])).collect();
+        let uvs = corners.iter().map(|c| c.uv.map(|i| self.uvs[i as usize])).collect();
+        (normals, uvs)
+    }
+
+    /// Flips every texture coordinate in `v` (`v' = 1 - v`): OBJ's origin is
+    /// at the bottom left of an image, Mitsuba's and glTF's at the top left.
+    pub fn flip_v(&mut self) {
+        self.uvs.iter_mut().for_each(|uv| uv[1] = 1.0 - uv[1]);
     }
 
     /// Adds every face to one surface of `mesh`, counting splits in
     /// `notes` (a face's place named after `owner`, e.g. "shape wall");
     /// the error names the face's place. Faces of zero area, common in
     /// downloaded triangle meshes, are left out and counted (the surface
-    /// keeps the others; with none left the mesh is refused later).
+    /// keeps the others; with none left the mesh is refused later). The
+    /// patches' shading normals and uvs go to `attributes`.
     pub fn add_to(
         &self,
         mesh: &mut Mesh,
         surface: SurfaceId,
         non_planar: NonPlanar,
         notes: &mut FaceNotes,
+        attributes: &mut VertexAttributes,
         owner: &str,
     ) -> Result<(), String> {
         let mut vertices = Vec::new();
         for (k, f) in self.faces.iter().enumerate() {
             self.face_positions(f, &mut vertices);
             let place = || format!("{owner}, {}", describe(f.place));
+            let first = mesh.patches().len();
             match mesh.add_face(surface, &vertices, non_planar) {
-                Ok(shape) => notes.record(shape, place),
+                Ok(shape) => {
+                    notes.record(shape, place);
+                    let (normals, uvs) = self.face_attributes(f);
+                    if normals.is_some() || uvs.is_some() {
+                        let data = FaceAttributes { normals: normals.as_deref(), uvs: uvs.as_deref() };
+                        attributes.add_face(first, &mesh.patches()[first..], &vertices, data);
+                    }
+                }
                 Err(MeshError::Polygon { source: PolygonError::ZeroArea, .. }) => {
                     notes.record_degenerate(place)
                 }
@@ -332,7 +371,8 @@ mod tests {
         let mut mesh = Mesh::new();
         let s = mesh.add_surface("s");
         let mut notes = FaceNotes::default();
-        m.add_to(&mut mesh, s, NonPlanar::Split, &mut notes, "shape s").unwrap();
+        m.add_to(&mut mesh, s, NonPlanar::Split, &mut notes, &mut VertexAttributes::new(), "shape s")
+            .unwrap();
         assert_eq!((notes.degenerate, notes.first_degenerate.as_deref()), (1, Some("shape s, face 3")));
         let w = notes.warnings("t.xml").join("\n");
         assert!(w.contains("t.xml: 1 face of zero area") && w.contains("face 3) left out"), "{w}");

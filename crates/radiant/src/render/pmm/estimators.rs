@@ -95,7 +95,7 @@ fn sample_light<C: RayCaster + ?Sized>(
     s: &mut Sampler,
 ) -> Rgb {
     let Some(ls) = lights.sample(v.p, s.next_2d()) else { return Rgb::BLACK };
-    let wi = v.info.frame.to_local(ls.wi);
+    let wi = v.frame.to_local(ls.wi);
     let f = material.eval(v.wo, wi);
     if f.is_black() || wi.z <= 0.0 || !visible(scene, caster, &spawn(scene, v, ls.wi), ls.point) {
         return Rgb::BLACK;
@@ -143,7 +143,7 @@ impl VertexPolicy for RadiosityView<'_> {
         if !v.faces_path() {
             return Next::Stop;
         }
-        match choose(v.material, walk.depth == 1, s.next_1d()) {
+        match choose(&v.material, walk.depth == 1, s.next_1d()) {
             Part::Weak(p) => {
                 *out += walk.beta / p * interpolate(self.radiance, v.triangle, v.uv);
                 Next::Stop
@@ -197,12 +197,12 @@ impl VertexPolicy for HighFrequencyPass<'_> {
         if !v.faces_path() {
             return Next::Stop;
         }
-        match choose(v.material, walk.depth == 1, s.next_1d()) {
+        match choose(&v.material, walk.depth == 1, s.next_1d()) {
             Part::Weak(p) => {
                 let w = walk.beta / p;
                 out.direct_prr += w * interpolate(self.direct_prr, v.triangle, v.uv);
                 out.indirect_prr += w * interpolate(self.indirect_prr, v.triangle, v.uv);
-                if let Some(weak) = weak_part(v.material) {
+                if let Some(weak) = weak_part(&v.material) {
                     out.direct += w * sample_light(scene, caster, self.sources, &weak, v, false, s);
                     let rho = weak.split().weak;
                     out.caustic += w * rho * self.caustics.irradiance(v.triangle, v.p) / PI;
@@ -245,8 +245,8 @@ impl LowFrequencyPass<'_> {
         out: &mut LowFrequency,
     ) -> Next {
         out.indirect += walk.beta * interpolate(self.lookup, v.triangle, v.uv);
-        let p = part_weights(v.material).1.min(1.0);
-        match strong_part(v.material) {
+        let p = part_weights(&v.material).1.min(1.0);
+        match strong_part(&v.material) {
             Some(m) if s.next_1d() < p => strong_step(scene, caster, v, walk, (m, p), s, None),
             _ => Next::Stop,
         }
@@ -271,10 +271,10 @@ impl VertexPolicy for LowFrequencyPass<'_> {
         if out.bounced {
             return self.look_up(scene, caster, v, walk, s, out);
         }
-        match choose(v.material, walk.depth == 1, s.next_1d()) {
+        match choose(&v.material, walk.depth == 1, s.next_1d()) {
             Part::Weak(p) => {
                 out.bounced = true;
-                weak_part(v.material)
+                weak_part(&v.material)
                     .map_or(Next::Stop, |weak| Next::Scatter { material: weak, scale: 1.0 / p })
             }
             Part::Strong(m, p) => strong_step(scene, caster, v, walk, (m, p), s, None),

@@ -50,7 +50,7 @@ fn footprints(world: &World) -> Vec<Option<f64>> {
                         break;
                     }
                     let Some(bs) = v.material.sample(v.wo, [0.0, 0.5, 0.5]) else { break };
-                    ray = spawn(&world.scene, &v, v.info.frame.to_world(bs.wi));
+                    ray = spawn(&world.scene, &v, v.frame.to_world(bs.wi));
                 }
             }
             out
@@ -79,7 +79,7 @@ pub(crate) fn caustic_maps(
         .iter()
         .zip(&seen)
         .map(|(p, footprint)| {
-            let material = world.scene.materials()[world.surface_material[p.surface as usize]];
+            let material = &world.scene.materials()[world.surface_material[p.surface as usize]];
             if material.split().weak.is_black() {
                 return None;
             }
