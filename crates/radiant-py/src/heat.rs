@@ -17,8 +17,7 @@ use radiant::heat::{
 };
 use radiant::progress::Flow;
 use radiant::scene::{self, SurfaceMode};
-use radiant_cli::engines::AUTO_EXACT_PATCHES;
-use radiant_cli::engines::{AnyEngine, EngineVisitor, Method as FfMethod};
+use radiant_cli::engines::{AnyEngine, EngineVisitor};
 use radiant_cli::failure::{InputContext, bad_input_msg};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -56,18 +55,16 @@ pub fn solve_case<'py>(
     let nodes = if subdivide > 1 { Nodes::Patches } else { Nodes::Surfaces };
     let solver = solver_method(solver)?;
     let case = read_case(case)?;
-    let mesh = py.detach(|| case_mesh(&case)).py_err()?;
+    let loaded = py.detach(|| case_mesh(&case)).py_err()?;
+    crate::mesh::warn_all(py, &loaded.warnings)?;
+    let mesh = loaded.mesh;
     let mut problem = case.problem(&mesh).input().py_err()?;
     if require_closed {
         problem.openings = Openings::RequireClosed { tolerance: DEFAULT_CLOSURE_TOLERANCE };
     }
     let patches = self::subdivide(&mesh, subdivide, None)?;
-    // The command's choice when no engine is named (`auto`): exact up to
-    // its patch limit, the hemi-cube above.
-    let auto =
-        if patches.patches().len() <= AUTO_EXACT_PATCHES { FfMethod::Exact } else { FfMethod::Hemicube };
-    let method = requested.unwrap_or(auto);
-    let options = EngineArgs { method, resolution, emitter_subdivide, samples, seed }.options()?;
+    let args = EngineArgs { method: requested, resolution, emitter_subdivide, samples, seed };
+    let options = args.options(patches.patches().len())?;
     let node_count = match nodes {
         Nodes::Surfaces => patches.surfaces().len(),
         Nodes::Patches => patches.patches().len(),
@@ -121,12 +118,12 @@ fn read_case(case: &Bound<'_, PyAny>) -> PyResult<HeatCase> {
 
 /// The case's mesh, with errors named by the case's mesh line (as the
 /// command line names them).
-fn case_mesh(case: &HeatCase) -> anyhow::Result<Mesh> {
+fn case_mesh(case: &HeatCase) -> anyhow::Result<scene::LoadedMesh> {
     let mesh_error = |e: &dyn std::fmt::Display| {
         bad_input_msg(format!("{}:{}: mesh: {e}", case.file.display(), case.mesh.line))
     };
     let path = radiant::io::input::resolve(Path::new(""), &case.mesh.value).map_err(|e| mesh_error(&e))?;
-    scene::load_obj(&path, SurfaceMode::Groups).map_err(|e| mesh_error(&e))
+    scene::load_mesh(&path, SurfaceMode::Groups, &Default::default()).map_err(|e| mesh_error(&e))
 }
 
 /// A solver error as the command line classes it: a problem of the case

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use radiant::geom::{Mesh, Vec3};
 use radiant::scene::{self, MeshBuilder, SurfaceMode};
 use radiant_cli::failure::InputContext;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A mesh: surfaces (what results are given for) made of patches (planar
 /// convex polygons of 3 or 4 vertices).
@@ -182,17 +182,36 @@ fn face_corners(k: usize, face: &[i64], points: &[Vec3]) -> PyResult<Vec<Vec3>> 
         .collect()
 }
 
-/// Reads a mesh file (OBJ), its groups or faces as surfaces.
+/// Reads a mesh or scene file (OBJ, PLY, STL, glTF, TOML or Mitsuba
+/// scene, by content and extension), its groups or faces as surfaces.
 #[pyfunction]
 #[pyo3(signature = (path, surfaces="groups"))]
 pub fn load_mesh(py: Python<'_>, path: PathBuf, surfaces: &str) -> PyResult<PyMesh> {
     let mode = surface_mode(surfaces)?;
-    let mesh = py.detach(|| -> anyhow::Result<Mesh> {
-        let mesh = scene::load_obj(&path, mode).input()?;
-        mesh.validate().input()?;
-        Ok(mesh)
+    Ok(PyMesh { mesh: read_surfaces(py, &path, mode)? })
+}
+
+/// The surfaces of the file at `path` by the library's one loader (as the
+/// commands read them); its warnings become Python `UserWarning`s.
+pub fn read_surfaces(py: Python<'_>, path: &Path, mode: SurfaceMode) -> PyResult<Mesh> {
+    let loaded = py.detach(|| -> anyhow::Result<scene::LoadedMesh> {
+        let loaded = scene::load_mesh(path, mode, &Default::default()).input()?;
+        loaded.mesh.validate().input()?;
+        Ok(loaded)
     });
-    Ok(PyMesh { mesh: mesh.py_err()? })
+    let loaded = loaded.py_err()?;
+    warn_all(py, &loaded.warnings)?;
+    Ok(loaded.mesh)
+}
+
+/// Each of a loader's warnings as a Python `UserWarning`.
+pub fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for w in warnings {
+        let text = std::ffi::CString::new(w.replace('\0', " ")).unwrap_or_default();
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    Ok(())
 }
 
 /// A built-in geometry by name (as `radiant viewfactors --builtin NAME`).

@@ -10,23 +10,26 @@ use anyhow::Context;
 use clap::ValueEnum;
 use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use radiant::formfactor::hemicube::{self, Coherence, HemicubeOptions};
+use radiant::formfactor::hemicube;
 use radiant::formfactor::{self, SurfaceMatrix};
 use radiant::geom::{Mesh, Subdivision};
-use radiant_cli::engines::{AnyEngine, Method, MethodOptions};
+use radiant_cli::engines::{AnyEngine, EngineFlags, FlagNames, Method, MethodOptions};
 use radiant_cli::preflight;
 use std::time::Instant;
 
 /// The engine options as given in Python (`None`: the command line's
-/// default).
+/// default; `method` None: its `auto` choice by the patch count).
 #[derive(Clone, Copy, Debug)]
 pub struct EngineArgs {
-    pub method: Method,
+    pub method: Option<Method>,
     pub resolution: Option<u32>,
     pub emitter_subdivide: Option<u32>,
     pub samples: Option<u32>,
     pub seed: Option<u64>,
 }
+
+/// The keyword names the errors give for the method and its tolerance.
+const KEYWORDS: FlagNames = FlagNames { method: "method", tolerance: "tolerance" };
 
 impl EngineArgs {
     /// Parses the method's command-line name.
@@ -40,23 +43,25 @@ impl EngineArgs {
         })
     }
 
-    /// The options the command line builds from the same flags (its
-    /// defaults where none is given), checked as it checks them.
-    pub fn options(&self) -> PyResult<MethodOptions> {
-        let resolution = self.resolution.unwrap_or(150);
-        hemicube::validate_resolution(resolution)
-            .map_err(|e| bad_input(format!("resolution={resolution}: {e}")))?;
-        if self.samples == Some(0) {
-            return Err(bad_input("samples=0: give at least one ray per patch"));
+    /// The options the command line resolves from the same flags for a
+    /// mesh of `patches` patches ([`EngineFlags::resolve`]: its defaults,
+    /// its checks, its `auto` choice).
+    pub fn options(&self, patches: usize) -> PyResult<MethodOptions> {
+        if let Some(resolution) = self.resolution {
+            hemicube::validate_resolution(resolution)
+                .map_err(|e| bad_input(format!("resolution={resolution}: {e}")))?;
         }
-        Ok(MethodOptions {
+        let flags = EngineFlags {
             method: self.method,
-            hemicube: HemicubeOptions { resolution, coherence: Coherence::default(), grid_cells: None },
-            emitter_subdivision: self.emitter_subdivide.unwrap_or(2),
-            samples: self.samples.unwrap_or(10_000),
-            seed: self.seed.unwrap_or(1),
-            tolerance: radiant::formfactor::exact::DEFAULT_TOLERANCE,
-        })
+            tolerance: None,
+            resolution: self.resolution,
+            coherence: None,
+            grid: None,
+            emitter_subdivide: self.emitter_subdivide,
+            samples: self.samples,
+            seed: self.seed,
+        };
+        flags.resolve(patches, KEYWORDS).map(|(options, _)| options).py_err()
     }
 }
 
@@ -99,11 +104,11 @@ pub fn view_factors<'py>(
     repair: bool,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<ViewFactors<'py>> {
-    let method = method.map(EngineArgs::method).transpose()?.unwrap_or(Method::Exact);
-    let args = EngineArgs { method, resolution, emitter_subdivide, samples, seed };
-    let options = args.options()?;
+    let method = Some(method.map(EngineArgs::method).transpose()?.unwrap_or(Method::Exact));
     preflight::dense_matrix(mesh.mesh.surfaces().len()).py_err()?;
     let patches = self::subdivide(&mesh.mesh, subdivide, max_area)?;
+    let options = EngineArgs { method, resolution, emitter_subdivide, samples, seed }
+        .options(patches.patches().len())?;
     let start = Instant::now();
     let outcome = watch::run(py, progress, |watch| -> anyhow::Result<_> {
         let engine = AnyEngine::new(&patches, &options)?;

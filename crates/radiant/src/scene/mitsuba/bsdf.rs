@@ -151,7 +151,7 @@ impl Reader<'_> {
 
     /// An index of refraction given as a number or a name.
     fn ior(&self, node: Node, name: &str, default: f64) -> Result<f64, MitsubaError> {
-        let Some(p) = self.prop(node, name) else { return Ok(default) };
+        let Some(p) = self.prop(node, name)? else { return Ok(default) };
         if p.tag_name().name() != "string" {
             return Ok(self.float(node, name)?.unwrap_or(default));
         }

@@ -351,7 +351,7 @@ impl<'r, 'a> Builder<'r, 'a> {
                 let cutoff = r.float(node, "cutoff_angle")?.unwrap_or(20.0);
                 let beam = r.float(node, "beam_width")?.unwrap_or(0.75 * cutoff);
                 self.warn(node, "spot falloff: smoothstep in cosine (Mitsuba: linear in angle)");
-                if r.prop(node, "texture").is_some() {
+                if r.prop(node, "texture")?.is_some() {
                     self.warn(node, "spot light texture ignored (uniform intensity)");
                 }
                 Emitter::Spot {

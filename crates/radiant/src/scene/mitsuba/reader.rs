@@ -226,8 +226,9 @@ impl<'a> Reader<'a> {
 
     /// The child element of `node` with attribute `name="..."` (a
     /// `<ref name=...>` resolved to its element); camelCase names match
-    /// in files older than version 2 (`toWorld` is `to_world`).
-    pub fn prop<'n>(&self, node: Node<'n, 'n>, name: &str) -> Option<Node<'n, 'n>>
+    /// in files older than version 2 (`toWorld` is `to_world`). A `<ref>`
+    /// to an id no element has is an error naming its line.
+    pub fn prop<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<Option<Node<'n, 'n>>, MitsubaError>
     where
         'a: 'n,
     {
@@ -237,8 +238,8 @@ impl<'a> Reader<'a> {
                 n == name || (legacy && (snake_case(n) == name || legacy_alias(node, n, name)))
             })
         };
-        let found = self.elements(node).into_iter().find(matches)?;
-        self.resolve(found).ok()
+        let Some(found) = self.elements(node).into_iter().find(matches) else { return Ok(None) };
+        self.resolve(found).map(Some)
     }
 
     /// Numbers separated by commas and/or spaces.
@@ -262,7 +263,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        match self.prop(node, name) {
+        match self.prop(node, name)? {
             Some(p) if p.has_tag_name("texture") => Ok(Some(self.texture_mean(p, name)?.average())),
             p => p.map(|p| self.number(p)).transpose(),
         }
@@ -273,7 +274,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        let Some(p) = self.prop(node, name) else { return Ok(None) };
+        let Some(p) = self.prop(node, name)? else { return Ok(None) };
         let v = self.number(p)?;
         if v >= 0.0 && v.fract() == 0.0 && v <= u32::MAX as f64 {
             Ok(Some(v as u32))
@@ -286,7 +287,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        self.prop(node, name).map(|p| self.need(p, "value")).transpose()
+        self.prop(node, name)?.map(|p| self.need(p, "value")).transpose()
     }
 
     pub fn boolean<'n>(&self, node: Node<'n, 'n>, name: &str) -> Result<bool, MitsubaError>
@@ -315,7 +316,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        let Some(p) = self.prop(node, name) else { return Ok(None) };
+        let Some(p) = self.prop(node, name)? else { return Ok(None) };
         let value = self.attr(p, "value")?;
         match (p.tag_name().name(), value) {
             ("rgb", Some(v)) => match self.numbers(p, &v)?.as_slice() {
@@ -396,7 +397,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        self.prop(node, name).map(|p| self.xyz(p, 0.0)).transpose()
+        self.prop(node, name)?.map(|p| self.xyz(p, 0.0)).transpose()
     }
 
     /// A 3-vector attribute such as lookat's `origin="0, 0, 3.9"`.
@@ -413,7 +414,7 @@ impl<'a> Reader<'a> {
     where
         'a: 'n,
     {
-        let Some(t) = self.prop(node, name) else { return Ok(DMat4::IDENTITY) };
+        let Some(t) = self.prop(node, name)? else { return Ok(DMat4::IDENTITY) };
         if t.tag_name().name() != "transform" {
             return Err(self.error(t, format!("`{name}` must be a <transform>")));
         }

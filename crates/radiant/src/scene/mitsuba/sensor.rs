@@ -131,7 +131,7 @@ impl<'a> Reader<'a> {
         let (width, height) =
             (self.count(node, "width")?.unwrap_or(768), self.count(node, "height")?.unwrap_or(576));
         let crop_keys = ["crop_offset_x", "crop_offset_y", "crop_width", "crop_height"];
-        let crop = match crop_keys.iter().any(|k| self.prop(node, k).is_some()) {
+        let crop = match crop_keys.iter().any(|k| matches!(self.prop(node, k), Ok(Some(_)))) {
             false => None,
             true => Some([
                 self.count(node, "crop_offset_x")?.unwrap_or(0),

@@ -27,7 +27,7 @@ impl Reader<'_> {
     /// nested `<texture name=...>` or a `<ref name=... id=...>` to a
     /// `<texture id=...>` (in this file or an included one).
     pub(super) fn texture_prop(&self, node: Node, name: &str) -> Result<Option<Texture>, MitsubaError> {
-        match self.prop(node, name) {
+        match self.prop(node, name)? {
             Some(p) if p.has_tag_name("texture") => self.texture(p).map(Some),
             _ => Ok(None),
         }
