@@ -188,12 +188,28 @@ impl<E: FormFactorEngine> FormFactorEngine for WatchedRows<'_, E> {
     }
 
     fn row(&self, shooter: usize, workspace: &mut E::Workspace, row: &mut FormFactorRow) {
+        self.watched(row, |row| self.engine.row(shooter, workspace, row));
+    }
+
+    fn reciprocal(&self) -> bool {
+        self.engine.reciprocal()
+    }
+
+    fn upper_row(&self, shooter: usize, workspace: &mut E::Workspace, row: &mut FormFactorRow) {
+        self.watched(row, |row| self.engine.upper_row(shooter, workspace, row));
+    }
+}
+
+impl<E: FormFactorEngine> WatchedRows<'_, E> {
+    /// Fills `row` by `fill` and counts it, or leaves it empty once a stop
+    /// is asked for.
+    fn watched(&self, row: &mut FormFactorRow, fill: impl FnOnce(&mut FormFactorRow)) {
         if self.watch.flow() == Flow::Stop {
             self.skipped.store(true, Ordering::Relaxed);
             row.clear();
             return;
         }
-        self.engine.row(shooter, workspace, row);
+        fill(row);
         let done = self.rows.fetch_add(1, Ordering::Relaxed) + 1;
         let n = self.engine.mesh().patches().len().max(1);
         self.watch.record(done % n, n);

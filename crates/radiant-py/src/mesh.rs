@@ -7,12 +7,13 @@ use crate::errors::{IntoPyResult, bad_input};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use radiant::geom::{Mesh, Vec3};
-use radiant::scene::{self, MeshBuilder, SurfaceMode};
+use radiant::scene::{self, FaceNotes, MeshBuilder, SurfaceMode};
 use radiant_cli::failure::InputContext;
 use std::path::{Path, PathBuf};
 
 /// A mesh: surfaces (what results are given for) made of patches (planar
-/// convex polygons of 3 or 4 vertices).
+/// convex polygons of 3 or 4 vertices; a face off its plane or not convex
+/// is split into triangles of its own vertices, with a `UserWarning`).
 #[pyclass(name = "Mesh", module = "radiant", frozen)]
 pub struct PyMesh {
     pub mesh: Mesh,
@@ -59,12 +60,16 @@ impl PyMesh {
             )));
         }
         let mut builder = MeshBuilder::new(SurfaceMode::Groups);
+        let mut notes = FaceNotes::default();
         for (k, face) in faces.iter().enumerate() {
             let corners = face_corners(k, face, &points)?;
             let group = groups.as_ref().and_then(|g| g[k].as_deref());
-            builder.add_face(group, &corners).map_err(|e| bad_input(format!("faces[{k}]: {e}")))?;
+            let shape =
+                builder.add_face(group, &corners).map_err(|e| bad_input(format!("faces[{k}]: {e}")))?;
+            notes.record(shape, || format!("faces[{k}]"));
         }
         let mesh = builder.finish().map_err(|e| bad_input(format!("faces: {e}")))?;
+        warn_all(py, &notes.warnings("radiant.Mesh"))?;
         Ok(PyMesh { mesh })
     }
 

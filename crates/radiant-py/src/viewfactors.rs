@@ -47,6 +47,9 @@ impl EngineArgs {
     /// mesh of `patches` patches ([`EngineFlags::resolve`]: its defaults,
     /// its checks, its `auto` choice).
     pub fn options(&self, patches: usize) -> PyResult<MethodOptions> {
+        if self.samples == Some(0) {
+            return Err(bad_input("samples=0: give at least one ray per patch"));
+        }
         if let Some(resolution) = self.resolution {
             hemicube::validate_resolution(resolution)
                 .map_err(|e| bad_input(format!("resolution={resolution}: {e}")))?;

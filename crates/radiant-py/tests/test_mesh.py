@@ -50,10 +50,16 @@ def test_bad_arrays_are_value_errors_naming_the_face(vertices, faces, groups, me
         radiant.Mesh(vertices, faces, groups)
 
 
-def test_a_non_planar_face_is_refused(tmp_path):
+def test_a_non_planar_face_is_split_with_a_warning(tmp_path):
     warped = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0.5], [0, 1, 0]], dtype=float)
-    with pytest.raises(ValueError, match=r"faces\[0\]"):
-        radiant.Mesh(warped, [[0, 1, 2, 3]])
+    with pytest.warns(UserWarning, match=r"not planar .*faces\[0\]"):
+        mesh = radiant.Mesh(warped, [[0, 1, 2, 3]])
+    assert len(mesh.patch_areas) == 2 and len(mesh.surface_names) == 1
+    # Two triangles of the quad's own vertices, split along one diagonal.
+    a, b, c, d = warped
+    area = lambda p, q, r: 0.5 * np.linalg.norm(np.cross(q - p, r - p))
+    by_diagonal = [area(a, b, c) + area(a, c, d), area(a, b, d) + area(b, c, d)]
+    assert np.isclose(by_diagonal, mesh.areas[0], rtol=1e-12).any(), (by_diagonal, mesh.areas)
 
 
 def test_a_missing_file_and_an_unknown_builtin_are_value_errors(tmp_path):
