@@ -7,3 +7,4 @@
 pub mod engines;
 pub mod failure;
 pub mod preflight;
+pub mod render_request;

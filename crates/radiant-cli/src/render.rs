@@ -18,14 +18,9 @@ use crate::render_watch::Watch;
 use crate::scene_args::{SceneArgs, print_warnings};
 use crate::serve::{Preview, ServeArgs};
 use anyhow::Result;
-use clap::ValueEnum;
-use radiant::geom::Subdivision;
-use radiant::radiosity::{RadiositySettings, StopRule};
-use radiant::render::{
-    Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions, RenderScene, Start,
-    render_scene,
-};
+use radiant::render::{Integrator, RenderOptions, RenderScene, Start, render_scene};
 use radiant::scene::{self, RenderHints, Scene};
+use radiant_cli::render_request::{PmmRequest, Prepared, RenderRequest, seconds, sized};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -48,29 +43,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
   radiant render --spp 4096 --resume box.ckpt --output box    # more samples on a finished render";
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum IntegratorArg {
-    /// Unidirectional path tracing with next-event estimation and MIS.
-    Path,
-    /// Progressive refinement radiosity of the scene (diffuse parts only),
-    /// then the solution seen through the camera (L = B / π).
-    Radiosity,
-    /// Light tracing from the lights with connections to the camera.
-    Light,
-    /// The progressive multi-pass method (Chen et al. 1991): radiosity
-    /// pass, high-frequency pass (direct light, caustic maps, highlights),
-    /// low-frequency pass (path tracing with the radiosity solution).
-    Pmm,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FilterArg {
-    /// Uniform over the pixel.
-    Box,
-    /// Gaussian, standard deviation 0.5 px (Mitsuba's default).
-    Gaussian,
-}
+pub use radiant_cli::render_request::{FilterArg, IntegratorArg};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -126,8 +99,9 @@ pub struct Args {
     /// PNG exposure in stops (the PNG shows radiance x 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure: f64,
-    /// Output image: F.exr (linear float), F.png (sRGB), or a name without
-    /// extension for both F.exr and F.png. May be repeated.
+    /// Output image: F.exr (linear float), F.png (sRGB), F.npy (linear
+    /// float32, height x width x 3), or a name without extension for both
+    /// F.exr and F.png. May be repeated.
     #[arg(long, short, default_value = "radiant")]
     pub output: Vec<PathBuf>,
     /// Also writes the per-pixel standard error of the mean (EXR).
@@ -180,37 +154,6 @@ pub struct Args {
     pub common: Common,
 }
 
-/// Positive finite seconds.
-fn seconds(flag: &str, s: f64) -> Result<Duration> {
-    Duration::try_from_secs_f64(s)
-        .ok()
-        .filter(|d| !d.is_zero())
-        .ok_or_else(|| bad_input_msg(format!("--{flag} {s}: give a positive number of seconds")))
-}
-
-fn budget(args: &Args, hints: &RenderHints) -> Result<Budget> {
-    if let Some(a) = args.accuracy {
-        if !(a.is_finite() && a > 0.0) {
-            return Err(bad_input_msg(format!("--accuracy {a}: give a positive fraction, e.g. 0.05")));
-        }
-        if args.min_spp == 0 || args.min_spp > args.max_spp {
-            return Err(bad_input_msg(format!(
-                "--min-spp {} --max-spp {}: need 1 <= min <= max",
-                args.min_spp, args.max_spp
-            )));
-        }
-        let adaptive = Adaptive { accuracy: a, min_samples: args.min_spp, max_samples: args.max_spp };
-        return Ok(Budget::Adaptive(adaptive));
-    }
-    if let Some(t) = args.time {
-        return Ok(Budget::Time(seconds("time", t)?));
-    }
-    match args.spp.or(hints.spp).unwrap_or(64) {
-        0 => Err(bad_input_msg("--spp 0: give at least 1 sample per pixel")),
-        n => Ok(Budget::Samples(n)),
-    }
-}
-
 /// Everything a render needs, checked.
 pub struct Plan {
     pub scene: Scene,
@@ -235,13 +178,7 @@ fn load_scene(args: &Args) -> Result<(Scene, RenderHints)> {
         }
     };
     let scene = with_camera_flags(scene, args)?;
-    if args.width.is_none() && args.height.is_none() {
-        return Ok((scene, hints));
-    }
-    let c = scene.camera();
-    let (w, h) = (args.width.unwrap_or(c.width()), args.height.unwrap_or(c.height()));
-    let camera = c.with_size(w, h).map_err(|e| bad_input_msg(format!("--width {w} --height {h}: {e}")))?;
-    Ok((scene.with_camera(camera), hints))
+    Ok((sized(scene, args.width, args.height)?, hints))
 }
 
 /// The scene with --eye/--target/--up/--fov replacing its camera's.
@@ -250,28 +187,39 @@ fn with_camera_flags(scene: Scene, args: &Args) -> Result<Scene> {
     Ok(scene.with_camera(camera))
 }
 
+/// The flags as the options every front end builds.
+fn request(args: &Args) -> RenderRequest {
+    let p = &args.pmm;
+    RenderRequest {
+        integrator: args.integrator,
+        spp: args.spp,
+        time: args.time,
+        accuracy: args.accuracy,
+        min_spp: args.min_spp,
+        max_spp: args.max_spp,
+        seed: args.seed,
+        max_depth: args.max_depth,
+        filter: args.filter,
+        default_light: !args.no_default_light,
+        stop: args.stop,
+        patch_size: args.patch_size,
+        elements: args.elements,
+        pmm: PmmRequest {
+            prr_stop: p.prr_stop.clone(),
+            prr_final: p.prr_final,
+            source_threshold: p.source_threshold,
+            photons: p.photons,
+            neighbours: p.neighbours,
+            low_frequency: !p.no_low_frequency,
+        },
+    }
+}
+
 fn plan(args: &Args) -> Result<Plan> {
     let (scene, hints) = load_scene(args)?;
-    // The film's layers and the image written from them (a pmm film has
-    // its components besides).
-    let layers = match args.integrator {
-        IntegratorArg::Pmm => 1 + radiant::render::pmm::LAYERS.len(),
-        _ => 1,
-    };
-    crate::preflight::image(scene.camera().width(), scene.camera().height(), layers)?;
-    let scene = if args.no_default_light {
-        scene
-    } else {
-        let (scene, warning) = scene.with_default_light();
-        if let (Some(w), false) = (warning, args.common.quiet) {
-            eprintln!("radiant: warning: {w}");
-        }
-        scene
-    };
-    let budget = budget(args, &hints)?;
-    let max_depth = args.max_depth.or(hints.max_depth).unwrap_or(65);
-    if max_depth == 0 {
-        return Err(bad_input_msg("--max-depth 0: give at least 1 path segment"));
+    let Prepared { scene, options, warning } = request(args).prepare(scene, &hints)?;
+    if let (Some(w), false) = (warning, args.common.quiet) {
+        eprintln!("radiant: warning: {w}");
     }
     if !args.exposure.is_finite() {
         return Err(bad_input_msg("--exposure must be a finite number of stops"));
@@ -282,45 +230,7 @@ fn plan(args: &Args) -> Result<Plan> {
         writable_dir(path)?;
     }
     let outputs = Outputs::from_args(args)?;
-    let filter = match args.filter {
-        Some(FilterArg::Box) => Filter::Box,
-        Some(FilterArg::Gaussian) => Filter::Gaussian { stddev: 0.5 },
-        None => hints.filter.unwrap_or_default(),
-    };
-    let integrator = match args.integrator {
-        IntegratorArg::Path => Integrator::Path(PathTracer { max_depth, ..PathTracer::default() }),
-        IntegratorArg::Radiosity => Integrator::Radiosity(radiosity_settings(args, &scene)?),
-        IntegratorArg::Light => Integrator::Light(LightTracer { max_depth, ..LightTracer::default() }),
-        IntegratorArg::Pmm => {
-            let depth = args.max_depth.or(hints.max_depth).unwrap_or(16);
-            Integrator::Pmm(crate::render_pmm::settings(args, radiosity_settings(args, &scene)?, depth)?)
-        }
-    };
-    let options = RenderOptions { integrator, budget, seed: args.seed, filter };
     Ok(Plan { scene, options, outputs, progress_every, checkpoint_every })
-}
-
-/// The radiosity flags, checked; patch sizes scale with the scene.
-fn radiosity_settings(args: &Args, scene: &Scene) -> Result<RadiositySettings> {
-    if !(args.stop.is_finite() && (0.0..1.0).contains(&args.stop)) {
-        return Err(bad_input_msg(format!("--stop {}: give a fraction in [0, 1)", args.stop)));
-    }
-    if !(args.patch_size.is_finite() && args.patch_size > 0.0) {
-        return Err(bad_input_msg(format!("--patch-size {}: give a positive fraction", args.patch_size)));
-    }
-    if args.elements == 0 || args.elements > 1000 {
-        return Err(bad_input_msg(format!("--elements {}: give a number from 1 to 1000", args.elements)));
-    }
-    let side = args.patch_size * scene.mesh().bounds().extent().length();
-    let patches = Subdivision { factor: 1, max_area: Some(side * side) };
-    crate::preflight::subdivision(scene.mesh(), patches, args.elements, "--patch-size/--elements")?;
-    let defaults = RadiositySettings::default();
-    Ok(RadiositySettings {
-        patches,
-        elements: Subdivision { factor: args.elements, max_area: None },
-        stop: StopRule { unshot_fraction: args.stop, ..defaults.stop },
-        ..defaults
-    })
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -406,5 +316,23 @@ fn stop_fraction(options: &RenderOptions) -> f64 {
         Integrator::Radiosity(r) => r.stop.unshot_fraction,
         Integrator::Pmm(p) => p.prr_stop.unshot_fraction,
         Integrator::Path(_) | Integrator::Light(_) => 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Render {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn no_flags_make_the_default_request() {
+        let args = Render::parse_from(["render"]).args;
+        assert_eq!(request(&args), RenderRequest::default());
     }
 }

@@ -1,4 +1,4 @@
-//! What `radiant render` writes: the images (EXR, PNG, the standard-error
+//! What `radiant render` writes: the images (EXR, PNG, NumPy .npy, the standard-error
 //! EXR, one EXR per film layer with `--layers`) and the one-line summary.
 
 use crate::failure::{InputContext, bad_input_msg};
@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 pub struct Outputs {
     exr: Vec<PathBuf>,
     png: Vec<PathBuf>,
+    npy: Vec<PathBuf>,
     stddev: Option<PathBuf>,
 }
 
@@ -23,13 +24,14 @@ impl Outputs {
             match extension(path).as_deref() {
                 Some("exr") => out.exr.push(path.clone()),
                 Some("png") => out.png.push(path.clone()),
+                Some("npy") => out.npy.push(path.clone()),
                 None => {
                     out.exr.push(path.with_extension("exr"));
                     out.png.push(path.with_extension("png"));
                 }
                 Some(e) => {
                     return Err(bad_input_msg(format!(
-                        "--output {}: unknown image type .{e} (give .exr, .png or no extension for both)",
+                        "--output {}: unknown image type .{e} (give .exr, .png, .npy or no extension for .exr and .png)",
                         path.display()
                     )));
                 }
@@ -48,7 +50,7 @@ impl Outputs {
     }
 
     pub fn all(&self) -> impl Iterator<Item = &PathBuf> {
-        self.exr.iter().chain(&self.png).chain(&self.stddev)
+        self.exr.iter().chain(&self.png).chain(&self.npy).chain(&self.stddev)
     }
 
     /// Writes every image of `film` (atomically, each file).
@@ -76,6 +78,9 @@ impl Outputs {
         }
         for path in &self.png {
             radiant::io::write_png(path, &image, exposure)?;
+        }
+        for path in &self.npy {
+            radiant::io::write_image_npy(path, &image)?;
         }
         if let Some(path) = &self.stddev {
             radiant::io::write_exr(path, &film.display_std_error_image())?;

@@ -26,7 +26,7 @@ pub use csv::CsvWriter;
 pub use image::{
     ImageWriteError, read_exr, srgb_encode, write_exr, write_exr_layers, write_png, write_png_rgb8,
 };
-pub use npy::{NpyWriter, ReadError, read_npy_f64};
+pub use npy::{NpyWriter, ReadError, read_npy_f64, write_image_npy};
 pub use npz::NpzWriter;
 pub use obj::write_obj;
 pub use ply::write_ply;

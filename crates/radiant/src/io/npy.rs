@@ -62,6 +62,22 @@ impl NpyWriter {
     }
 }
 
+/// Writes linear RGB as a `.npy` array of shape (height, width, 3),
+/// `<f4`, C order (atomically): the values an EXR of the image holds, as
+/// `numpy.load` reads them.
+pub fn write_image_npy(path: &Path, image: &crate::render::Image) -> Result<(), WriteError> {
+    let (w, h) = (image.width as usize, image.height as usize);
+    let mut file = AtomicFile::create(path)?;
+    let mut bytes = header("<f4", &[h, w, 3]);
+    for p in &image.pixels {
+        for v in [p.r as f32, p.g as f32, p.b as f32] {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    file.write_all(&bytes).map_err(WriteError::io(path))?;
+    file.commit()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,6 +95,23 @@ mod tests {
                 dict.starts_with(&format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {dims}, }}"))
             );
         }
+    }
+
+    #[test]
+    fn images_are_written_as_height_width_rgb_float32() {
+        use crate::material::Rgb;
+        let dir = std::env::temp_dir().join(format!("radiant-npy-image-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("i.npy");
+        let pixels = vec![Rgb::new(0.1, 2.0, -3.0), Rgb::new(1.0, 0.0, 1e-3)];
+        write_image_npy(&path, &crate::render::Image { width: 1, height: 2, pixels }).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let data_start = header("<f4", &[2, 1, 3]).len();
+        assert!(std::str::from_utf8(&bytes[10..data_start]).unwrap().contains("'shape': (2, 1, 3)"));
+        let values: Vec<f32> =
+            bytes[data_start..].chunks(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        assert_eq!(values, [0.1, 2.0, -3.0, 1.0, 0.0, 1e-3]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
 
