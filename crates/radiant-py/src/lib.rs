@@ -1,12 +1,14 @@
 //! `radiant._radiant`, the native module of the Python package `radiant`
 //! (`python/radiant/__init__.py` wraps it): meshes as NumPy arrays, view
-//! factors and heat cases through the same library calls and engine
-//! choice as the `radiant` command, the GIL released while Rust works.
+//! factors, heat cases and rendered images through the same library calls,
+//! engine choice and render options as the `radiant` command, the GIL
+//! released while Rust works.
 
 mod errors;
 mod heat;
 mod json;
 mod mesh;
+mod render;
 mod viewfactors;
 mod watch;
 
@@ -21,5 +23,6 @@ fn _radiant(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mesh::builtin_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(viewfactors::view_factors, m)?)?;
     m.add_function(wrap_pyfunction!(heat::solve_case, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render, m)?)?;
     Ok(())
 }

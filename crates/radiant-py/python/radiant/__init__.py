@@ -1,4 +1,4 @@
-"""radiant from Python: view factors and radiation heat transfer with NumPy.
+"""radiant from Python: view factors, radiation heat transfer and rendering with NumPy.
 
 The engines are radiant's own (Rust), called the way the ``radiant`` command
 calls them, so the arrays are bit-identical to the command's outputs for the
@@ -9,6 +9,7 @@ next consistent point and raises ``KeyboardInterrupt``.
     >>> mesh = radiant.builtin_mesh("cube")
     >>> F, names, report = radiant.view_factors(mesh)
     >>> table, summary = radiant.heat("examples/furnace/furnace.toml")
+    >>> image, layers, summary = radiant.render(builtin="cornell-box", spp=16)
 
 Errors are Python exceptions with the command line's messages: ``ValueError``
 for bad input (naming the file and line), ``MemoryError`` for a dense matrix
@@ -17,9 +18,9 @@ False.
 """
 
 from . import _radiant
-from ._radiant import Mesh, Stopped, builtin_mesh, load_mesh
+from ._radiant import Mesh, Stopped, builtin_mesh, load_mesh, render
 
-__all__ = ["Mesh", "Stopped", "builtin_mesh", "heat", "load_mesh", "view_factors"]
+__all__ = ["Mesh", "Stopped", "builtin_mesh", "heat", "load_mesh", "render", "view_factors"]
 __version__ = _radiant.__version__
 
 

@@ -145,3 +145,60 @@ def heat(
     the summary of ``radiant heat --json`` (iterations, termination,
     energy_residual, closure_max_deviation, ...). Raises ValueError with the
     case's file and line for bad input."""
+
+Integrator = Literal["path", "light", "radiosity", "pmm"]
+
+def render(
+    scene: Optional[Union[str, PathLike[str]]] = None,
+    *,
+    builtin: Optional[str] = None,
+    integrator: Integrator = "path",
+    spp: Optional[int] = None,
+    time: Optional[float] = None,
+    accuracy: Optional[float] = None,
+    min_spp: Optional[int] = None,
+    max_spp: Optional[int] = None,
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    seed: Optional[int] = None,
+    max_depth: Optional[int] = None,
+    filter: Optional[Literal["box", "gaussian"]] = None,
+    default_light: bool = True,
+    stop: Optional[float] = None,
+    patch_size: Optional[float] = None,
+    elements: Optional[int] = None,
+    prr_stop: Optional[str] = None,
+    prr_final: Optional[float] = None,
+    source_threshold: Optional[float] = None,
+    photons: Optional[int] = None,
+    neighbours: Optional[int] = None,
+    low_frequency: bool = True,
+    defines: Optional[Sequence[tuple[str, str]]] = None,
+    strict: bool = False,
+    progress: Optional[Progress] = None,
+) -> tuple[npt.NDArray[np.float32], dict[str, npt.NDArray[np.float32]], dict[str, Any]]:
+    """Renders a scene as ``radiant render`` does: ``scene`` is the path of
+    any file the command reads (TOML, Mitsuba XML, OBJ, glTF, PLY, STL,
+    serialized; loader warnings become UserWarnings) or ``builtin`` a
+    built-in's name (default: the Cornell box).
+
+    Returns ``(image, layers, summary)``: the developed linear radiance as
+    an ``(H, W, 3)`` float32 array, bit-identical to the command's EXR or
+    ``.npy`` output for the same inputs; the film's layers by name (each
+    ``(H, W, 3)`` float32; a pmm render's components); and a summary dict
+    (integrator, width, height, spp, samples, seconds, samples_per_s,
+    threads, mean_rgb, stopped).
+
+    Keywords left None take the command's defaults (``radiant render
+    --help``): ``spp`` (the scene file's, else 64), or ``time`` (seconds),
+    or ``accuracy`` with ``min_spp``/``max_spp``; ``max_depth`` (65, pmm
+    16); ``default_light=False`` is ``--no-default-light``; ``stop``,
+    ``patch_size``, ``elements`` are the radiosity pre-pass's; ``prr_stop``
+    ... ``low_frequency`` the pmm method's; ``defines``/``strict`` a
+    Mitsuba file's ``-D``/``--strict``. ``progress(done, total)`` gets the
+    thousandths of the pass under way; returning False stops the render at
+    its next wave and returns the image so far (``summary["stopped"]``,
+    unlike the other functions, which raise Stopped). Raises ValueError
+    with the command's message for bad input (file and line for a
+    malformed scene), MemoryError for an image that would not fit,
+    KeyboardInterrupt on Ctrl-C."""
