@@ -200,3 +200,23 @@ fn pmm_renders_the_caustic_a_path_tracer_cannot_find() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn npy_output_holds_the_exr_values() {
+    let dir = scratch("npy");
+    let args: Vec<&str> =
+        ["render", "--output", "i.npy", "--output", "i.exr"].iter().chain(TINY).copied().collect();
+    let out = radiant(&dir, &args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(dir.join("i.npy")).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+    let start = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = String::from_utf8_lossy(&bytes[10..start]);
+    assert!(header.contains("'descr': '<f4'") && header.contains("'shape': (16, 16, 3)"), "{header}");
+    let values: Vec<f64> =
+        bytes[start..].chunks(4).map(|c| f64::from(f32::from_le_bytes([c[0], c[1], c[2], c[3]]))).collect();
+    let exr = radiant::io::read_exr(&dir.join("i.exr")).unwrap();
+    let expected: Vec<f64> = exr.pixels.iter().flat_map(|p| [p.r, p.g, p.b]).collect();
+    assert_eq!(values, expected);
+    assert!(values.iter().any(|&v| v > 0.0));
+}
