@@ -109,3 +109,11 @@ def test_progress_false_stops_the_render():
     assert summary["stopped"] and summary["spp"] < 20000
     assert calls and all(total == 1000 and 0 <= done <= total for done, total in calls)
     assert image.shape == (12, 16, 3)
+
+
+def test_an_image_too_large_for_memory_is_a_memory_error(cli):
+    code, _, err = cli("render", "--width", "40000", "--height", "40000", "--quiet")
+    assert code == 2
+    with pytest.raises(MemoryError) as raised:
+        radiant.render(width=40000, height=40000)
+    assert str(raised.value) in err, err
