@@ -17,6 +17,9 @@ use radiant_cli::failure::InputContext;
 use radiant_cli::render_request::{FilterArg, IntegratorArg, PmmRequest, Prepared, RenderRequest, sized};
 use std::path::PathBuf;
 
+/// The image, the layers by name and the summary.
+type Rendered<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyDict>, Bound<'py, PyAny>);
+
 /// The progress a render reports: thousandths of the pass under way.
 const PROGRESS_TOTAL: usize = 1000;
 
@@ -81,7 +84,7 @@ pub fn render<'py>(
     defines: Option<Vec<(String, String)>>,
     strict: bool,
     progress: Option<&Bound<'py, PyAny>>,
-) -> PyResult<(Bound<'py, PyArray3<f32>>, Bound<'py, PyDict>, Bound<'py, PyAny>)> {
+) -> PyResult<Rendered<'py>> {
     if spp.is_some() as u8 + time.is_some() as u8 + accuracy.is_some() as u8 > 1 {
         return Err(bad_input("give one of spp, time and accuracy"));
     }
