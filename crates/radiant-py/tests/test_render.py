@@ -117,3 +117,20 @@ def test_an_image_too_large_for_memory_is_a_memory_error(cli):
     with pytest.raises(MemoryError) as raised:
         radiant.render(width=40000, height=40000)
     assert str(raised.value) in err, err
+
+
+def test_ctrl_c_stops_the_render_with_keyboard_interrupt():
+    import os
+    import signal
+
+    seen = []
+
+    def interrupt_once(done, total):
+        seen.append((done, total))
+        if len(seen) == 1:
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C in a terminal
+
+    with pytest.raises(KeyboardInterrupt):
+        radiant.render(spp=20000, progress=interrupt_once, **SMALL)
+    # Stopped early: the pass did not reach its end.
+    assert seen and seen[-1][0] < seen[-1][1] == 1000
