@@ -1,5 +1,5 @@
-"""Type stubs of the radiant package (view factors and radiation heat
-transfer with NumPy arrays)."""
+"""Type stubs of the radiant package (view factors, radiation heat
+transfer and rendering with NumPy arrays)."""
 
 from os import PathLike
 from typing import Any, Callable, Literal, Optional, Sequence, Union, overload
@@ -11,7 +11,8 @@ __version__: str
 
 Progress = Callable[[int, int], Optional[bool]]
 """``progress(done, total)``: called about ten times a second and once at
-the end; returning False (exactly) stops the run and raises ``Stopped``."""
+the end; returning False (exactly) stops the run and raises ``Stopped``
+(``render`` returns the image so far instead)."""
 
 Method = Literal[
     "exact", "analytic", "hybrid", "hemicube", "raycast", "gpu", "gpu-hw", "gpu-hw-sc", "gpu-hw-sc-pc"
