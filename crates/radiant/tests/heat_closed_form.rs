@@ -334,11 +334,13 @@ fn banded_plates(boundary2: Boundary) -> (HeatProblem, DenseEngine) {
                 name: "one".into(),
                 emissivity: Emissivity::Banded(vec![0.9, 0.2, 0.6]),
                 boundary: Boundary::Temperature(1500.0),
+                specular_fraction: 0.0,
             },
             radiant::heat::SurfaceCondition {
                 name: "two".into(),
                 emissivity: Emissivity::Banded(vec![0.3, 0.8, 0.5]),
                 boundary: boundary2,
+                specular_fraction: 0.0,
             },
         ],
         bands: Some(Bands::new(vec![2.0, 5.0]).unwrap()),
@@ -415,6 +417,7 @@ fn banded_reradiating_wall_is_a_fixed_point() {
         name: name.into(),
         emissivity: Emissivity::Banded(e.to_vec()),
         boundary: b,
+        specular_fraction: 0.0,
     };
     let mut problem = closed_problem(vec![
         banded("hot", [0.9, 0.3], Boundary::Temperature(1400.0)),

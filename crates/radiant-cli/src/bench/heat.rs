@@ -74,7 +74,12 @@ fn problem(mesh: &radiant::geom::Mesh) -> HeatProblem {
                 1 => (0.6, Boundary::Temperature(300.0)),
                 _ => (0.5, Boundary::HeatFlux(0.0)),
             };
-            SurfaceCondition { name: s.name.clone(), emissivity: Emissivity::Gray(e), boundary }
+            SurfaceCondition {
+                name: s.name.clone(),
+                emissivity: Emissivity::Gray(e),
+                boundary,
+                specular_fraction: 0.0,
+            }
         })
         .collect();
     HeatProblem { surfaces, bands: None, ambient_temperature: 0.0, openings: Openings::Allowed }

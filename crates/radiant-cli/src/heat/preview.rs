@@ -161,7 +161,12 @@ mod tests {
                 2 => (0.5, Boundary::HeatFlux(2000.0)),
                 _ => (0.5, Boundary::HeatFlux(0.0)),
             };
-            SurfaceCondition { name: s.name.clone(), emissivity: Emissivity::Gray(e), boundary }
+            SurfaceCondition {
+                name: s.name.clone(),
+                emissivity: Emissivity::Gray(e),
+                boundary,
+                specular_fraction: 0.0,
+            }
         };
         let surfaces = mesh.surfaces().iter().enumerate().map(condition).collect();
         HeatProblem { surfaces, bands: None, ambient_temperature: 0.0, openings: Openings::Allowed }

@@ -101,16 +101,32 @@ impl<'a> RayCastEngine<'a> {
 
     /// The ray of sample `k` of patch `shooter`.
     fn sample_ray(&self, shooter: usize, k: u32) -> Ray {
+        self.sample_ray_of(shooter, k, self.samples)
+    }
+
+    /// The ray of sample `k` of `samples` (the stratification) from patch
+    /// `shooter`: a uniform point on it, a cosine-distributed direction.
+    pub(crate) fn sample_ray_of(&self, shooter: usize, k: u32, samples: u32) -> Ray {
         let patch = &self.mesh.patches()[shooter];
         let mut rng = Pcg32::seed_from_u64(stream_seed(self.seed, shooter as u64, k as u64));
-        let (u, v) = stratified(k, self.samples, rng.random(), rng.random());
+        let (u, v) = stratified(k, samples, rng.random(), rng.random());
         let point = point_on_polygon(patch.polygon.vertices(), u, v);
         let direction = cosine_direction(patch.normal, rng.random(), rng.random());
-        // The f32 origin is off by ~6e-8 of its largest coordinate; moving
-        // it ~170 times that along the normal keeps every ray off its own
-        // patch (a hit there would need t < 0).
+        Ray::new(self.lifted(point, patch.normal), direction.as_vec3())
+    }
+
+    /// `point` moved off its patch along `normal`, in f32: the f32 origin
+    /// is off by ~6e-8 of its largest coordinate; moving it ~170 times
+    /// that along the normal keeps every ray off its own patch (a hit
+    /// there would need t < 0).
+    pub(crate) fn lifted(&self, point: Vec3, normal: Vec3) -> crate::accel::Vec3f {
         let offset = ORIGIN_OFFSET * point.abs().max_element().max(1e-3 * self.scale);
-        Ray::new((point + offset * patch.normal).as_vec3(), direction.as_vec3())
+        (point + offset * normal).as_vec3()
+    }
+
+    /// The first patch `ray` hits, with the hit, if any.
+    pub(crate) fn first_hit(&self, ray: &Ray) -> Option<(usize, crate::accel::Hit)> {
+        self.bvh.intersect(ray).map(|hit| (self.triangle_patch[hit.triangle as usize] as usize, hit))
     }
 }
 

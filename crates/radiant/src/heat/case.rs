@@ -13,12 +13,13 @@
 //! [[surface]]
 //! name = "insulated"
 //! heat_flux = 0.0
+//! specular_fraction = 1.0     # a mirror-like reflector (default 0: diffuse)
 //! ```
 
 use super::banded::Bands;
 use super::problem::{
-    Boundary, Emissivity, HeatProblem, Openings, SurfaceCondition, check_band_emissivities, check_emissivity,
-    check_heat_flux, check_temperature,
+    Boundary, Emissivity, HeatProblem, Openings, SPECULAR_BANDED, SurfaceCondition, check_band_emissivities,
+    check_emissivity, check_heat_flux, check_specular_fraction, check_temperature,
 };
 use crate::geom::Mesh;
 use serde::Deserialize;
@@ -45,6 +46,8 @@ pub struct Properties {
     pub line: usize,
     pub emissivity: Option<Located<Emissivity>>,
     pub boundary: Option<Located<Boundary>>,
+    /// The mirror-like share of the reflectivity, in [0, 1].
+    pub specular_fraction: Option<Located<f64>>,
 }
 
 /// One `[[surface]]` entry.
@@ -112,6 +115,7 @@ struct RawProperties {
     emissivity: Option<Spanned<RawEmissivity>>,
     temperature: Option<Spanned<f64>>,
     heat_flux: Option<Spanned<f64>>,
+    specular_fraction: Option<Spanned<f64>>,
 }
 
 #[derive(Deserialize)]
@@ -121,6 +125,7 @@ struct RawSurface {
     emissivity: Option<Spanned<RawEmissivity>>,
     temperature: Option<Spanned<f64>>,
     heat_flux: Option<Spanned<f64>>,
+    specular_fraction: Option<Spanned<f64>>,
 }
 
 enum RawEmissivity {
@@ -258,15 +263,25 @@ impl HeatCase {
         let pick = |f: fn(&Properties) -> bool| own.filter(|p| f(p)).unwrap_or(&self.defaults);
         let emissivity = pick(|p| p.emissivity.is_some()).emissivity.as_ref();
         let boundary = pick(|p| p.boundary.is_some()).boundary.as_ref();
+        let specular = pick(|p| p.specular_fraction.is_some()).specular_fraction.as_ref();
         let missing = |what: &str| CaseError::At {
             file: self.file.clone(),
             line,
             message: format!("surface {name:?} has no {what}, and [defaults] gives none"),
         };
+        let emissivity = emissivity.ok_or_else(|| missing("emissivity"))?.value.clone();
+        let specular_fraction = specular.map_or(0.0, |s| s.value);
+        if let (Some(s), Emissivity::Banded(_)) = (specular, &emissivity)
+            && s.value > 0.0
+        {
+            let message = format!("surface {name:?}: {SPECULAR_BANDED}");
+            return Err(CaseError::At { file: self.file.clone(), line: s.line, message });
+        }
         Ok(SurfaceCondition {
             name: name.to_string(),
-            emissivity: emissivity.ok_or_else(|| missing("emissivity"))?.value.clone(),
+            emissivity,
             boundary: boundary.ok_or_else(|| missing("temperature or heat_flux"))?.value,
+            specular_fraction,
         })
     }
 }
@@ -286,7 +301,7 @@ impl RawCase {
         let band_ref = bands.as_ref().map(|b| &b.value);
         let defaults = match &self.defaults {
             Some(d) => properties(source, source.line_of(d), &d.get_ref().as_fields(), band_ref)?,
-            None => Properties { line: 1, emissivity: None, boundary: None },
+            None => Properties { line: 1, emissivity: None, boundary: None, specular_fraction: None },
         };
         let surfaces = self.surfaces(source, band_ref)?;
         Ok(HeatCase {
@@ -317,6 +332,7 @@ impl RawCase {
                 emissivity: &table.emissivity,
                 temperature: &table.temperature,
                 heat_flux: &table.heat_flux,
+                specular_fraction: &table.specular_fraction,
             };
             let properties = properties(source, source.line_of(s), &fields, bands)?;
             entries.push(SurfaceEntry { name, properties });
@@ -344,11 +360,17 @@ struct Fields<'a> {
     emissivity: &'a Option<Spanned<RawEmissivity>>,
     temperature: &'a Option<Spanned<f64>>,
     heat_flux: &'a Option<Spanned<f64>>,
+    specular_fraction: &'a Option<Spanned<f64>>,
 }
 
 impl RawProperties {
     fn as_fields(&self) -> Fields<'_> {
-        Fields { emissivity: &self.emissivity, temperature: &self.temperature, heat_flux: &self.heat_flux }
+        Fields {
+            emissivity: &self.emissivity,
+            temperature: &self.temperature,
+            heat_flux: &self.heat_flux,
+            specular_fraction: &self.specular_fraction,
+        }
     }
 }
 
@@ -375,7 +397,12 @@ fn properties(
             Boundary::HeatFlux(b.value)
         },
     });
-    Ok(Properties { line, emissivity, boundary })
+    let specular_fraction = f
+        .specular_fraction
+        .as_ref()
+        .map(|s| source.checked(s, |s| check_specular_fraction(*s)))
+        .transpose()?;
+    Ok(Properties { line, emissivity, boundary, specular_fraction })
 }
 
 fn emissivity(

@@ -16,7 +16,9 @@
 //! lacked is reported ([`FactorCorrection`]).
 
 use super::result::{Closure, CorrectionOutcome, FactorCorrection};
+use super::specular::{SpecularOptions, SpecularReport, trace};
 use crate::formfactor::{FormFactorEngine, FormFactorRow, repair_exchange, visit_rows};
+use crate::geom::Mesh;
 use crate::progress::Silent;
 
 /// What the unknowns of the problem are.
@@ -31,11 +33,15 @@ pub enum Nodes {
 
 /// How the node factors are kept and corrected.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct FactorPolicy {
+pub(crate) struct FactorPolicy<'s> {
     /// The geometry is a closed enclosure: correct the kept matrix.
     pub closed: bool,
     /// Keep the patch matrix (patch nodes) instead of recomputing rows.
     pub keep_patch_matrix: bool,
+    /// Specular reflectance ρˢ per mesh surface and how to trace, when
+    /// some ρˢ > 0: the factors are then the specular exchange factors
+    /// E_ij of [`super::specular`] (the matrix is always kept).
+    pub specular: Option<(&'s [f64], &'s SpecularOptions)>,
 }
 
 /// One thread's buffers for computing rows.
@@ -54,21 +60,24 @@ pub(crate) struct NodeFactors<'e, E: FormFactorEngine> {
     row_sums: Vec<f64>,
     closure: Closure,
     correction: FactorCorrection,
-    /// A_j − Σ_i A_i F_ij of the raw node factors: the exchange area node j
-    /// receives too little (negative: too much) by reciprocity and closure.
+    /// A_j − Σ_i A_i (1 - ρˢ_i) F_ij of the raw node factors: the exchange
+    /// area node j receives too little (negative: too much) by reciprocity
+    /// and closure.
     column_defect: Vec<f64>,
+    /// What tracing the specular paths did (specular problems).
+    specular: Option<SpecularReport>,
 }
 
 impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
     /// Prepares the nodes: one parallel pass over every patch row (row sums
     /// for the closure, the surface factors or the patch matrix), then the
     /// correction of a kept matrix in a closed enclosure.
-    pub fn new(engine: &'e E, nodes: Nodes, policy: FactorPolicy) -> NodeFactors<'e, E> {
+    pub fn new(engine: &'e E, nodes: Nodes, policy: FactorPolicy) -> Result<NodeFactors<'e, E>, String> {
         let mesh = engine.mesh();
         let patch_areas: Vec<f64> = mesh.patches().iter().map(|p| p.area).collect();
         let keep = match nodes {
             Nodes::Surfaces => Kept::Surfaces,
-            Nodes::Patches if policy.keep_patch_matrix => Kept::Patches,
+            Nodes::Patches if policy.keep_patch_matrix || policy.specular.is_some() => Kept::Patches,
             Nodes::Patches => Kept::Nothing,
         };
         let pass = patch_pass(engine, keep);
@@ -86,15 +95,30 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
             let s = areas.len();
             m.iter_mut().enumerate().for_each(|(k, w)| *w /= areas[k / s.max(1)]);
         }
-        let mut correction = FactorCorrection::measure(matrix.as_deref(), &areas, closure, policy.closed);
-        let column_defect = match &matrix {
-            Some(m) => column_defect(m, &areas),
+        // Specular: E = F + S, corrected as G_ij = (1 - ρˢ_j) E_ij over the
+        // weights A'_i = (1 - ρˢ_i) A_i, which close and are reciprocal
+        // exactly when E is (see super::specular).
+        let mut specular = None;
+        let mut weights = areas.clone();
+        if let (Some((reflectance, options)), Some(m)) = (policy.specular, matrix.as_mut()) {
+            let traced = trace(mesh, reflectance, &node_of_patches(mesh, nodes), areas.len(), options)?;
+            let kept: Vec<f64> = surface_of.iter().map(|&s| 1.0 - reflectance[s as usize]).collect();
+            let n = areas.len();
+            for (k, e) in m.iter_mut().enumerate() {
+                *e = (*e + traced.exchange_area[k] / areas[k / n]) * kept[k % n];
+            }
+            weights.iter_mut().zip(&kept).for_each(|(a, k)| *a *= k);
+            specular = Some((traced.report, kept));
+        }
+        let mut correction = FactorCorrection::measure(matrix.as_deref(), &weights, closure, policy.closed);
+        let mut column_defect = match &matrix {
+            Some(m) => column_defect(m, &weights),
             None => vec![0.0; areas.len()],
         };
         correction.outcome = match (&mut matrix, policy.closed) {
             (_, false) => CorrectionOutcome::Open,
             (None, true) => CorrectionOutcome::RowsRecomputed,
-            (Some(m), true) => match repair_exchange(&areas, m) {
+            (Some(m), true) => match repair_exchange(&weights, m) {
                 Ok(report) => CorrectionOutcome::Applied { max_change: report.max_change },
                 Err(e) => CorrectionOutcome::Failed(format!("{e:?}")),
             },
@@ -103,7 +127,28 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
             Some(m) => m.chunks(areas.len().max(1)).map(|r| r.iter().sum()).collect(),
             None => pass.sums,
         };
-        NodeFactors { engine, matrix, areas, surface_of, row_sums, closure, correction, column_defect }
+        let specular = specular.map(|(mut report, kept)| {
+            report.closure_before = correction.closure_before;
+            report.reciprocity_before = correction.reciprocity_before;
+            // Back from G to E (the matrix is kept for specular problems).
+            let n = areas.len();
+            if let Some(m) = matrix.as_mut() {
+                m.iter_mut().enumerate().for_each(|(k, g)| *g /= kept[k % n]);
+            }
+            column_defect.iter_mut().zip(&kept).for_each(|(d, k)| *d /= k);
+            report
+        });
+        Ok(NodeFactors {
+            engine,
+            matrix,
+            areas,
+            surface_of,
+            row_sums,
+            closure,
+            correction,
+            column_defect,
+            specular,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -120,7 +165,14 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
         &self.surface_of
     }
 
-    /// Σ_j F_ij per node, of the factors the solvers use.
+    /// What tracing the specular paths did, for specular problems.
+    pub fn specular(&self) -> Option<&SpecularReport> {
+        self.specular.as_ref()
+    }
+
+    /// Σ_j (1 - ρˢ_j) F_ij per node, of the factors the solvers use: the
+    /// share of a node's leaving energy that ends on surfaces (the rest
+    /// leaves through openings).
     pub fn row_sums(&self) -> &[f64] {
         &self.row_sums
     }
@@ -174,6 +226,14 @@ impl<'e, E: FormFactorEngine> NodeFactors<'e, E> {
             return f.clone();
         }
         patch_pass(self.engine, Kept::Patches).matrix.unwrap_or_default()
+    }
+}
+
+/// The node of every patch: the patch itself, or its surface.
+fn node_of_patches(mesh: &Mesh, nodes: Nodes) -> Vec<u32> {
+    match nodes {
+        Nodes::Patches => (0..mesh.patches().len() as u32).collect(),
+        Nodes::Surfaces => mesh.patches().iter().map(|p| p.surface).collect(),
     }
 }
 

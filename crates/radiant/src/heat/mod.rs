@@ -24,7 +24,9 @@ mod gray;
 mod problem;
 mod result;
 mod shooting;
+mod smooth_normals;
 mod solve;
+mod specular;
 mod temperature;
 pub mod validation;
 
@@ -39,6 +41,7 @@ pub use result::{
     Closure, CorrectionOutcome, FactorCorrection, HeatSolution, Method, NodeResult, SurfaceRow, Termination,
 };
 pub use solve::{Progress, SolveError, SolveOptions, solve};
+pub use specular::{SpecularOptions, SpecularReport};
 
 /// Stefan-Boltzmann constant σ (W m⁻² K⁻⁴), CODATA 2018.
 pub const STEFAN_BOLTZMANN: f64 = 5.670_374_419e-8;

@@ -42,6 +42,17 @@ pub struct SurfaceCondition {
     pub name: String,
     pub emissivity: Emissivity,
     pub boundary: Boundary,
+    /// Share s of the reflectivity 1 - ε that is mirror-like, in [0, 1]
+    /// (0: diffuse): specular reflectance ρˢ = s (1 - ε), diffuse
+    /// ρᵈ = (1 - s)(1 - ε) (Modest, Radiative Heat Transfer, §6).
+    pub specular_fraction: f64,
+}
+
+impl SurfaceCondition {
+    /// The specular reflectance ρˢ = s (1 - ε) in `band`.
+    pub fn specular_reflectance(&self, band: usize) -> f64 {
+        self.specular_fraction * (1.0 - self.emissivity.in_band(band))
+    }
 }
 
 /// What happens to radiation that leaves through openings (rows of the
@@ -82,6 +93,21 @@ pub enum ProblemError {
 pub(crate) fn check_emissivity(e: f64) -> Result<(), String> {
     if e > 0.0 && e <= 1.0 { Ok(()) } else { Err(format!("emissivity {e} is outside (0, 1]")) }
 }
+
+/// Checks a specular fraction: in [0, 1].
+pub(crate) fn check_specular_fraction(s: f64) -> Result<(), String> {
+    if (0.0..=1.0).contains(&s) {
+        Ok(())
+    } else {
+        Err(format!(
+            "specular_fraction {s} is outside [0, 1] (the mirror-like share of the reflectivity 1 - emissivity)"
+        ))
+    }
+}
+
+/// Why a specular surface with band emissivities is refused: its specular
+/// reflectance, and so the exchange factors, would differ by band.
+pub(crate) const SPECULAR_BANDED: &str = "specular_fraction > 0 with band emissivities is not supported (the exchange factors would differ by band): give this surface a gray emissivity";
 
 /// Largest heat flux accepted (W/m²): far beyond any physical value, and
 /// small enough that sums of them over any mesh stay within the
@@ -155,6 +181,10 @@ impl HeatProblem {
         match &s.emissivity {
             Emissivity::Gray(e) => check_emissivity(*e)?,
             Emissivity::Banded(e) => check_band_emissivities(e, self.bands.as_ref())?,
+        }
+        check_specular_fraction(s.specular_fraction)?;
+        if s.specular_fraction > 0.0 && matches!(s.emissivity, Emissivity::Banded(_)) {
+            return Err(SPECULAR_BANDED.to_string());
         }
         match s.boundary {
             Boundary::Temperature(t) => check_temperature(t),

@@ -179,6 +179,9 @@ pub struct HeatSolution {
     pub closure: Closure,
     /// The closure and reciprocity correction of the factors.
     pub correction: FactorCorrection,
+    /// The specular paths traced, when some surface has a specular
+    /// fraction (the factors are then specular exchange factors).
+    pub specular: Option<super::specular::SpecularReport>,
     pub elapsed: Duration,
 }
 

@@ -16,6 +16,7 @@ use super::gray::{GrayOutcome, GrayState, GraySystem};
 use super::problem::{Boundary, HeatProblem, Openings, ProblemError};
 use super::result::{HeatSolution, Method, NodeResult, Termination};
 use super::shooting::shoot;
+use super::specular::SpecularOptions;
 use super::temperature::{FluxSplit, flux_temperature};
 use crate::formfactor::FormFactorEngine;
 use crate::progress::Flow;
@@ -36,6 +37,8 @@ pub struct SolveOptions {
     pub max_iterations: usize,
     /// The direct solver refuses more nodes than this.
     pub max_direct_nodes: usize,
+    /// How specular paths are traced (problems with a specular surface).
+    pub specular: SpecularOptions,
 }
 
 impl Default for SolveOptions {
@@ -46,6 +49,7 @@ impl Default for SolveOptions {
             tolerance: 1e-10,
             max_iterations: 10_000,
             max_direct_nodes: 4096,
+            specular: SpecularOptions::default(),
         }
     }
 }
@@ -76,6 +80,13 @@ pub enum SolveError {
     Problem(#[from] ProblemError),
     #[error("solver options: {0}")]
     Options(String),
+    #[error(
+        "specular exchange factors need the {nodes} x {nodes} node matrix kept ({:.2} GiB, over the limit of {:.2} GiB): use fewer nodes",
+        *bytes as f64 / (1u64 << 30) as f64, KEEP_MATRIX_BYTES as f64 / (1u64 << 30) as f64
+    )]
+    SpecularTooLarge { nodes: usize, bytes: u64 },
+    #[error("tracing the specular paths: {0}")]
+    SpecularTrace(String),
     #[error(
         "the direct solver would need {:.2} GiB for {nodes} nodes (limit {limit} nodes); use Gauss-Seidel or shooting",
         *bytes as f64 / (1u64 << 30) as f64
@@ -118,6 +129,11 @@ impl NodeSetup<'_> {
         self.problem.surfaces[self.surface_of[i] as usize].emissivity.in_band(band)
     }
 
+    /// Specular reflectance ρˢ of node i in `band` (0 for diffuse surfaces).
+    pub fn specular(&self, i: usize, band: usize) -> f64 {
+        self.problem.surfaces[self.surface_of[i] as usize].specular_reflectance(band)
+    }
+
     pub fn name(&self, i: usize) -> &str {
         &self.problem.surfaces[self.surface_of[i] as usize].name
     }
@@ -139,9 +155,11 @@ impl NodeSetup<'_> {
             .map(|i| match self.boundary(i) {
                 Boundary::Temperature(t) => {
                     let e = self.emissivity(i, band);
-                    (e * self.emissive_power(band, t), 1.0 - e)
+                    (e * self.emissive_power(band, t), 1.0 - e - self.specular(i, band))
                 }
-                Boundary::HeatFlux(q) => split.band_terms(self, i, band).unwrap_or((q, 1.0)),
+                Boundary::HeatFlux(q) => {
+                    split.band_terms(self, i, band).unwrap_or((q, 1.0 - self.specular(i, band)))
+                }
             })
             .unzip();
         GraySystem { emission, reflectance, ambient: self.open.iter().map(|o| o * ambient_power).collect() }
@@ -170,8 +188,14 @@ pub fn solve<E: FormFactorEngine>(
     let nodes = node_count(options.nodes, engine);
     let keep_patch_matrix =
         options.method == Method::Direct || direct_memory_bytes(nodes) / 2 <= KEEP_MATRIX_BYTES;
-    let policy = FactorPolicy { closed, keep_patch_matrix };
-    let factors = NodeFactors::new(engine, options.nodes, policy);
+    let reflectance: Vec<f64> = problem.surfaces.iter().map(|s| s.specular_reflectance(0)).collect();
+    let specular =
+        reflectance.iter().any(|r| *r > 0.0).then_some((reflectance.as_slice(), &options.specular));
+    if specular.is_some() && direct_memory_bytes(nodes) / 2 > KEEP_MATRIX_BYTES {
+        return Err(SolveError::SpecularTooLarge { nodes, bytes: direct_memory_bytes(nodes) / 2 });
+    }
+    let policy = FactorPolicy { closed, keep_patch_matrix, specular };
+    let factors = NodeFactors::new(engine, options.nodes, policy).map_err(SolveError::SpecularTrace)?;
     let closure = factors.closure();
     if let Openings::RequireClosed { tolerance } = problem.openings
         && closure.max_deviation > tolerance
@@ -231,6 +255,7 @@ fn check_options<E: FormFactorEngine>(options: &SolveOptions, engine: &E) -> Res
     if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
         return Err(SolveError::Options(format!("tolerance {} is not a positive number", options.tolerance)));
     }
+    options.specular.check().map_err(SolveError::Options)?;
     if options.max_iterations == 0 {
         return Err(SolveError::Options("max_iterations is 0".into()));
     }
@@ -363,15 +388,18 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
     }
 
     /// Temperatures of a gray problem: known ones, and for known fluxes
-    /// σT⁴ = J + q (1 - ε) / ε (from q = ε/(1-ε) (σT⁴ - J); ε = 1 gives
-    /// σT⁴ = J).
+    /// σT⁴ = q/ε + H with H = (J - q) / (1 - ρˢ) (from q = ε (σT⁴ - H) and
+    /// J = q + (1 - ρˢ) H), written σT⁴ = J + q (1 - ε)/ε + ρˢ (J - q)/(1 - ρˢ)
+    /// so that diffuse surfaces (ρˢ = 0) keep J + q (1 - ε)/ε; ε = 1 gives
+    /// σT⁴ = J.
     fn gray_temperatures(&self, sums: &BandSums, converged: bool) -> Result<Vec<f64>, SolveError> {
         (0..self.setup.surface_of.len())
             .map(|i| match self.setup.boundary(i) {
                 Boundary::Temperature(t) => Ok(t),
                 Boundary::HeatFlux(q) => {
                     let e = self.setup.emissivity(i, 0);
-                    let power = sums.radiosity[i] + q * (1.0 - e) / e;
+                    let (j, rho) = (sums.radiosity[i], self.setup.specular(i, 0));
+                    let power = j + q * (1.0 - e) / e + rho * (j - q) / (1.0 - rho);
                     flux_temperature(self.setup.name(i), power, converged)
                 }
             })
@@ -390,8 +418,12 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         let areas = self.factors.areas();
         let node_results: Vec<NodeResult> = (0..areas.len())
             .map(|i| {
+                // q = ε (E_b - H) = J - (1 - ρˢ) H: what a surface reflects
+                // specularly is part of neither J nor q.
                 let heat_flux = match setup.boundary(i) {
-                    Boundary::Temperature(_) => sums.radiosity[i] - sums.irradiance[i],
+                    Boundary::Temperature(_) => {
+                        sums.radiosity[i] - sums.irradiance[i] + setup.specular(i, 0) * sums.irradiance[i]
+                    }
                     Boundary::HeatFlux(q) => q,
                 };
                 NodeResult {
@@ -407,8 +439,15 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
             })
             .collect();
         let ambient = STEFAN_BOLTZMANN * setup.problem.ambient_temperature.powi(4);
-        let open_heat_rate: f64 =
-            (0..areas.len()).map(|i| areas[i] * setup.open[i] * (sums.radiosity[i] - ambient)).sum();
+        // What leaves through the openings, A o J, less what comes in and
+        // ends on the surface, A o (1 - ρˢ) E_amb (reciprocity with black
+        // surroundings).
+        let open_heat_rate: f64 = (0..areas.len())
+            .map(|i| {
+                let absorbed_ambient = ambient - setup.specular(i, 0) * ambient;
+                areas[i] * setup.open[i] * (sums.radiosity[i] - absorbed_ambient)
+            })
+            .sum();
         let net: f64 = node_results.iter().map(|r| r.heat_rate).sum();
         let scale: f64 = node_results.iter().map(|r| r.heat_rate.abs()).sum::<f64>() + open_heat_rate.abs();
         HeatSolution {
@@ -423,6 +462,7 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
             open_heat_rate,
             closure: self.factors.closure(),
             correction: self.correction(sums),
+            specular: self.factors.specular().cloned(),
             elapsed: std::time::Duration::ZERO,
         }
     }

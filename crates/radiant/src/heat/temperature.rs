@@ -78,7 +78,7 @@ impl FluxSplit {
     pub fn band_terms(&self, setup: &NodeSetup, i: usize, band: usize) -> Option<(f64, f64)> {
         self.temperatures[i].map(|t| {
             let e = setup.emissivity(i, band);
-            (e * setup.emissive_power(band, t), 1.0 - e)
+            (e * setup.emissive_power(band, t), 1.0 - e - setup.specular(i, band))
         })
     }
 

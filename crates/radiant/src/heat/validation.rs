@@ -10,6 +10,7 @@
 use super::STEFAN_BOLTZMANN;
 use super::problem::{Boundary, Emissivity, HeatProblem, Openings, SurfaceCondition};
 use super::result::HeatSolution;
+use crate::formfactor::closed_form::parallel_rectangles;
 use crate::geom::{Mesh, Vec3};
 
 /// Net flux (W/m²) leaving surface 1 of a two-surface enclosure where 1
@@ -73,7 +74,12 @@ pub fn area_mesh(surfaces: &[(&str, &[f64])]) -> Mesh {
 
 /// A gray surface condition.
 pub fn gray(name: &str, emissivity: f64, boundary: Boundary) -> SurfaceCondition {
-    SurfaceCondition { name: name.to_string(), emissivity: Emissivity::Gray(emissivity), boundary }
+    SurfaceCondition {
+        name: name.to_string(),
+        emissivity: Emissivity::Gray(emissivity),
+        boundary,
+        specular_fraction: 0.0,
+    }
 }
 
 /// A closed gray problem over `surfaces`.
@@ -131,6 +137,231 @@ pub fn concentric_spheres(
     let q1 = two_surface_heat_flux(t1, t2, e1, e2, ratio);
     let expected_heat_flux = vec![("inner".to_string(), q1), ("outer".to_string(), -q1 * ratio)];
     ValidationCase { mesh, problem, expected_heat_flux }
+}
+
+/// A gray surface of known temperature for the specular cases.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GraySurface {
+    /// K.
+    pub temperature: f64,
+    pub emissivity: f64,
+    /// Mirror-like share of the reflectivity, in [0, 1].
+    pub specular_fraction: f64,
+}
+
+impl GraySurface {
+    /// Specular and diffuse reflectance (ρˢ, ρᵈ).
+    pub fn reflectances(&self) -> (f64, f64) {
+        let rho = 1.0 - self.emissivity;
+        (self.specular_fraction * rho, (1.0 - self.specular_fraction) * rho)
+    }
+
+    fn condition(&self, name: &str) -> SurfaceCondition {
+        SurfaceCondition {
+            specular_fraction: self.specular_fraction,
+            ..gray(name, self.emissivity, Boundary::Temperature(self.temperature))
+        }
+    }
+
+    fn emissive_power(&self) -> f64 {
+        STEFAN_BOLTZMANN * self.temperature.powi(4)
+    }
+}
+
+/// Specular exchange factors (row-major 2 x 2) of a convex body inside a
+/// concentric sphere or long cylinder with specular reflectances ρˢ₁,
+/// ρˢ₂ and area ratio a = A₁/A₂. A ray leaving the inner body keeps its
+/// distance from the centre (or axis) through mirror reflections on
+/// either surface, so it returns to the body after every reflection at
+/// the shell: E₁₂ = 1/(1 - ρˢ₁ρˢ₂), E₁₁ = ρˢ₂ E₁₂; E₂₁ = a E₁₂ by
+/// reciprocity and E₂₂ = (1 - (1 - ρˢ₁) E₂₁)/(1 - ρˢ₂) by closure
+/// Σ_j (1 - ρˢ_j) E_ij = 1 (Modest, Radiative Heat Transfer, §6.3).
+pub fn nested_specular_factors(rho1: f64, rho2: f64, area_ratio: f64) -> [f64; 4] {
+    let e12 = 1.0 / (1.0 - rho1 * rho2);
+    let e21 = area_ratio * e12;
+    [rho2 * e12, e12, e21, (1.0 - (1.0 - rho1) * e21) / (1.0 - rho2)]
+}
+
+/// Net flux (W/m²) leaving the inner surface of a nested two-surface
+/// enclosure (concentric spheres, long concentric cylinders) whose
+/// surfaces reflect partly specularly: the net-radiation equations with
+/// the factors of [`nested_specular_factors`] solve to
+///
+/// q₁ = σ(T₁⁴ - T₂⁴) / (1/ε₁ + (a ρᵈ₂ + ε₂ ρˢ₂) / (ε₂ (1 - ρˢ₂))),
+///
+/// independent of the inner surface's specularity. Its limits are the
+/// textbook ones (Siegel & Howell; Modest §6.3): a diffuse shell gives
+/// 1/ε₁ + a (1/ε₂ - 1) ([`two_surface_heat_flux`]), a specular one
+/// 1/ε₁ + 1/ε₂ - 1 whatever a.
+pub fn nested_specular_heat_flux(inner: GraySurface, outer: GraySurface, area_ratio: f64) -> f64 {
+    let (e1, e2) = (inner.emissivity, outer.emissivity);
+    let (rho_s, rho_d) = outer.reflectances();
+    (inner.emissive_power() - outer.emissive_power())
+        / (1.0 / e1 + (area_ratio * rho_d + e2 * rho_s) / (e2 * (1.0 - rho_s)))
+}
+
+/// Net fluxes (W/m²) leaving two surfaces of known temperature that
+/// exchange through specular exchange factors `e` (row-major 2 x 2) and
+/// with black surroundings at 0 K: J_i = ε_i E_bi + ρᵈ_i Σ_j E_ij J_j
+/// solved by Cramer's rule, q_i = ε_i (E_bi - H_i).
+pub fn two_surface_specular_fluxes(s: [GraySurface; 2], e: [f64; 4]) -> [f64; 2] {
+    let rd = [s[0].reflectances().1, s[1].reflectances().1];
+    let b = [s[0].emissivity * s[0].emissive_power(), s[1].emissivity * s[1].emissive_power()];
+    let m = [1.0 - rd[0] * e[0], -rd[0] * e[1], -rd[1] * e[2], 1.0 - rd[1] * e[3]];
+    let det = m[0] * m[3] - m[1] * m[2];
+    let j = [(b[0] * m[3] - m[1] * b[1]) / det, (m[0] * b[1] - m[2] * b[0]) / det];
+    let h = [e[0] * j[0] + e[1] * j[1], e[2] * j[0] + e[3] * j[1]];
+    [s[0].emissivity * (s[0].emissive_power() - h[0]), s[1].emissivity * (s[1].emissive_power() - h[1])]
+}
+
+/// Specular exchange factors of two coaxial parallel squares of side
+/// `side` at distance `d`, open to the surroundings, by the image method
+/// (Siegel & Howell, specular view factors): a path reflected n times
+/// sees the other plate, or itself, as an image n·d further away,
+/// E₁₂ = Σ_n (ρˢ₁ρˢ₂)ⁿ F((2n+1) d), E₁₁ = ρˢ₂ Σ_n (ρˢ₁ρˢ₂)ⁿ F((2n+2) d)
+/// (F of [`parallel_rectangles`]); `terms` images of each kind.
+pub fn parallel_plates_specular_factors(side: f64, d: f64, rho1: f64, rho2: f64, terms: usize) -> [f64; 4] {
+    let f = |k: usize| parallel_rectangles(side, side, k as f64 * d);
+    let series =
+        |first: usize| (0..terms).map(|n| (rho1 * rho2).powi(n as i32) * f(2 * n + first)).sum::<f64>();
+    let (direct, back) = (series(1), series(2));
+    [rho2 * back, direct, direct, rho1 * back]
+}
+
+/// Two parallel squares of side `side` at distance `d`, split `cells` x
+/// `cells`, facing each other ("one" at z = 0, "two" at z = d), open to
+/// black surroundings at 0 K, with the image-method answer.
+pub fn specular_parallel_plates(side: f64, d: f64, cells: u32, s: [GraySurface; 2]) -> ValidationCase {
+    let mut mesh = Mesh::new();
+    let one = mesh.add_surface("one");
+    let two = mesh.add_surface("two");
+    add_grid(&mut mesh, one, cells, |u, v| Vec3::new(u * side, v * side, 0.0), false);
+    add_grid(&mut mesh, two, cells, |u, v| Vec3::new(u * side, v * side, d), true);
+    let e = parallel_plates_specular_factors(side, d, s[0].reflectances().0, s[1].reflectances().0, 200);
+    let q = two_surface_specular_fluxes(s, e);
+    let problem = closed_problem(vec![s[0].condition("one"), s[1].condition("two")]);
+    let expected_heat_flux = vec![("one".to_string(), q[0]), ("two".to_string(), q[1])];
+    ValidationCase { mesh, problem, expected_heat_flux }
+}
+
+/// Mirror walls of the specular cases: insulated, emissivity
+/// [`MIRROR_EMISSIVITY`], all of their reflection specular.
+fn mirror(name: &str) -> SurfaceCondition {
+    SurfaceCondition { specular_fraction: 1.0, ..gray(name, MIRROR_EMISSIVITY, Boundary::HeatFlux(0.0)) }
+}
+
+/// Emissivity of the mirror walls that stand in for infinite extent: what
+/// they absorb they re-emit diffusely, a share of about 1e-6 of the
+/// exchange.
+pub const MIRROR_EMISSIVITY: f64 = 1e-6;
+
+/// Two parallel squares of side `side` at distance `d` (split `cells` x
+/// `cells`), closed by four insulated mirror walls ("walls"), which make
+/// them infinite parallel plates: q₁ = σ(T₁⁴ - T₂⁴)/(1/ε₁ + 1/ε₂ - 1)
+/// whatever their own specularity.
+pub fn plates_in_mirror_box(side: f64, d: f64, cells: u32, s: [GraySurface; 2]) -> ValidationCase {
+    let mut case = specular_parallel_plates(side, d, cells, s);
+    let walls = case.mesh.add_surface("walls");
+    let p = |x: f64, y: f64, z: f64| Vec3::new(x * side, y * side, z * d);
+    // Counter-clockwise seen from inside the box.
+    let faces = [
+        [p(0., 0., 0.), p(0., 0., 1.), p(1., 0., 1.), p(1., 0., 0.)],
+        [p(1., 1., 0.), p(1., 1., 1.), p(0., 1., 1.), p(0., 1., 0.)],
+        [p(0., 1., 0.), p(0., 1., 1.), p(0., 0., 1.), p(0., 0., 0.)],
+        [p(1., 0., 0.), p(1., 0., 1.), p(1., 1., 1.), p(1., 1., 0.)],
+    ];
+    for face in faces {
+        let _ = case.mesh.add_polygon(walls, &face);
+    }
+    case.problem.surfaces.push(mirror("walls"));
+    let q1 = two_surface_heat_flux(s[0].temperature, s[1].temperature, s[0].emissivity, s[1].emissivity, 1.0);
+    case.expected_heat_flux = vec![("one".to_string(), q1), ("two".to_string(), -q1)];
+    case
+}
+
+/// Concentric spheres (as [`concentric_spheres`]) whose surfaces reflect
+/// partly specularly, with the answer of [`nested_specular_heat_flux`].
+pub fn specular_concentric_spheres(
+    r1: f64,
+    r2: f64,
+    level: u32,
+    inner: GraySurface,
+    outer: GraySurface,
+) -> ValidationCase {
+    let case = concentric_spheres(
+        r1,
+        r2,
+        level,
+        (inner.temperature, inner.emissivity),
+        (outer.temperature, outer.emissivity),
+    );
+    nested_specular(case.mesh, inner, outer, vec![])
+}
+
+/// Long concentric cylinders of radii r1 < r2 and length `length`, as
+/// prisms of `segments` sides split in `rings` along the axis, closed at
+/// both ends by insulated mirror annuli ("ends"), which make them
+/// infinitely long; the answer of [`nested_specular_heat_flux`] with
+/// a = r1/r2 (exact for the prisms: equal side counts).
+pub fn specular_concentric_cylinders(
+    (r1, r2, length): (f64, f64, f64),
+    (segments, rings): (u32, u32),
+    inner: GraySurface,
+    outer: GraySurface,
+) -> ValidationCase {
+    let mut mesh = Mesh::new();
+    let ids = [mesh.add_surface("inner"), mesh.add_surface("outer"), mesh.add_surface("ends")];
+    let at = |r: f64, k: u32, z: f64| {
+        let phi = std::f64::consts::TAU * k as f64 / segments as f64;
+        Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    };
+    for k in 0..segments {
+        for ring in 0..rings {
+            let (z0, z1) = (length * ring as f64 / rings as f64, length * (ring + 1) as f64 / rings as f64);
+            let _ = mesh
+                .add_polygon(ids[0], &[at(r1, k, z0), at(r1, k + 1, z0), at(r1, k + 1, z1), at(r1, k, z1)]);
+            let _ = mesh
+                .add_polygon(ids[1], &[at(r2, k, z0), at(r2, k, z1), at(r2, k + 1, z1), at(r2, k + 1, z0)]);
+        }
+        // The end annuli face into the gap: +z at z = 0, -z at z = length.
+        let _ = mesh
+            .add_polygon(ids[2], &[at(r1, k, 0.0), at(r2, k, 0.0), at(r2, k + 1, 0.0), at(r1, k + 1, 0.0)]);
+        let l = length;
+        let _ = mesh.add_polygon(ids[2], &[at(r1, k, l), at(r1, k + 1, l), at(r2, k + 1, l), at(r2, k, l)]);
+    }
+    nested_specular(mesh, inner, outer, vec![mirror("ends")])
+}
+
+/// The nested case over `mesh` ("inner", "outer", then `others`).
+fn nested_specular(
+    mesh: Mesh,
+    inner: GraySurface,
+    outer: GraySurface,
+    others: Vec<SurfaceCondition>,
+) -> ValidationCase {
+    let ratio = mesh.surfaces()[0].area / mesh.surfaces()[1].area;
+    let mut surfaces = vec![inner.condition("inner"), outer.condition("outer")];
+    surfaces.extend(others);
+    let q1 = nested_specular_heat_flux(inner, outer, ratio);
+    let expected_heat_flux = vec![("inner".to_string(), q1), ("outer".to_string(), -q1 * ratio)];
+    ValidationCase { mesh, problem: closed_problem(surfaces), expected_heat_flux }
+}
+
+/// Adds a `cells` x `cells` grid of quadrilaterals over the map
+/// `at(u, v)` of the unit square (counter-clockwise in (u, v), or
+/// reversed when `flip`).
+fn add_grid(mesh: &mut Mesh, surface: u32, cells: u32, at: impl Fn(f64, f64) -> Vec3, flip: bool) {
+    let n = cells.max(1);
+    let g = |i: u32, j: u32| at(i as f64 / n as f64, j as f64 / n as f64);
+    for i in 0..n {
+        for j in 0..n {
+            let mut quad = vec![g(i, j), g(i + 1, j), g(i + 1, j + 1), g(i, j + 1)];
+            if flip {
+                quad.reverse();
+            }
+            let _ = mesh.add_polygon(surface, &quad);
+        }
+    }
 }
 
 /// Unit-sphere triangles, counter-clockwise seen from outside: the eight
