@@ -4,6 +4,7 @@
 mod cache;
 mod image;
 mod preview;
+mod specular;
 
 use crate::Common;
 use crate::engines::{
@@ -98,6 +99,8 @@ pub struct Args {
     #[arg(long, short)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
+    pub specular: specular::SpecularArgs,
+    #[command(flatten)]
     pub picture: image::ImageArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
@@ -144,8 +147,14 @@ impl Args {
         }
     }
 
-    fn solve_options(&self, method: Method) -> SolveOptions {
-        SolveOptions { method, nodes: self.nodes(), tolerance: self.tolerance, ..SolveOptions::default() }
+    fn solve_options(&self, method: Method) -> Result<SolveOptions> {
+        Ok(SolveOptions {
+            method,
+            nodes: self.nodes(),
+            tolerance: self.tolerance,
+            specular: self.specular.options()?,
+            ..SolveOptions::default()
+        })
     }
 }
 
@@ -178,6 +187,7 @@ fn output_format(path: &Path) -> Result<Format> {
 
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
+    args.specular.options()?;
     args.common.thread_pool()?;
     crate::preflight::writable(args.output.iter().chain(&args.picture.image).map(|p| p.as_path()))?;
     let case = HeatCase::read(&args.case).input()?;
@@ -206,7 +216,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let (method, choice) = args.solver(args.node_count(&patches));
     let preview = start_preview(&args, &patches, &problem)?;
-    let run = Run { args: &args, options: args.solve_options(method), preview: preview.as_ref() };
+    let run = Run { args: &args, options: args.solve_options(method)?, preview: preview.as_ref() };
     let (solution, cache_note) = match &args.cache {
         Some(dir) => solve_cached(&problem, &patches, &options, &run, dir)?,
         None => (solve_with(&problem, &AnyEngine::new(&patches, &options)?, &run)?, None),
@@ -343,7 +353,8 @@ fn solve_generic<E: FormFactorEngine>(problem: &HeatProblem, engine: &E, run: &R
         | SolveError::NotClosed { .. }
         | SolveError::NotFinite(_)
         | SolveError::Undetermined
-        | SolveError::Unphysical { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
+        | SolveError::Unphysical { .. }
+        | SolveError::SpecularTooLarge { .. } => bad_input_msg(format!("{}: {e}", args.case.display())),
         other => anyhow::Error::new(other),
     })?;
     Ok(solution)
@@ -406,6 +417,8 @@ struct Summary {
     /// max |1 - Σ_j F_ij| of the raw patch rows.
     closure_max_deviation: f64,
     correction: CorrectionSummary,
+    /// The traced specular paths, when some surface is specular.
+    specular: Option<specular::SpecularSummary>,
     seconds: f64,
     cache: Option<String>,
     output: Option<String>,
@@ -523,6 +536,7 @@ impl Summary {
             open_heat_rate: s.open_heat_rate,
             closure_max_deviation: s.closure.max_deviation,
             correction: CorrectionSummary::new(s),
+            specular: s.specular.as_ref().map(specular::SpecularSummary::new),
             seconds: s.elapsed.as_secs_f64(),
             cache,
             output: args.output.as_ref().map(|p| p.display().to_string()),
@@ -556,6 +570,9 @@ impl Summary {
             self.nodes, self.method, self.iterations, self.termination, self.energy_residual, self.seconds
         );
         self.correction.print();
+        if let Some(specular) = &self.specular {
+            specular.print();
+        }
         if let Some(note) = &self.model_note {
             eprintln!("{note}");
         }

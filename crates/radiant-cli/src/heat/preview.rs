@@ -32,8 +32,9 @@ pub struct HeatPreview {
     camera: Camera,
     /// The node of each patch.
     node_of_patch: Vec<usize>,
-    /// Per node: boundary condition and gray emissivity (band 0).
-    conditions: Vec<(Boundary, f64)>,
+    /// Per node: boundary condition, gray emissivity and specular
+    /// reflectance (band 0).
+    conditions: Vec<(Boundary, f64, f64)>,
 }
 
 /// Per-node fields of one iterate: temperature (K; gray problems only)
@@ -62,7 +63,7 @@ impl HeatPreview {
         };
         let condition = |s: usize| {
             let c = &problem.surfaces[s];
-            (c.boundary, c.emissivity.in_band(0))
+            (c.boundary, c.emissivity.in_band(0), c.specular_reflectance(0))
         };
         Ok(Some(HeatPreview {
             preview,
@@ -110,18 +111,24 @@ impl HeatPreview {
 }
 
 /// The fields of an iterate from one band's J and H per node and the
-/// nodes' (boundary, gray emissivity): q = J - H, and with `gray` the
-/// temperature, σT⁴ = J + q (1 - ε) / ε at known-flux nodes (from
-/// q = ε / (1 - ε) (σT⁴ - J); ε = 1 gives σT⁴ = J).
-fn iterate(conditions: &[(Boundary, f64)], radiosity: &[f64], irradiance: &[f64], gray: bool) -> Fields {
-    let heat_flux: Vec<f64> = radiosity.iter().zip(irradiance).map(|(j, h)| j - h).collect();
+/// nodes' (boundary, gray emissivity, specular reflectance): q of
+/// [`heat::net_flux`], and with `gray` the temperature of
+/// [`heat::known_flux_emissive_power`] at known-flux nodes.
+fn iterate(conditions: &[(Boundary, f64, f64)], radiosity: &[f64], irradiance: &[f64], gray: bool) -> Fields {
+    let heat_flux: Vec<f64> = conditions
+        .iter()
+        .zip(radiosity.iter().zip(irradiance))
+        .map(|(&(_, _, rho), (&j, &h))| heat::net_flux(j, h, rho))
+        .collect();
     let temperature = gray.then(|| {
         conditions
             .iter()
             .zip(radiosity)
-            .map(|(&(boundary, e), &j)| match boundary {
+            .map(|(&(boundary, e, rho), &j)| match boundary {
                 Boundary::Temperature(t) => t,
-                Boundary::HeatFlux(q) => ((j + q * (1.0 - e) / e).max(0.0) / STEFAN_BOLTZMANN).powf(0.25),
+                Boundary::HeatFlux(q) => {
+                    (heat::known_flux_emissive_power(j, q, e, rho).max(0.0) / STEFAN_BOLTZMANN).powf(0.25)
+                }
             })
             .collect()
     });
@@ -186,8 +193,8 @@ mod tests {
             Flow::Continue
         })
         .unwrap();
-        let conditions: Vec<(Boundary, f64)> =
-            problem.surfaces.iter().map(|s| (s.boundary, s.emissivity.in_band(0))).collect();
+        let conditions: Vec<(Boundary, f64, f64)> =
+            problem.surfaces.iter().map(|s| (s.boundary, s.emissivity.in_band(0), 0.0)).collect();
         let fields = iterate(&conditions, &last.0, &last.1, true);
         let temperature = fields.temperature.unwrap_or_default();
         for (k, r) in solution.node_results.iter().enumerate() {

@@ -58,6 +58,28 @@ pub(crate) struct GrayOutcome {
 /// count, relative residual, current state.
 pub(crate) type Observe<'o> = dyn FnMut(usize, f64, &GrayState) -> Flow + 'o;
 
+/// Net flux (W/m²) leaving a known-temperature node from its radiosity J
+/// and irradiance H: q = ε (E_b - H) = J - (1 - ρˢ) H, since what the
+/// node reflects specularly (ρˢ H) is part of neither J nor q; q = J - H
+/// for a diffuse node.
+pub fn net_flux(radiosity: f64, irradiance: f64, specular_reflectance: f64) -> f64 {
+    radiosity - irradiance + specular_reflectance * irradiance
+}
+
+/// Emissive power σT⁴ (W/m²) of a gray node of known net flux q: from
+/// q = ε (σT⁴ - H) and J = q + (1 - ρˢ) H, σT⁴ = q/ε + (J - q)/(1 - ρˢ),
+/// written J + q (1 - ε)/ε + ρˢ (J - q)/(1 - ρˢ) so that a diffuse node
+/// (ρˢ = 0) has σT⁴ = J + q (1 - ε)/ε exactly; ε = 1 gives σT⁴ = J.
+pub fn known_flux_emissive_power(
+    radiosity: f64,
+    flux: f64,
+    emissivity: f64,
+    specular_reflectance: f64,
+) -> f64 {
+    let (j, q, e, rho) = (radiosity, flux, emissivity, specular_reflectance);
+    j + q * (1.0 - e) / e + rho * (j - q) / (1.0 - rho)
+}
+
 /// max |x_i| (0 for an empty slice).
 pub(crate) fn max_abs(x: &[f64]) -> f64 {
     x.iter().fold(0.0, |m, v| m.max(v.abs()))

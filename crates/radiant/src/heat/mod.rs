@@ -36,6 +36,7 @@ pub use choice::{DIRECT_MAX_NODES, method_for_size, size_choice_note};
 pub use direct::direct_memory_bytes;
 pub use enclosure::{EnclosureShape, enclosure_shape};
 pub use factors::Nodes;
+pub use gray::{known_flux_emissive_power, net_flux};
 pub use problem::{Boundary, Emissivity, HeatProblem, Openings, ProblemError, SurfaceCondition};
 pub use result::{
     Closure, CorrectionOutcome, FactorCorrection, HeatSolution, Method, NodeResult, SurfaceRow, Termination,

@@ -12,7 +12,7 @@ use super::direct::{direct_memory_bytes, solve_direct};
 use super::enclosure::enclosure_shape;
 use super::factors::{FactorPolicy, NodeFactors, Nodes};
 use super::gauss_seidel::gauss_seidel;
-use super::gray::{GrayOutcome, GrayState, GraySystem};
+use super::gray::{GrayOutcome, GrayState, GraySystem, known_flux_emissive_power, net_flux};
 use super::problem::{Boundary, HeatProblem, Openings, ProblemError};
 use super::result::{HeatSolution, Method, NodeResult, Termination};
 use super::shooting::shoot;
@@ -388,18 +388,14 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
     }
 
     /// Temperatures of a gray problem: known ones, and for known fluxes
-    /// σT⁴ = q/ε + H with H = (J - q) / (1 - ρˢ) (from q = ε (σT⁴ - H) and
-    /// J = q + (1 - ρˢ) H), written σT⁴ = J + q (1 - ε)/ε + ρˢ (J - q)/(1 - ρˢ)
-    /// so that diffuse surfaces (ρˢ = 0) keep J + q (1 - ε)/ε; ε = 1 gives
-    /// σT⁴ = J.
+    /// those of [`known_flux_emissive_power`].
     fn gray_temperatures(&self, sums: &BandSums, converged: bool) -> Result<Vec<f64>, SolveError> {
         (0..self.setup.surface_of.len())
             .map(|i| match self.setup.boundary(i) {
                 Boundary::Temperature(t) => Ok(t),
                 Boundary::HeatFlux(q) => {
                     let e = self.setup.emissivity(i, 0);
-                    let (j, rho) = (sums.radiosity[i], self.setup.specular(i, 0));
-                    let power = j + q * (1.0 - e) / e + rho * (j - q) / (1.0 - rho);
+                    let power = known_flux_emissive_power(sums.radiosity[i], q, e, self.setup.specular(i, 0));
                     flux_temperature(self.setup.name(i), power, converged)
                 }
             })
@@ -418,11 +414,9 @@ impl<E: FormFactorEngine> Banded<'_, '_, '_, E> {
         let areas = self.factors.areas();
         let node_results: Vec<NodeResult> = (0..areas.len())
             .map(|i| {
-                // q = ε (E_b - H) = J - (1 - ρˢ) H: what a surface reflects
-                // specularly is part of neither J nor q.
                 let heat_flux = match setup.boundary(i) {
                     Boundary::Temperature(_) => {
-                        sums.radiosity[i] - sums.irradiance[i] + setup.specular(i, 0) * sums.irradiance[i]
+                        net_flux(sums.radiosity[i], sums.irradiance[i], setup.specular(i, 0))
                     }
                     Boundary::HeatFlux(q) => q,
                 };
