@@ -15,7 +15,7 @@ fn fixture() -> PathBuf {
 
 fn material_of(scene: &Scene, surface: &str) -> Material {
     let s = scene.mesh().surfaces().iter().position(|x| x.name == surface).expect("surface exists");
-    scene.material_of(s as u32).material
+    scene.material_of(s as u32).material.clone()
 }
 
 #[test]

@@ -173,6 +173,9 @@ fn target(desc: &MotionDesc, scene: &Scene) -> Result<(Target, DVec3), String> {
             Some(Emitter::Area { .. }) => {
                 Err(format!("emitter {k} is an area light: animate its surface instead"))
             }
+            Some(Emitter::Constant { .. } | Emitter::Environment { .. } | Emitter::Directional { .. }) => {
+                Err(format!("emitter {k} is a light at infinity: it has no position to animate"))
+            }
             None => Err(format!(
                 "emitter {k}: the scene has {} emitters (counted from 0)",
                 scene.emitters().len()

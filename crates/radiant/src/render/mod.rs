@@ -3,6 +3,8 @@
 
 mod camera;
 pub mod checkpoint;
+mod distribution;
+mod environment;
 mod film;
 mod filter;
 mod geometry;
@@ -14,6 +16,7 @@ mod sampler;
 mod splat;
 
 pub use camera::{Camera, CameraError, FovAxis, ThinLens};
+pub use environment::EnvironmentMap;
 pub use film::{Film, Image, Layer, PixelStats, Splat};
 pub use film::{FilmLayout, LayerKind, LayoutError, Term};
 pub use filter::Filter;

@@ -14,8 +14,12 @@
 //!
 //! [`parse_obj`] gathers faces by group, [`parse_obj_by_material`] by
 //! their `usemtl` material (the MTL files themselves are read by the OBJ
-//! scene loader). The time is linear in the file's size.
+//! scene loader). [`load_obj_with_attributes`] (and the OBJ scene loader)
+//! also return each face's shading normals (`vn`) and texture coordinates
+//! (`vt`, with `v` flipped to the top-left origin of Mitsuba and glTF) as
+//! [`VertexAttributes`]. The time is linear in the file's size.
 
+use super::attributes::VertexAttributes;
 use super::mesh_data::{Corner, MeshData, Place, SurfaceKey};
 use super::surfaces::{FaceError, FaceNotes, SurfaceMode};
 use crate::geom::{Mesh, NonPlanar, Vec3};
@@ -84,9 +88,20 @@ pub(crate) struct ObjFile {
 /// Loads an OBJ file (counter-clockwise = front), gathering faces into
 /// surfaces as `mode` says.
 pub fn load_obj(path: impl AsRef<Path>, mode: SurfaceMode) -> Result<Mesh, LoadError> {
+    load_obj_with_attributes(path, mode).map(|(mesh, _)| mesh)
+}
+
+/// [`load_obj`] and the faces' normals and texture coordinates.
+pub fn load_obj_with_attributes(
+    path: impl AsRef<Path>,
+    mode: SurfaceMode,
+) -> Result<(Mesh, VertexAttributes), LoadError> {
     let path = path.as_ref();
-    let file = read_obj_file(path)?;
-    Ok(file.data.build(path, mode, SurfaceKey::Group, NonPlanar::Split)?.0)
+    let mut file = read_obj_file(path)?;
+    file.data.flip_v();
+    let (mesh, _, attributes) =
+        file.data.build_with_attributes(path, mode, SurfaceKey::Group, NonPlanar::Split)?;
+    Ok((mesh, attributes))
 }
 
 /// Parses OBJ text; `path` only names the source in errors.
@@ -98,13 +113,18 @@ pub fn parse_obj(text: &str, path: &Path, mode: SurfaceMode) -> Result<Mesh, Loa
 /// Parses OBJ text into one surface per `usemtl` material, named after it
 /// (faces before any `usemtl` are surfaces `face<k>`).
 pub fn parse_obj_by_material(text: &str, path: &Path) -> Result<Mesh, LoadError> {
-    parse_obj_by_material_noted(text.as_bytes(), path).map(|(mesh, _)| mesh)
+    parse_obj_by_material_noted(text.as_bytes(), path).map(|(mesh, _, _)| mesh)
 }
 
-/// [`parse_obj_by_material`] of bytes, with the faces it split.
-pub(crate) fn parse_obj_by_material_noted(bytes: &[u8], path: &Path) -> Result<(Mesh, FaceNotes), LoadError> {
-    let file = parse_obj_file(bytes, path)?;
-    file.data.build(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)
+/// [`parse_obj_by_material`] of bytes, with the faces it split and the
+/// faces' normals and texture coordinates (`v` flipped, as above).
+pub(crate) fn parse_obj_by_material_noted(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(Mesh, FaceNotes, VertexAttributes), LoadError> {
+    let mut file = parse_obj_file(bytes, path)?;
+    file.data.flip_v();
+    file.data.build_with_attributes(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)
 }
 
 /// Reads and parses an OBJ file.

@@ -13,6 +13,7 @@
 //! `(no material)`, 0.8 grey Lambertian. Errors name the file and the line (the `mtllib` or `usemtl`
 //! statement of the OBJ; the material's statement in the MTL).
 
+use super::attributes::VertexAttributes;
 use super::mesh_data::SurfaceKey;
 use super::model::{Emitter, NamedMaterial, Scene, SceneError};
 use super::obj::{LoadError, read_obj_file};
@@ -64,20 +65,22 @@ pub(super) fn load_obj_scene_noted(
     path: &Path,
     camera: Option<Camera>,
 ) -> Result<(Scene, Vec<String>), ObjSceneError> {
-    let ObjMtl { mesh, library, warnings } = load_obj_mtl(path)?;
+    let ObjMtl { mesh, library, attributes, warnings } = load_obj_mtl(path)?;
     let camera = match camera {
         Some(c) => c,
         None => frame_bounds(&mesh, DEFAULT_SIZE, DEFAULT_SIZE)
             .ok_or_else(|| at(path, 1, "cannot frame a default camera on this geometry"))?,
     };
-    Ok((assemble(mesh, &library, camera)?, warnings))
+    Ok((assemble(mesh, &library, camera)?.with_vertex_attributes(attributes)?, warnings))
 }
 
 /// An OBJ's surfaces (one per `usemtl` material, named after it), its MTL
-/// materials by name and what was missing or split.
+/// materials by name, its faces' shading normals and uvs, and what was
+/// missing or split.
 pub(super) struct ObjMtl {
     pub(super) mesh: Mesh,
     pub(super) library: HashMap<String, MtlMaterial>,
+    pub(super) attributes: VertexAttributes,
     pub(super) warnings: Vec<String>,
 }
 
@@ -86,7 +89,9 @@ pub(super) struct ObjMtl {
 pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
     let mut file = read_obj_file(path)?;
     file.data.fill_missing(SurfaceKey::Material, NO_MATERIAL);
-    let (mesh, notes) = file.data.build(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)?;
+    file.data.flip_v();
+    let (mesh, notes, attributes) =
+        file.data.build_with_attributes(path, SurfaceMode::Groups, SurfaceKey::Material, NonPlanar::Split)?;
     let mut warnings = notes.warnings(&path.display().to_string());
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut library = HashMap::new();
@@ -133,7 +138,7 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
             ));
         }
     }
-    Ok(ObjMtl { mesh, library, warnings })
+    Ok(ObjMtl { mesh, library, attributes, warnings })
 }
 
 /// The files an `mtllib` statement names: the whole rest of the line when
@@ -154,7 +159,7 @@ fn read_mtl(obj: &Path, name: &Path) -> std::io::Result<(PathBuf, String)> {
 }
 
 /// A material of the MTL and its emitted radiance, if any.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(super) struct MtlMaterial {
     pub(super) material: Material,
     /// Emitted radiance `Ke` (W/(m² sr) per band).
@@ -180,7 +185,7 @@ fn assemble(
         let k = *index.entry(surface.name.as_str()).or_insert_with(|| {
             materials.push(NamedMaterial {
                 name: surface.name.clone(),
-                material: m.material,
+                material: m.material.clone(),
                 spectrum: None,
             });
             materials.len() - 1

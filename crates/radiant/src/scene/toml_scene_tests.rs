@@ -2,6 +2,7 @@
 //! write-then-read round trips.
 
 use super::*;
+use crate::material::{Material, WardNormalisation};
 use crate::scene::{cornell_box, cornell_box_mitsuba};
 
 const EXAMPLE: &str = r#"
@@ -151,6 +152,105 @@ fn writing_then_reading_gives_the_same_scene() {
     }
 }
 
+/// Lights at infinity in the TOML format, and their round trip.
+#[test]
+fn constant_directional_and_envmap_emitters_round_trip() {
+    let dir = std::env::temp_dir().join(format!("radiant-toml-envmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    image::RgbImage::from_raw(4, 2, vec![128; 24]).unwrap().save(dir.join("sky.png")).unwrap();
+    let text = format!(
+        "{EXAMPLE}\n{}",
+        r#"
+[[emitter]]
+type = "constant"
+radiance = [0.1, 0.2, 0.3]
+
+[[emitter]]
+type = "directional"
+direction = [0, -1, 0.5]
+irradiance = [2, 2, 2]
+
+[[emitter]]
+type = "envmap"
+file = "sky.png"
+scale = 3
+rotate = [1, 0, 0, -90]
+"#
+    );
+    let file = dir.join("scene.toml");
+    let scene = parse_scene(&text, &file).unwrap();
+    let at_infinity = |s: &Scene| -> Vec<Emitter> {
+        let far = |e: &&Emitter| {
+            matches!(e, Emitter::Constant { .. } | Emitter::Directional { .. } | Emitter::Environment { .. })
+        };
+        s.emitters().iter().filter(far).cloned().collect()
+    };
+    let infinite = at_infinity(&scene);
+    assert_eq!(infinite.len(), 3, "{infinite:?}");
+    assert_eq!(infinite[0], Emitter::Constant { radiance: Rgb::new(0.1, 0.2, 0.3) });
+    let Emitter::Environment { map } = &infinite[2] else { panic!() };
+    assert_eq!(map.scale(), 3.0);
+    let again = parse_scene(&write_scene(&scene), &file).unwrap();
+    let back = at_infinity(&again);
+    let Emitter::Environment { map: back_map } = &back[2] else { panic!("{back:?}") };
+    assert!(
+        (back_map.world_from_map() - map.world_from_map()).to_cols_array().iter().all(|x| x.abs() < 1e-12)
+    );
+    assert_eq!(back[..2], infinite[..2]);
+    let err = parse_scene(&text.replace("sky.png", "none.png"), &file).unwrap_err();
+    assert!(err.to_string().contains("none.png"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Every microfacet and composite material survives a write and a read.
+#[test]
+fn microfacet_and_composite_materials_round_trip() {
+    let materials = r#"
+[materials.gold]
+type = "conductor"
+metal = "Au"
+distribution = "beckmann"
+alpha_x = 0.05
+alpha_y = 0.3
+
+[materials.frosted]
+type = "rough_dielectric"
+ior = 1.5
+alpha_x = 0.2
+
+[materials.pane]
+type = "thin_dielectric"
+ior = 1.33
+
+[materials.shiny]
+type = "plastic"
+diffuse = [0.2, 0.5, 0.7]
+alpha_x = 0.1
+nonlinear = true
+
+[materials.sheet]
+type = "twosided"
+front = { type = "plastic" }
+back = { type = "diffuse", reflectance = [0.1, 0.1, 0.1] }
+
+[materials.mix]
+type = "blend"
+weight = 0.3
+a = { type = "conductor", eta = [0.2, 0.4, 1.2], k = [3, 2.5, 2] }
+b = { type = "mask", opacity = 0.5, inner = { type = "diffuse", reflectance = [0.5, 0.5, 0.5] } }
+"#;
+    let text = EXAMPLE.replacen("[[shape]]", &format!("{materials}\n[[shape]]"), 1);
+    let scene = parse(&text).unwrap();
+    assert_eq!(scene.materials().len(), 8);
+    let back = parse(&write_scene(&scene)).unwrap();
+    for m in scene.materials() {
+        let other = back.materials().iter().find(|b| b.name == m.name).unwrap();
+        assert_eq!(m, other);
+    }
+    let bad = text.replace("metal = \"Au\"", "metal = \"Xx\"");
+    assert!(parse(&bad).unwrap_err().to_string().contains("Xx"));
+}
+
 #[test]
 fn fitted_reflectance_models_load_and_round_trip() {
     let text = EXAMPLE.replace(
@@ -160,9 +260,9 @@ fn fitted_reflectance_models_load_and_round_trip() {
     )
     .replace("material = \"white\"", "material = \"paint\"");
     let scene = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-    let Material::Ward(w) = scene.material_of(1).material else { panic!("{:?}", scene.material_of(1)) };
+    let Material::Ward(w) = &scene.material_of(1).material else { panic!("{:?}", scene.material_of(1)) };
     assert_eq!(w.normalisation(), WardNormalisation::Ward1992);
-    let Material::SandfordRobertson(sr) = scene.material_of(0).material else {
+    let Material::SandfordRobertson(sr) = &scene.material_of(0).material else {
         panic!("{:?}", scene.material_of(0))
     };
     assert_eq!((sr.b(), sr.e(), sr.epsilon()), (0.8, 0.2, Rgb::splat(0.3)));

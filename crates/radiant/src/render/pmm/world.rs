@@ -108,7 +108,28 @@ pub(crate) fn weak_part(m: &Material) -> Option<Material> {
 pub(crate) fn strong_part(m: &Material) -> Option<Material> {
     let part = match m {
         Material::Lambertian(_) => return None,
-        Material::Mirror(_) | Material::Dielectric(_) => *m,
+        Material::Mirror(_)
+        | Material::Dielectric(_)
+        | Material::Conductor(_)
+        | Material::RoughDielectric(_)
+        | Material::ThinDielectric(_) => m.clone(),
+        Material::Plastic(p) => Material::Plastic(p.with_diffuse(Rgb::BLACK)),
+        Material::Textured(t) => return strong_part(&t.base),
+        // Composites: the strong part of each part (a black Lambertian
+        // where a part has none); a mask's pass-through stays.
+        Material::TwoSided(t) => Material::TwoSided(Box::new(crate::material::TwoSided {
+            front: strong_or_black(&t.front),
+            back: strong_or_black(&t.back),
+        })),
+        Material::Blend(b) => Material::Blend(Box::new(crate::material::Blend {
+            weight: b.weight,
+            a: strong_or_black(&b.a),
+            b: strong_or_black(&b.b),
+        })),
+        Material::Mask(k) => Material::Mask(Box::new(crate::material::Mask {
+            opacity: k.opacity,
+            inner: strong_or_black(&k.inner),
+        })),
         Material::Phong(p) => Material::Phong(Phong::new(Rgb::BLACK, p.ks(), p.exponent()).ok()?),
         Material::Ward(w) => {
             let (ax, ay) = w.alpha();
@@ -122,6 +143,10 @@ pub(crate) fn strong_part(m: &Material) -> Option<Material> {
         ),
     };
     (!m.split().strong.is_black()).then_some(part)
+}
+
+fn strong_or_black(m: &Material) -> Material {
+    strong_part(m).unwrap_or(Material::Lambertian(Lambertian { reflectance: Rgb::BLACK }))
 }
 
 /// The mean (luminance) reflectances of the two parts, `(ρ_l,ave,

@@ -10,7 +10,8 @@
 //! filters ([`sensor`]); shapes ([`shapes`]: `obj`, `ply`, `serialized`,
 //! `rectangle`, `cube`, `disk`, `sphere`, `cylinder`, and `shapegroup`
 //! with `instance`) with `to_world`, `flip_normals`, a BSDF ([`bsdf`]) and
-//! an `area` emitter; `point` and `spot` emitters. The `path`
+//! an `area` emitter; `point` and `spot` emitters and those at infinity
+//! ([`emitters`]: `constant`, `envmap`, `directional`). The `path`
 //! integrator's `max_depth` and the sampler's `sample_count` are returned
 //! as hints.
 //!
@@ -25,13 +26,16 @@
 
 mod bsdf;
 mod document;
+mod emitters;
 mod reader;
 mod sensor;
 mod serialized;
 mod shapes;
+mod textures;
 
 pub use serialized::{parse_serialized, read_serialized, serialized_count, write_serialized};
 
+use super::attributes::VertexAttributes;
 use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::surfaces::FaceNotes;
@@ -134,6 +138,8 @@ struct Builder<'r, 'a> {
     names: HashSet<String>,
     faces: FaceNotes,
     warnings: Vec<String>,
+    /// Shading normals and texture coordinates of the shapes' patches.
+    attributes: VertexAttributes,
 }
 
 impl<'r, 'a> Builder<'r, 'a> {
@@ -149,6 +155,7 @@ impl<'r, 'a> Builder<'r, 'a> {
             names: HashSet::new(),
             faces: FaceNotes::default(),
             warnings: Vec::new(),
+            attributes: VertexAttributes::new(),
         }
     }
 
@@ -170,6 +177,7 @@ impl<'r, 'a> Builder<'r, 'a> {
         let (mut sensor, mut max_depth) = (None, None);
         for node in self.r.elements(root) {
             match node.tag_name().name() {
+                // Textures are read where a BSDF refers to them.
                 "default" | "path" | "alias" | "texture" | "spectrum" => {}
                 "integrator" => max_depth = self.integrator(node)?,
                 "sensor" if sensor.is_some() => self.warn(node, "only the first sensor is used"),
@@ -188,6 +196,7 @@ impl<'r, 'a> Builder<'r, 'a> {
         self.warnings.extend(self.r.take_notes());
         self.warnings.extend(self.faces.warnings(&self.r.file.display().to_string()));
         let scene = Scene::new(self.mesh, self.materials, self.assign, self.emitters, view.camera)
+            .and_then(|s| s.with_vertex_attributes(self.attributes))
             .map_err(|e| self.r.error(root, e.to_string()))?;
         Ok(MitsubaScene { scene, filter: view.filter, max_depth, spp: view.spp, warnings: self.warnings })
     }
@@ -294,8 +303,15 @@ impl<'r, 'a> Builder<'r, 'a> {
         let owner = format!("shape {name} at {}", self.r.place(node));
         let surface = self.mesh.add_surface(name);
         self.assign.push(material);
-        data.add_to(&mut self.mesh, surface, self.options.non_planar, &mut self.faces, &owner)
-            .map_err(|e| self.r.error(node, e))?;
+        data.add_to(
+            &mut self.mesh,
+            surface,
+            self.options.non_planar,
+            &mut self.faces,
+            &mut self.attributes,
+            &owner,
+        )
+        .map_err(|e| self.r.error(node, e))?;
         if self.mesh.surfaces()[surface as usize].area == 0.0 {
             return Err(self.r.error(node, "the shape has no face of non-zero area"));
         }
@@ -346,10 +362,16 @@ impl<'r, 'a> Builder<'r, 'a> {
                     falloff_start_deg: beam.min(cutoff),
                 }
             }
-            other => {
-                let what = format!("emitter plugin {other:?} (supported: point, spot; area inside a shape)");
-                return self.unsupported(node, what);
-            }
+            other => match r.infinite_emitter(node, other)? {
+                Some(e) => e,
+                None => {
+                    let what = format!(
+                        "emitter plugin {other:?} (supported: point, spot, {}; area inside a shape)",
+                        emitters::SUPPORTED
+                    );
+                    return self.unsupported(node, what);
+                }
+            },
         };
         self.emitters.push(emitter);
         Ok(())
