@@ -214,6 +214,8 @@ fn heat_bad_inputs_exit_2_naming_file_and_line_without_output() {
         ("unknown.toml", format!("{head}[[surface]]\nname = \"hott\"\ntemperature = 1.0\n"), ":6:", "not in the mesh"),
         ("emis.toml", format!("{head}[[surface]]\nname = \"hot\"\nemissivity = 1.5\ntemperature = 9.0\n"), ":7:", "(0, 1]"),
         ("neg.toml", format!("{head}[[surface]]\nname = \"hot\"\ntemperature = -5.0\n"), ":7:", "temperature"),
+        ("spec.toml", format!("{head}specular_fraction = 1.5\n"), ":5:", "specular_fraction 1.5 is outside [0, 1]"),
+        ("specnan.toml", format!("{head}[[surface]]\nname = \"hot\"\nspecular_fraction = nan\ntemperature = 9.0\n"), ":7:", "give a finite number"),
         ("neither.toml", "mesh = \"box.obj\"\n[defaults]\nemissivity = 0.5\n".to_string(), ":1:", "no temperature or heat_flux"),
         (
             "open.toml",
@@ -311,5 +313,42 @@ fn heat_refuses_ill_posed_and_out_of_range_cases() {
     let o = radiant(&["heat", &case, "--coherence", "sc"], &dir);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--coherence") && stderr(&o).contains("exact"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn heat_with_mirror_walls_is_the_infinite_plates_and_zero_changes_nothing() {
+    let dir = scratch("heatspec");
+    let original = std::fs::read_to_string(fixture("box.toml")).unwrap();
+    // specular_fraction = 0 everywhere: the diffuse solution, byte for byte.
+    let zero = original.replace("heat_flux = 0.0\n", "heat_flux = 0.0\nspecular_fraction = 0.0\n");
+    let zero = write_case(&dir, "zero.toml", &zero);
+    let plain = write_case(&dir, "plain.toml", &original);
+    for case in [&zero, &plain] {
+        let o = radiant(&["heat", case, "--output", &format!("{case}.csv"), "--json"], &dir);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(summary["specular"].is_null(), "{summary}");
+    }
+    let read = |name: &str| std::fs::read(dir.join(name)).unwrap();
+    assert_eq!(read("zero.toml.csv"), read("plain.toml.csv"));
+    // Near-perfect mirror side walls make the floor and ceiling infinite
+    // parallel plates: q = σ(T1⁴ - T2⁴)/(1/ε1 + 1/ε2 - 1).
+    let mirror = original.replace("emissivity = 0.5\n", "emissivity = 1e-6\nspecular_fraction = 1.0\n");
+    let mirror = write_case(&dir, "mirror.toml", &mirror);
+    let o = radiant(&["heat", &mirror, "--specular-rays", "100000", "--output", "m.csv", "--json"], &dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("specular exchange factors:"), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(summary["specular"]["rays"].as_u64().unwrap() >= 300_000, "{summary}");
+    assert!(summary["energy_residual"].as_f64().unwrap().abs() < 1e-9);
+    let csv = std::fs::read_to_string(dir.join("m.csv")).unwrap();
+    let hot: Vec<&str> = csv.lines().find(|l| l.starts_with("hot,")).unwrap().split(',').collect();
+    let q: f64 = hot[4].parse().unwrap();
+    let expected = 5.670374419e-8 * (1000f64.powi(4) - 300f64.powi(4)) / (1.0 / 0.8 + 1.0 / 0.6 - 1.0);
+    let truncated = summary["specular"]["truncated"].as_f64().unwrap();
+    assert!((q / expected - 1.0).abs() < 1e-4 + truncated, "{q} vs {expected} (truncated {truncated})");
+    let o = radiant(&["heat", &mirror, "--specular-rays", "0"], &dir);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -286,14 +286,16 @@ fn specular_table() {
     let timed = |f: &dyn Fn() -> (ValidationCase, HeatSolution)| {
         let start = std::time::Instant::now();
         let (case, s) = f();
-        let r = s.specular.clone().unwrap();
+        let traced = match &s.specular {
+            Some(r) => {
+                format!("{:.1e} | {:.1e} | {:.1e}", r.closure_before, r.reciprocity_before, r.truncated)
+            }
+            None => "(diffuse: nothing traced) | | ".to_string(),
+        };
         println!(
-            "| {:.3} % | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1} |",
+            "| {:.3} % | {:.1e} | {traced} | {:.1} |",
             100.0 * case.max_relative_error(&s),
             s.energy_residual.abs(),
-            r.closure_before,
-            r.reciprocity_before,
-            r.truncated,
             start.elapsed().as_secs_f64()
         );
     };
@@ -334,25 +336,5 @@ fn specular_table() {
             sigma[k],
             (r.heat_rate - q[k]) / sigma[k]
         );
-    }
-}
-
-#[test]
-#[ignore]
-fn probe() {
-    for (seg, rings, r) in [(64, 2, 100_000), (64, 4, 400_000), (128, 2, 100_000)] {
-        let case = specular_concentric_cylinders(
-            (0.5, 1.0, 1.0),
-            (seg, rings),
-            surface(1000.0, 0.6, 0.0),
-            surface(300.0, 0.3, 1.0),
-        );
-        let s = hemicube(&case, rays(r));
-        eprintln!("cyl {seg} {rings} {r}: {} {:?}", case.max_relative_error(&s), s.specular);
-    }
-    let case = plates_in_mirror_box(1.0, 0.5, 3, [surface(1000.0, 0.3, 0.5), surface(300.0, 0.4, 1.0)]);
-    for r in [50_000, 400_000] {
-        let s = exact(&case, Nodes::Surfaces, rays(r));
-        eprintln!("box {r}: {} {:?}", case.max_relative_error(&s), s.specular);
     }
 }

@@ -140,3 +140,37 @@ fn band_count_must_match() {
     let text = "mesh = \"m.obj\"\nbands = [4.0]\n[defaults]\nemissivity = [0.1, 0.2, 0.3]\nheat_flux = 0\n";
     assert_eq!(error(text), "4: 3 band emissivities given, but 1 edges make 2 bands");
 }
+
+#[test]
+fn specular_fractions_come_from_the_surface_or_the_defaults() {
+    let text = GOOD
+        .replace("heat_flux = 0.0\n", "heat_flux = 0.0\nspecular_fraction = 0.25\n")
+        .replace("name = \"hot\"\n", "name = \"hot\"\nspecular_fraction = 1\n");
+    let problem = parse(&text).unwrap().problem(&mesh()).unwrap();
+    let fractions: Vec<f64> = problem.surfaces.iter().map(|s| s.specular_fraction).collect();
+    assert_eq!(fractions, vec![1.0, 0.25, 0.25]);
+    // Without the field every surface is diffuse, as before.
+    let diffuse = parse(GOOD).unwrap().problem(&mesh()).unwrap();
+    assert!(diffuse.surfaces.iter().all(|s| s.specular_fraction == 0.0));
+    assert_eq!(diffuse.surfaces[2].specular_reflectance(0), 0.0);
+    assert!((problem.surfaces[2].specular_reflectance(0) - 0.25 * 0.2).abs() < 1e-15);
+}
+
+#[test]
+fn bad_specular_fractions_name_file_and_line() {
+    let with = |value: &str| {
+        GOOD.replace("name = \"cold\"\n", &format!("name = \"cold\"\nspecular_fraction = {value}\n"))
+    };
+    let outside = "(the mirror-like share of the reflectivity 1 - emissivity)";
+    assert_eq!(error(&with("-0.1")), format!("12: specular_fraction -0.1 is outside [0, 1] {outside}"));
+    assert_eq!(error(&with("1.5")), format!("12: specular_fraction 1.5 is outside [0, 1] {outside}"));
+    assert_eq!(error(&with("nan")), "12: surface.specular_fraction = nan: give a finite number");
+    assert_eq!(error(&with("\"mirror\"")), "12: invalid type: string \"mirror\", expected f64");
+    let banded = "mesh = \"m.obj\"\nbands = [4.0]\n[defaults]\nemissivity = [0.1, 0.2]\nheat_flux = 0\nspecular_fraction = 0.5\n";
+    let message = error(banded);
+    assert!(
+        message
+            .starts_with("6: surface \"hot\": specular_fraction > 0 with band emissivities is not supported"),
+        "{message}"
+    );
+}

@@ -103,14 +103,15 @@ mod tests {
         // interpolated normal at any point x of a facet is x/|x|.
         let case = concentric_spheres(1.0, 2.0, 8, (1000.0, 0.5), (300.0, 0.5));
         let normals = SmoothNormals::new(&case.mesh);
-        let patch = &case.mesh.patches()[5];
+        let patch = &case.mesh.patches()[4];
         let corner = patch.polygon.vertices()[1];
-        let smooth = normals.at(5, normals.first_triangle[5], 1.0, 0.0);
+        let smooth = normals.at(4, normals.first_triangle[4], 1.0, 0.0);
         assert!((smooth - corner.normalize()).length() < 1e-12, "{smooth} vs {corner}");
         let [a, b, c] = patch.polygon.vertices()[..3] else { unreachable!() };
         let inside = a * 0.2 + b * 0.5 + c * 0.3;
-        let smooth = normals.at(5, normals.first_triangle[5], 0.5, 0.3);
-        assert!((smooth - inside.normalize()).length() < 1e-12);
+        let smooth = normals.at(4, normals.first_triangle[4], 0.5, 0.3);
+        // To the f32 barycentrics of a hit (0.3f32 - 0.3 = 1.2e-8).
+        assert!((smooth - inside.normalize()).length() < 1e-7, "{smooth} vs {inside}");
         assert!((patch.normal - inside.normalize()).length() > 1e-3);
     }
 }
