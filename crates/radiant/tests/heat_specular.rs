@@ -322,19 +322,34 @@ fn specular_table() {
     print!("| open plates d/side = 0.5, s = 1/0.7 (image method) | 2 x 2 cells ");
     let case = specular_parallel_plates(1.0, 0.5, 2, [surface(1000.0, 0.3, 1.0), surface(300.0, 0.4, 0.7)]);
     timed(&|| (case.clone(), exact(&case, Nodes::Surfaces, default)));
+}
+
+/// The mixed box against the photon Monte Carlo as the nodes refine
+/// (docs/BENCHMARKS-heat.md).
+#[test]
+#[ignore]
+fn mixed_box_table() {
+    let default = SpecularOptions::default();
     let (mesh, problem) = mixed_box();
-    let start = std::time::Instant::now();
-    let s = solve_with(&problem, &AnalyticEngine::new(&mesh, 1e-10), Nodes::Surfaces, default);
-    let solve_seconds = start.elapsed().as_secs_f64();
     let (q, sigma) = photon_monte_carlo(&mesh, &problem, 2_000_000);
-    for (k, r) in s.surface_rows().iter().enumerate() {
-        println!(
-            "mixed box {}: solver {:.6e} W ({solve_seconds:.1} s), photon MC {:.6e} ± {:.1e} W, difference {:.2} σ",
-            r.surface,
-            r.heat_rate,
-            q[k],
-            sigma[k],
-            (r.heat_rate - q[k]) / sigma[k]
-        );
+    for k in [1, 4, 8] {
+        // One node per patch of a k x k split: the net-radiation model's
+        // uniform radiosity per node is the remaining approximation.
+        let patches = mesh.subdivided(radiant::geom::Subdivision { factor: k, max_area: None });
+        let nodes = if k == 1 { Nodes::Surfaces } else { Nodes::Patches };
+        let start = std::time::Instant::now();
+        let s = solve_with(&problem, &AnalyticEngine::new(&patches, 1e-10), nodes, default);
+        let solve_seconds = start.elapsed().as_secs_f64();
+        for (j, r) in s.surface_rows().iter().enumerate() {
+            println!(
+                "mixed box {k}x{k} {}: solver {:.6e} W ({solve_seconds:.1} s), photon MC {:.6e} ± {:.1e} W, difference {:.2} % = {:.2} σ",
+                r.surface,
+                r.heat_rate,
+                q[j],
+                sigma[j],
+                100.0 * (r.heat_rate / q[j] - 1.0),
+                (r.heat_rate - q[j]) / sigma[j]
+            );
+        }
     }
 }
