@@ -254,13 +254,17 @@ fn cosine(normal: Vec3, rng: &mut Pcg32) -> Vec3 {
 
 #[test]
 fn mixed_box_matches_an_independent_photon_monte_carlo() {
+    // One node per patch of a 4 x 4 split: with one per surface the
+    // net-radiation model's uniform radiosity is itself 0.3 % off the
+    // Monte Carlo (docs/BENCHMARKS-heat.md), at 4 x 4 under 0.15 %.
     let (mesh, problem) = mixed_box();
-    let engine = AnalyticEngine::new(&mesh, 1e-10);
+    let patches = mesh.subdivided(radiant::geom::Subdivision { factor: 4, max_area: None });
+    let engine = AnalyticEngine::new(&patches, 1e-10);
     let solved: Vec<Vec<f64>> = [1, 2]
         .iter()
         .map(|&seed| {
             let options = SpecularOptions { seed, ..rays(100_000) };
-            let s = solve_with(&problem, &engine, Nodes::Surfaces, options);
+            let s = solve_with(&problem, &engine, Nodes::Patches, options);
             s.surface_rows().iter().map(|r| r.heat_rate).collect()
         })
         .collect();
