@@ -95,7 +95,7 @@ fn mesh_offset(bytes: &[u8], version: u16, count: usize, k: usize) -> Result<usi
         let at = n - 4 * (count - k + 1);
         u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes")) as usize
     };
-    if offset + 4 > n {
+    if offset.checked_add(4).is_none_or(|end| end > n) {
         return Err(format!("mesh {k} starts at byte {offset}, beyond the file's {n}"));
     }
     Ok(offset)
