@@ -128,6 +128,29 @@ fn warped_faces_are_split_and_other_formats_read() {
     assert!(stderr(&out).contains("rename it to .ply"), "{}", stderr(&out));
 }
 
+/// A downloaded mesh's faces of zero area are left out with one warning
+/// that counts them; the view factors are those of the other faces.
+#[test]
+fn faces_of_zero_area_are_left_out_with_a_warning() {
+    let dir = scratch("slivers");
+    let square = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 0 1 1\n";
+    std::fs::write(dir.join("clean.obj"), format!("{square}f 1 2 3 4\nf 1 4 6 5\n")).unwrap();
+    std::fs::write(dir.join("slivers.obj"), format!("{square}f 1 2 3 4\nf 2 2 3\nf 1 4 6 5\nf 5 5 5\n"))
+        .unwrap();
+    let out = radiant(&["viewfactors", "clean.obj", "-o", "a.csv", "-q"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = radiant(&["viewfactors", "slivers.obj", "-o", "b.csv"], &dir);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.contains("slivers.obj: 2 faces of zero area") && err.contains("line 8) left out"), "{err}");
+    let (a, b) = (read_csv(&dir.join("a.csv")), read_csv(&dir.join("b.csv")));
+    assert_eq!(
+        (a.0, b.0),
+        (vec!["face1".to_string(), "face2".into()], vec!["face1".to_string(), "face3".into()])
+    );
+    assert_eq!(a.1, b.1);
+}
+
 #[test]
 fn bad_input_is_exit_2_with_file_and_line_and_no_output() {
     let dir = scratch("bad");

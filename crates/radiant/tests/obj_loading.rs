@@ -4,7 +4,9 @@
 
 use radiant::geom::{Mesh, Vec3};
 use radiant::io::write_obj;
-use radiant::scene::{SurfaceMode, builtin_mesh, geometry1, geometry2, load_obj};
+use radiant::scene::{
+    LoadOptions, SurfaceMode, builtin_mesh, geometry1, geometry2, load, load_mesh, load_obj,
+};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -73,7 +75,6 @@ fn syntax_errors_name_the_line() {
             ":6: ",
             "refers to vertex 9, which is not defined",
         ),
-        ("zero.obj", &format!("{SQUARE}f 1 2 3\nf 1 2 2\n"), ":6: ", "zero area"),
     ];
     for (name, text, line, what) in cases {
         assert_names(&error_of(name, text), &format!("{name}{line}"), what);
@@ -86,6 +87,42 @@ fn geometric_errors_name_the_face_and_its_line() {
     assert_names(&error_of("nan.obj", nan), "nan.obj:7: face 2", "non-finite");
     let clash = format!("{SQUARE}f 1 2 3\ng face1\nf 1 3 4\n");
     assert_names(&error_of("clash.obj", &clash), "clash.obj:7: face 2", "used both by a group");
+}
+
+/// Faces of zero area (downloaded meshes have them) are left out with one
+/// counted warning, in every bare mesh format and for every command's
+/// loader; a file of only such faces is an error naming the file.
+#[test]
+fn faces_of_zero_area_are_left_out_with_a_warning() {
+    let obj = format!("{SQUARE}f 1 2 3\ng sliver\nf 1 2 2\nf 1 3 3\ng\nf 1 3 4\nf 2 2 2\n");
+    let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 3\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 1 1\n3 0 2 3\n";
+    let stl = "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 1 1 0\nendloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 2 0 0\nendloop\nendfacet\nendsolid s\n";
+    let options = LoadOptions::default();
+    for (name, text, left_out, first, surfaces, area) in [
+        ("slivers.obj", obj.as_str(), 3, "line 7", 2, 1.0),
+        ("slivers.ply", ply, 1, "line 15", 2, 1.0),
+        ("slivers.stl", stl, 1, "line 9", 1, 0.5),
+    ] {
+        let path = temp_file(name, text.as_bytes());
+        let expected = format!("{}: {left_out} face", path.display());
+        let loaded = load_mesh(&path, SurfaceMode::Groups, &options).unwrap();
+        let w = loaded.warnings.join("\n");
+        assert!(w.contains(&expected) && w.contains(&format!("{first}) left out")), "{name}: {w}");
+        assert_eq!(loaded.mesh.surfaces().len(), surfaces, "{name}");
+        assert!((loaded.mesh.surfaces().iter().map(|s| s.area).sum::<f64>() - area).abs() < 1e-12);
+        let rendered = load(&path, &options).unwrap();
+        assert!(rendered.warnings.join("\n").contains(&expected), "{name}: {:?}", rendered.warnings);
+    }
+    // The group of only slivers is gone, and said to be.
+    let path = temp_file("slivers.obj", obj.as_bytes());
+    let loaded = load_mesh(&path, SurfaceMode::Groups, &options).unwrap();
+    assert_eq!(names(&loaded.mesh), ["face1", "face4"]);
+    assert!(loaded.warnings.iter().any(|w| w.contains("surface \"sliver\" had only faces of zero area")));
+    let faces = load_mesh(&path, SurfaceMode::Faces, &options).unwrap();
+    assert_eq!(names(&faces.mesh), ["face1", "face4"]);
+    let path = temp_file("flat.obj", b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 1 2\n");
+    let message = load_mesh(&path, SurfaceMode::Groups, &options).unwrap_err().to_string();
+    assert_names(&message, &path.display().to_string(), "all 2 faces of the file have zero area");
 }
 
 /// Faces off their plane and non-convex faces are triangulated, not

@@ -265,6 +265,18 @@ impl Mesh {
         }
     }
 
+    /// Removes the last surface added if it has no polygons (a loader's
+    /// face that proved to have no area leaves no surface behind); false,
+    /// and nothing removed, otherwise.
+    pub fn remove_empty_last_surface(&mut self) -> bool {
+        // Every patch has a positive area, so a surface of area 0 has none.
+        let empty = self.surfaces.last().is_some_and(|s| s.area == 0.0);
+        if empty {
+            self.surfaces.pop();
+        }
+        empty
+    }
+
     fn push_patch(&mut self, patch: Patch) {
         self.surfaces[patch.surface as usize].area += patch.area;
         self.patches.push(patch);
@@ -413,6 +425,8 @@ mod tests {
         m.add_surface("ghost");
         m.add_polygon(a, &square(0.0)).unwrap();
         assert_eq!(m.validate(), Err(MeshError::EmptySurface("ghost".into())));
+        assert!(m.remove_empty_last_surface() && !m.remove_empty_last_surface());
+        assert_eq!((m.surfaces().len(), m.validate()), (1, Ok(())));
     }
 
     /// add_face keeps planar convex faces whole, splits the others into

@@ -12,9 +12,10 @@
 
 use super::attributes::{FaceAttributes, VertexAttributes};
 use super::obj::{LoadError, LoadErrorKind};
-use super::surfaces::{FaceNotes, MeshBuilder, SurfaceMode};
+use super::surfaces::{FaceError, FaceNotes, MeshBuilder, SurfaceMode};
 use crate::geom::{Mesh, MeshError, NonPlanar, PolygonError, SurfaceId, Vec3};
 use glam::DMat4;
+use std::collections::HashSet;
 use std::path::Path;
 
 /// One corner of a face: indices into the mesh's positions, normals and
@@ -209,7 +210,11 @@ impl MeshData {
     }
 
     /// [`MeshData::build`] and the shading normals and texture coordinates
-    /// of the patches the faces became.
+    /// of the patches the faces became. Faces of zero area (collinear or
+    /// repeated vertices, common in downloaded meshes) are left out and
+    /// counted in the notes, as [`MeshData::add_to`] does; a group left
+    /// with no face is left out too, and a mesh with no face of non-zero
+    /// area is an error.
     pub fn build_with_attributes(
         &self,
         path: &Path,
@@ -220,6 +225,7 @@ impl MeshData {
         let mut builder = MeshBuilder::with_policy(mode, non_planar);
         let mut notes = FaceNotes::default();
         let mut vertices = Vec::new();
+        let mut degenerate_groups = Vec::new();
         for f in &self.faces {
             let name = match key {
                 SurfaceKey::Group => f.group,
@@ -228,16 +234,28 @@ impl MeshData {
             self.face_positions(f, &mut vertices);
             let (normals, uvs) = self.face_attributes(f);
             let data = FaceAttributes { normals: normals.as_deref(), uvs: uvs.as_deref() };
-            let shape = builder
-                .add_face_with(name.map(|k| self.names[k as usize].as_str()), &vertices, data)
-                .map_err(|source| face_error(path, f.place, builder.faces(), source))?;
-            notes.record(shape, || describe(f.place));
+            let name = name.map(|k| self.names[k as usize].as_str());
+            match builder.add_face_with(name, &vertices, data) {
+                Ok(shape) => notes.record(shape, || describe(f.place)),
+                Err(FaceError::Geometry(MeshError::Polygon { source: PolygonError::ZeroArea, .. })) => {
+                    notes.record_degenerate(|| describe(f.place));
+                    if mode == SurfaceMode::Groups {
+                        degenerate_groups.extend(name);
+                    }
+                }
+                Err(source) => return Err(face_error(path, f.place, builder.faces(), source)),
+            }
         }
+        let kind = match notes.degenerate {
+            0 => LoadErrorKind::Empty,
+            n => LoadErrorKind::NoArea(n),
+        };
         let (mesh, attributes) = builder.finish_with_attributes().map_err(|_| LoadError {
             path: path.into(),
             line: None,
-            kind: LoadErrorKind::Empty,
+            kind,
         })?;
+        notes.emptied = emptied_groups(&mesh, degenerate_groups);
         Ok((mesh, notes, attributes))
     }
 
@@ -292,6 +310,17 @@ impl MeshData {
         }
         Ok(())
     }
+}
+
+/// The groups among `names` (in order, each once) that are not surfaces
+/// of `mesh`.
+fn emptied_groups<'a>(mesh: &Mesh, names: Vec<&'a str>) -> Vec<String> {
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let kept: HashSet<&str> = mesh.surfaces().iter().map(|s| s.name.as_str()).collect();
+    let mut seen = HashSet::new();
+    names.into_iter().filter(|n| !kept.contains(n) && seen.insert(*n)).map(str::to_owned).collect()
 }
 
 /// "line 62" or "face 17".

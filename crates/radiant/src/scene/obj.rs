@@ -7,9 +7,10 @@
 //! `o` (the rest of the line names the group), `usemtl` and `mtllib`; `l`,
 //! `p`, smoothing groups, free-form statements and comments are skipped.
 //! Bytes outside UTF-8 (Latin-1 comments, names) are read lossily. Faces
-//! become a [`MeshData`], so the surfaces follow [`SurfaceMode`] and a
-//! geometric error (zero area, non-finite coordinates) names the face and
-//! its line; faces off their plane or not convex are split into triangles
+//! become a [`MeshData`], so the surfaces follow [`SurfaceMode`], faces of
+//! zero area are left out with a counted warning and a geometric error
+//! (non-finite coordinates) names the face and its line; faces off their
+//! plane or not convex are split into triangles
 //! ([`crate::geom::Mesh::add_face`]).
 //!
 //! [`parse_obj`] gathers faces by group, [`parse_obj_by_material`] by
@@ -63,9 +64,19 @@ pub enum LoadErrorKind {
     },
     #[error("the file has no faces")]
     Empty,
+    /// Faces there were, all of zero area (their number).
+    #[error("{}", no_area(*.0))]
+    NoArea(usize),
     /// A structural problem of a binary or header-driven file.
     #[error("{0}")]
     Invalid(String),
+}
+
+fn no_area(faces: usize) -> String {
+    match faces {
+        1 => "the file's only face has zero area (collinear or repeated vertices)".into(),
+        n => format!("all {n} faces of the file have zero area (collinear or repeated vertices)"),
+    }
 }
 
 impl LoadError {

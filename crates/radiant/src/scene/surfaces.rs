@@ -54,9 +54,12 @@ pub struct FaceNotes {
     pub worst: Option<(f64, String)>,
     /// Planar faces that are not convex (ear-clipped).
     pub non_convex: usize,
-    /// Faces of zero area left out of a shape, and where the first is.
+    /// Faces of zero area left out, and where the first is.
     pub degenerate: usize,
     pub first_degenerate: Option<String>,
+    /// Named surfaces (groups) left with no face, all of theirs having
+    /// zero area.
+    pub emptied: Vec<String>,
 }
 
 impl FaceNotes {
@@ -95,6 +98,11 @@ impl FaceNotes {
                 "{source}: {n} face{} of zero area (collinear or repeated vertices, {place}) left out",
                 if n == 1 { "" } else { "s" }
             ));
+        }
+        if let Some(first) = self.emptied.first() {
+            let n = self.emptied.len();
+            let more = if n > 1 { format!(" and {} more", n - 1) } else { String::new() };
+            out.push(format!("{source}: surface {first:?}{more} had only faces of zero area: left out"));
         }
         if self.non_convex > 0 {
             let n = self.non_convex;
@@ -166,21 +174,33 @@ impl MeshBuilder {
         data: FaceAttributes,
     ) -> Result<FaceShape, FaceError> {
         self.faces += 1;
-        let surface = match (self.mode, group) {
-            (SurfaceMode::Groups, Some(g)) => self.group_surface(g)?,
-            _ => self.face_surface()?,
+        let group = group.filter(|_| self.mode == SurfaceMode::Groups);
+        let (surface, new) = match group {
+            Some(g) => self.group_surface(g)?,
+            None => self.face_surface()?,
         };
         let first = self.mesh.patches().len();
-        let shape = self.mesh.add_face(surface, vertices, self.non_planar)?;
+        let shape = match self.mesh.add_face(surface, vertices, self.non_planar) {
+            Ok(shape) => shape,
+            Err(e) => {
+                // A face refused (e.g. of zero area, which a loader may
+                // leave out) leaves no surface of its own behind.
+                if new {
+                    self.forget_surface(group);
+                }
+                return Err(e.into());
+            }
+        };
         if data.normals.is_some() || data.uvs.is_some() {
             self.attributes.add_face(first, &self.mesh.patches()[first..], vertices, data);
         }
         Ok(shape)
     }
 
-    fn group_surface(&mut self, name: &str) -> Result<SurfaceId, FaceError> {
+    /// The group's surface, and whether it was made now.
+    fn group_surface(&mut self, name: &str) -> Result<(SurfaceId, bool), FaceError> {
         if let Some(&id) = self.groups.get(name) {
-            return Ok(id);
+            return Ok((id, false));
         }
         if let Some(k) = face_number(name) {
             if self.face_numbers.contains(&k) {
@@ -190,16 +210,32 @@ impl MeshBuilder {
         }
         let id = self.mesh.add_surface(name);
         self.groups.insert(name.to_owned(), id);
-        Ok(id)
+        Ok((id, true))
     }
 
-    fn face_surface(&mut self) -> Result<SurfaceId, FaceError> {
+    fn face_surface(&mut self) -> Result<(SurfaceId, bool), FaceError> {
         let name = format!("face{}", self.faces);
         if self.group_numbers.contains(&self.faces) {
             return Err(FaceError::NameClash(name));
         }
         self.face_numbers.insert(self.faces);
-        Ok(self.mesh.add_surface(name))
+        Ok((self.mesh.add_surface(name), true))
+    }
+
+    /// Removes the surface just made for the current face (of `group`).
+    fn forget_surface(&mut self, group: Option<&str>) {
+        if !self.mesh.remove_empty_last_surface() {
+            return;
+        }
+        match group {
+            Some(g) => {
+                self.groups.remove(g);
+                face_number(g).map(|k| self.group_numbers.remove(&k));
+            }
+            None => {
+                self.face_numbers.remove(&self.faces);
+            }
+        }
     }
 
     /// The mesh; an error if no face was added.
@@ -254,5 +290,23 @@ mod tests {
         let err = b.add_face(Some("face1"), &tri(1.0)).unwrap_err();
         assert_eq!(err, FaceError::NameClash("face1".into()));
         assert_eq!(MeshBuilder::new(SurfaceMode::Groups).finish(), Err(MeshError::Empty));
+    }
+
+    /// A refused face leaves no surface of its own: the faces after it
+    /// keep their numbers, and a group seen only in refused faces is not
+    /// made (nor does its name clash later).
+    #[test]
+    fn refused_faces_leave_no_surface() {
+        let line = [Vec3::ZERO, Vec3::X, 2.0 * Vec3::X];
+        let mut b = MeshBuilder::new(SurfaceMode::Groups);
+        assert!(b.add_face(None, &line).is_err());
+        assert!(b.add_face(Some("face3"), &line).is_err());
+        b.add_face(Some("a"), &tri(0.0)).unwrap();
+        assert!(b.add_face(Some("a"), &line).is_err());
+        b.add_face(None, &tri(1.0)).unwrap();
+        b.add_face(Some("face1"), &tri(2.0)).unwrap();
+        let mesh = b.finish().unwrap();
+        assert_eq!(names(&mesh), ["a", "face5", "face1"]);
+        assert_eq!(mesh.patch_counts(), [1, 1, 1]);
     }
 }
