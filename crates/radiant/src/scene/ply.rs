@@ -7,8 +7,9 @@
 //! allocated. Read: the `vertex` element's `x y z`, its normals `nx ny
 //! nz` and texture coordinates (`u v`, `s t`, `texture_u texture_v` or
 //! `texture_s texture_t`) when present, and the `face` element's
-//! `vertex_indices` (or `vertex_index`) list; faces of any size. Other
-//! elements and properties are skipped.
+//! `vertex_indices` (or `vertex_index`) list, faces of any size, or the
+//! `tristrips` element's strips ([`read_tristrips`]). Other elements and
+//! properties are skipped.
 
 use super::mesh_data::{Corner, MeshData, Place};
 use super::obj::{LoadError, LoadErrorKind};
@@ -172,6 +173,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         match element.name.as_str() {
             "vertex" => read_vertices(&mut source, element, &mut data).map_err(fail)?,
             "face" => read_faces(&mut source, element, &mut data).map_err(fail)?,
+            "tristrips" => read_tristrips(&mut source, element, &mut data).map_err(fail)?,
             _ => (0..element.count).try_for_each(|_| source.skip(element)).map_err(fail)?,
         }
     }
@@ -261,6 +263,59 @@ fn read_faces(source: &mut Source, element: &Element, data: &mut MeshData) -> Re
         }
     }
     Ok(())
+}
+
+/// The `tristrips` element (as in the Stanford models, e.g. igea.ply):
+/// each record a `vertex_indices` list of strips separated by -1. Strip
+/// `v0 v1 v2 v3 ...` gives triangles `(v0 v1 v2)`, `(v2 v1 v3)`, ...: every
+/// other one reversed so that all keep the first one's winding. Triangles
+/// with a repeated index are the strip's stitches, not faces, and are
+/// left out without a word.
+fn read_tristrips(source: &mut Source, element: &Element, data: &mut MeshData) -> Result<(), Fail> {
+    let list = element
+        .find(&["vertex_indices", "vertex_index"])
+        .filter(|&k| element.properties[k].list.is_some())
+        .ok_or((None, "the tristrips element has no `vertex_indices` list".to_owned()))?;
+    let mut strip: Vec<u32> = Vec::new();
+    for index in 0..element.count {
+        let place = source.place(index);
+        for (k, p) in element.properties.iter().enumerate() {
+            let n = match p.list {
+                Some(count) => source.count(count)?,
+                None => 1,
+            };
+            if k != list {
+                (0..n).try_for_each(|_| source.scalar(p.kind).map(drop))?;
+                continue;
+            }
+            strip.clear();
+            for _ in 0..n {
+                let i = source.scalar(p.kind)?;
+                if i == -1.0 {
+                    push_strip(&strip, place, data);
+                    strip.clear();
+                } else if i >= 0.0 && i <= u32::MAX as f64 && i.fract() == 0.0 {
+                    strip.push(i as u32);
+                } else {
+                    let what = format!("strip {}: vertex index {i} is not valid", index + 1);
+                    return Err((source.line(), what));
+                }
+            }
+            push_strip(&strip, place, data);
+        }
+    }
+    Ok(())
+}
+
+/// The triangles of one strip (see [`read_tristrips`]).
+fn push_strip(strip: &[u32], place: Place, data: &mut MeshData) {
+    for (k, w) in strip.windows(3).enumerate() {
+        let [a, b, c] = if k % 2 == 0 { [w[0], w[1], w[2]] } else { [w[1], w[0], w[2]] };
+        if a != b && b != c && a != c {
+            let corners = [a, b, c].map(|i| Corner::shared(i, false, false));
+            data.push_face(&corners, None, None, place);
+        }
+    }
 }
 
 /// The body being read.
@@ -454,6 +509,33 @@ element face {}\nproperty list uchar int vertex_indices\nproperty uchar flags\ne
             out.push(0);
         }
         out
+    }
+
+    /// Strips keep the first triangle's winding, -1 starts a new strip,
+    /// and stitching triangles (a repeated index) are left out.
+    #[test]
+    fn tristrips_become_triangles_of_one_winding() {
+        let text = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n\
+element tristrips 1\nproperty list int int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 1 0\n\
+10 1 2 0 3 -1 1 1 2 4 2\n";
+        let m = parse_ply(text.as_bytes(), Path::new("s.ply")).unwrap();
+        let faces: Vec<Vec<u32>> =
+            m.faces.iter().map(|f| m.corners_of(f).iter().map(|c| c.position).collect()).collect();
+        assert_eq!(faces, [vec![1, 2, 0], vec![0, 2, 3], vec![2, 1, 4]]);
+        assert!(m.faces.iter().all(|f| f.place == Place::Line(15)));
+        let (mesh, _) = m
+            .build(
+                Path::new("s.ply"),
+                super::super::SurfaceMode::Groups,
+                super::super::SurfaceKey::Group,
+                crate::geom::NonPlanar::Split,
+            )
+            .unwrap();
+        assert!(mesh.patches().iter().all(|p| p.normal == Vec3::Z), "one winding");
+        assert!((mesh.patches().iter().map(|p| p.area).sum::<f64>() - 1.5).abs() < 1e-12);
+        let bad = text.replace("-1 1 1", "-2 1 1");
+        let err = parse_ply(bad.as_bytes(), Path::new("s.ply")).unwrap_err().to_string();
+        assert!(err.starts_with("s.ply:15: strip 1: vertex index -2 is not valid"), "{err}");
     }
 
     #[test]
