@@ -109,11 +109,40 @@ fn faces_keep_their_front_side_even_under_a_mirroring_node() {
     check(&load("scene.glb").scene);
     let dir = scratch("mirrored");
     let mut json = gltf_json();
+    // The cube (centred on its mesh origin) gets its positions as NORMAL:
+    // mapped by the inverse transpose of any node transform M, the normal
+    // n' = M^-T n keeps n'.(M p - M 0) = n.p > 0 on every face (checked
+    // below, through the mirror).
+    let cube = json["meshes"].as_array_mut().unwrap().iter_mut().find(|m| m["name"] == "cube").unwrap();
+    let position = cube["primitives"][0]["attributes"]["POSITION"].clone();
+    cube["primitives"][0]["attributes"]["NORMAL"] = position;
     let parent =
         json["nodes"].as_array_mut().unwrap().iter_mut().find(|n| n["name"] == "cube_parent").unwrap();
     parent["scale"] = serde_json::json!([-1.0, 2.0, 1.0]);
     let path = write_gltf(&dir, &json, true);
-    check(&load_gltf(&path).unwrap().scene);
+    let scene = load_gltf(&path).unwrap().scene;
+    check(&scene);
+    let ids = surfaces_of(&scene, "cube");
+    let cubes: Vec<_> =
+        scene.mesh().patches().iter().enumerate().filter(|(_, p)| ids.contains(&p.surface)).collect();
+    let centre = cubes.iter().map(|(_, p)| p.centroid).sum::<Vec3>() / cubes.len() as f64;
+    for (k, p) in cubes {
+        let normals = scene.vertex_attributes().normals(k).expect("NORMAL gives shading normals");
+        for n in &normals[..3] {
+            assert!(
+                (n.length() - 1.0).abs() < 1e-12 && n.dot(p.centroid - centre) > 0.0,
+                "{n} at {}",
+                p.centroid
+            );
+        }
+    }
+    let room = surfaces_of(&scene, "room");
+    let mut room_patches =
+        scene.mesh().patches().iter().enumerate().filter(|(_, p)| room.contains(&p.surface));
+    assert!(
+        room_patches.all(|(k, _)| scene.vertex_attributes().normals(k).is_none()),
+        "the room has no NORMAL"
+    );
 }
 
 fn material_named<'a>(scene: &'a Scene, node: &str) -> Vec<&'a Material> {
@@ -137,18 +166,28 @@ fn base_colours_from_factors_and_the_texture() {
         [Material::Mirror(m)] => assert!(close_rgb(m.reflectance, rgb(&want["albedo"]["mirror"]))),
         ref other => panic!("metallic 1, roughness 0 should be a mirror: {other:?}"),
     }
-    // The tile's two triangles sample two different sRGB texels.
-    let mut tile: Vec<Rgb> = material_named(&scene, "tile")
-        .iter()
-        .map(|m| match m {
-            Material::Lambertian(l) => l.reflectance,
+    // The tile is one surface whose texture is looked up at each hit: at
+    // the texel holding each triangle's uv centroid (its uvs from the
+    // file), the two sRGB texels the generator found there.
+    let [tile] = surfaces_of(&scene, "tile")[..] else { panic!("one tile surface") };
+    let textured = &scene.material_of(tile).material;
+    assert!(textured.is_textured(), "{textured:?}");
+    let mut colours = Vec::new();
+    for (k, p) in scene.mesh().patches().iter().enumerate().filter(|(_, p)| p.surface == tile) {
+        let uv = scene.vertex_attributes().uvs(k).expect("the tile has uvs");
+        let n = p.polygon.vertices().len() as f64;
+        let centroid = [0, 1].map(|i| uv[..p.polygon.vertices().len()].iter().map(|c| c[i]).sum::<f64>() / n);
+        // The centre of the 2 x 2 texture's texel holding it.
+        let centre = centroid.map(|c| ((c * 2.0).floor().clamp(0.0, 1.0) + 0.5) / 2.0);
+        match textured.at(centre).into_owned() {
+            Material::Lambertian(l) => colours.push(l.reflectance),
             other => panic!("tile: {other:?}"),
-        })
-        .collect();
-    tile.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
+        }
+    }
+    colours.sort_by(|a, b| a.to_array().partial_cmp(&b.to_array()).unwrap());
     let want_tile: Vec<Rgb> = want["tile_albedo"].as_array().unwrap().iter().map(rgb).collect();
-    assert_eq!(tile.len(), 2);
-    assert!(tile.iter().zip(&want_tile).all(|(a, b)| close_rgb(*a, *b)), "{tile:?} vs {want_tile:?}");
+    assert_eq!(colours.len(), 2);
+    assert!(colours.iter().zip(&want_tile).all(|(a, b)| close_rgb(*a, *b)), "{colours:?} vs {want_tile:?}");
 }
 
 /// emissive (1, 0.9, 0.8) x strength 1000 cd/m² / 683 lm/W.

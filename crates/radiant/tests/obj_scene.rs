@@ -180,3 +180,35 @@ fn fuzz_found_short_colour_is_an_error_not_a_panic() {
         assert!(e.contains(&format!("{}:2:", path.with_file_name("m.mtl").display())), "{short}: {e}");
     }
 }
+
+/// `map_Kd` binds its image (relative to the MTL, `\` as a separator) to
+/// the diffuse reflectance, times `Kd`, looked up at the faces' `vt`
+/// (flipped to the image's top-left origin); an image that cannot be read
+/// is a warning naming the MTL line, and the material keeps `Kd`.
+#[test]
+fn map_kd_binds_the_image_to_the_diffuse_reflectance() {
+    let mtl = "newmtl tex\nKd 0.5 0.5 0.5\nmap_Kd maps\\rb.png\nnewmtl shiny\nKd 0.5 0.5 0.5\nKs 0.2 0.2 0.2\nmap_Kd -s 1 1 1 maps/rb.png\nnewmtl gone\nKd 0.3 0.3 0.3\nmap_Kd missing.png\n";
+    let obj = format!(
+        "mtllib m.mtl\n{QUAD}vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl tex\nf 1/1 2/2 3/3 4/4\nusemtl shiny\nf 1/1 2/2 3/3\nusemtl gone\nf 1/1 3/3 4/4\n"
+    );
+    let path = write_pair("map_kd", &obj, Some(mtl));
+    let maps = path.parent().unwrap().join("maps");
+    std::fs::create_dir_all(&maps).unwrap();
+    image::RgbImage::from_raw(2, 1, vec![255, 0, 0, 0, 0, 255]).unwrap().save(maps.join("rb.png")).unwrap();
+    let scene = load_obj_scene(&path, None).expect("loads");
+    let tex = material_of(&scene, "tex");
+    assert!(tex.is_textured());
+    assert_eq!(*tex.at([0.25, 0.5]), Material::lambertian(Rgb::new(0.5, 0.0, 0.0)).unwrap());
+    assert_eq!(*tex.at([0.75, 0.5]), Material::lambertian(Rgb::new(0.0, 0.0, 0.5)).unwrap());
+    assert_eq!(tex.split().weak, Rgb::new(0.25, 0.0, 0.25), "untextured uses see the mean");
+    let Material::Phong(shiny) = material_of(&scene, "shiny").at([0.25, 0.5]).into_owned() else { panic!() };
+    assert_eq!((shiny.kd(), shiny.ks()), (Rgb::new(0.5, 0.0, 0.0), Rgb::splat(0.2)));
+    // The quad's corner (0, 0, 0) has vt (0, 0): the image's bottom left.
+    let uvs = scene.vertex_attributes().uvs(0).expect("the quad has uvs");
+    let corner = scene.mesh().patches()[0].polygon.vertices().iter().position(|v| *v == Vec3::ZERO).unwrap();
+    assert_eq!(uvs[corner], [0.0, 1.0]);
+    assert_eq!(material_of(&scene, "gone"), Material::lambertian(Rgb::splat(0.3)).unwrap());
+    let w = warnings(&path).join("\n");
+    let mtl_path = path.parent().unwrap().join("m.mtl");
+    assert!(w.contains(&format!("{}:10: material gone: map_Kd missing.png", mtl_path.display())), "{w}");
+}

@@ -158,6 +158,13 @@ impl Bitmap {
         self.bilinear(uv[0] * self.width as f64, uv[1] * self.height as f64, wrap)
     }
 
+    /// The image with every texel multiplied by `scale` (per band; finite
+    /// for finite texels).
+    pub fn scaled(&self, scale: Rgb) -> Bitmap {
+        let texels = self.texels.iter().map(|t| *t * scale).collect();
+        Bitmap { texels, name: self.name.clone(), ..*self }
+    }
+
     /// The mean of all texels.
     pub fn mean(&self) -> Rgb {
         self.texels.iter().fold(Rgb::BLACK, |a, t| a + *t) / self.texels.len() as f64

@@ -361,6 +361,16 @@ fn check_fraction(what: &str, x: f64) -> Result<(), MaterialError> {
 
 /// Checks two reflectances that share a surface: each in [0, 1] and their
 /// sum at most 1 in every band.
+/// `a` (clamped to `[0, 1]`) lowered per band to at most `1 - b`, so that
+/// `a + b <= 1` holds.
+pub(crate) fn within_budget(a: Rgb, b: Rgb) -> Rgb {
+    Rgb::new(
+        a.r.clamp(0.0, (1.0 - b.r).max(0.0)),
+        a.g.clamp(0.0, (1.0 - b.g).max(0.0)),
+        a.b.clamp(0.0, (1.0 - b.b).max(0.0)),
+    )
+}
+
 pub(crate) fn check_reflectances(a: Rgb, b: Rgb) -> Result<(), MaterialError> {
     for c in [a, b] {
         if !c.is_finite() || c.min_component() < 0.0 || c.max_component() > 1.0 {

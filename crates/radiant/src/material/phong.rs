@@ -37,6 +37,12 @@ impl Phong {
         Ok(Phong { kd, ks, exponent })
     }
 
+    /// The same model with diffuse reflectance `kd`, lowered per band
+    /// where needed to keep `kd + ks <= 1` (a texture's texel).
+    pub fn with_kd(&self, kd: Rgb) -> Phong {
+        Phong { kd: super::within_budget(kd, self.ks), ..*self }
+    }
+
     pub fn kd(&self) -> Rgb {
         self.kd
     }

@@ -63,6 +63,26 @@ impl Texture {
         }
     }
 
+    /// The texture times `scale` (per band): a factor a format multiplies
+    /// its texture by (glTF's `baseColorFactor`, MTL's `Kd`); a bitmap's
+    /// texels are scaled once, here, rather than at every lookup.
+    pub fn scaled(&self, scale: Rgb) -> Texture {
+        if scale == Rgb::WHITE {
+            return self.clone();
+        }
+        match self {
+            Texture::Bitmap { bitmap, wrap, to_uv, nearest } => Texture::Bitmap {
+                bitmap: Arc::new(bitmap.scaled(scale)),
+                wrap: *wrap,
+                to_uv: *to_uv,
+                nearest: *nearest,
+            },
+            Texture::Checkerboard { color0, color1, to_uv } => {
+                Texture::Checkerboard { color0: *color0 * scale, color1: *color1 * scale, to_uv: *to_uv }
+            }
+        }
+    }
+
     /// The mean colour over the texture (what a surface looks like from
     /// afar; used where no coordinates are known).
     pub fn mean(&self) -> Rgb {
@@ -78,9 +98,10 @@ impl Texture {
 pub enum Param {
     /// A Lambertian's albedo.
     Reflectance,
-    /// A plastic's substrate albedo.
+    /// A plastic's substrate albedo; Ward's `rho_d`, Phong's `kd`.
     DiffuseReflectance,
-    /// A conductor's specular scale.
+    /// A conductor's specular scale; a mirror's reflectance, Ward's
+    /// `rho_s`.
     SpecularReflectance,
     /// A blend's weight (luminance).
     Weight,
@@ -103,6 +124,10 @@ fn set(m: &mut Material, p: Param, value: Rgb) -> Result<(), MaterialError> {
         (Material::Lambertian(l), Param::Reflectance) => l.reflectance = colour,
         (Material::Plastic(pl), Param::DiffuseReflectance) => *pl = pl.with_diffuse(colour),
         (Material::Conductor(c), Param::SpecularReflectance) => c.specular = colour,
+        (Material::Mirror(m), Param::SpecularReflectance) => m.reflectance = colour,
+        (Material::Ward(w), Param::DiffuseReflectance) => *w = w.with_rho_d(colour),
+        (Material::Ward(w), Param::SpecularReflectance) => *w = w.with_rho_s(colour),
+        (Material::Phong(ph), Param::DiffuseReflectance) => *ph = ph.with_kd(colour),
         (Material::Blend(b), Param::Weight) => b.weight = fraction,
         (Material::Mask(k), Param::Opacity) => k.opacity = fraction,
         (other, p) => {
@@ -117,6 +142,9 @@ fn kind(m: &Material) -> &'static str {
         Material::Lambertian(_) => "a diffuse material",
         Material::Plastic(_) => "a plastic",
         Material::Conductor(_) => "a conductor",
+        Material::Mirror(_) => "a mirror",
+        Material::Ward(_) => "a Ward material",
+        Material::Phong(_) => "a Phong material",
         Material::Blend(_) => "a blend",
         Material::Mask(_) => "a mask",
         _ => "this material",
@@ -221,5 +249,26 @@ mod tests {
         assert_eq!(t2.back, Material::lambertian(Rgb::splat(0.2)).unwrap());
         let mirror = Material::mirror(Rgb::WHITE).unwrap();
         assert!(Material::textured(mirror, vec![(Param::Reflectance, t)]).is_err());
+    }
+
+    /// Diffuse textures of Phong and Ward materials keep each point's
+    /// reflectances energy-conserving (`kd + ks <= 1` per band).
+    #[test]
+    fn textured_phong_and_ward_stay_within_energy() {
+        let bright = Texture::Checkerboard {
+            color0: Rgb::splat(0.3),
+            color1: Rgb::splat(0.95),
+            to_uv: UvTransform::default(),
+        };
+        let phong =
+            Material::Phong(super::super::Phong::new(Rgb::splat(0.5), Rgb::splat(0.2), 10.0).unwrap());
+        let m = Material::textured(phong, vec![(Param::DiffuseReflectance, bright.clone())]).unwrap();
+        let Material::Phong(dark) = m.at([0.25, 0.25]).into_owned() else { panic!() };
+        let Material::Phong(lit) = m.at([0.75, 0.25]).into_owned() else { panic!() };
+        assert_eq!((dark.kd(), lit.kd(), lit.ks()), (Rgb::splat(0.3), Rgb::splat(0.8), Rgb::splat(0.2)));
+        let ward = Material::Ward(super::super::Ward::new(Rgb::BLACK, Rgb::splat(0.5), 0.2, 0.2).unwrap());
+        let m = Material::textured(ward, vec![(Param::SpecularReflectance, bright)]).unwrap();
+        let Material::Ward(w) = m.at([0.75, 0.25]).into_owned() else { panic!() };
+        assert_eq!((w.rho_d(), w.rho_s()), (Rgb::BLACK, Rgb::splat(0.95)));
     }
 }

@@ -72,6 +72,17 @@ impl Ward {
         self.normalisation
     }
 
+    /// The same model with diffuse reflectance `rho_d`, lowered per band
+    /// where needed to keep `rho_d + rho_s <= 1` (a texture's texel).
+    pub fn with_rho_d(&self, rho_d: Rgb) -> Ward {
+        Ward { rho_d: super::within_budget(rho_d, self.rho_s), ..*self }
+    }
+
+    /// The same model with specular reflectance `rho_s`, lowered as above.
+    pub fn with_rho_s(&self, rho_s: Rgb) -> Ward {
+        Ward { rho_s: super::within_budget(rho_s, self.rho_d), ..*self }
+    }
+
     pub fn rho_d(&self) -> Rgb {
         self.rho_d
     }

@@ -8,8 +8,12 @@
 //!   (Lafortune & Willems 1994);
 //! - otherwise Lambertian of albedo `Kd` (0.8 grey when absent).
 //!
-//! `Ke` makes the material's surface a diffuse area emitter of radiance
-//! `Ke` (W/(m² sr) per band). Faces with no material are one surface,
+//! `map_Kd` binds an image (PNG, JPEG, EXR, HDR; relative to the MTL file)
+//! to the diffuse reflectance of the Lambertian or Phong material, times
+//! `Kd` as the format defines it, looked up bilinearly at the faces' `vt`
+//! coordinates; an image that cannot be read is a warning. `Ke` makes the
+//! material's surface a diffuse area emitter of radiance `Ke` (W/(m² sr)
+//! per band). Faces with no material are one surface,
 //! `(no material)`, 0.8 grey Lambertian. Errors name the file and the line (the `mtllib` or `usemtl`
 //! statement of the OBJ; the material's statement in the MTL).
 
@@ -19,11 +23,12 @@ use super::model::{Emitter, NamedMaterial, Scene, SceneError};
 use super::obj::{LoadError, read_obj_file};
 use super::surfaces::SurfaceMode;
 use crate::geom::{Mesh, NonPlanar, Vec3};
-use crate::material::{Material, Rgb};
+use crate::material::{Bitmap, Encoding, Material, Param, Rgb, Texture, UvTransform, Wrap};
 use crate::render::{Camera, FovAxis};
 use std::collections::HashMap;
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Albedo of faces without a material and of materials without `Kd`.
@@ -126,7 +131,7 @@ pub(super) fn load_obj_mtl(path: &Path) -> Result<ObjMtl, ObjSceneError> {
                     }
                 }
             };
-            library.extend(parse_mtl(&mtl, &mtl_path)?);
+            library.extend(parse_mtl(&mtl, &mtl_path, &mut warnings)?);
         }
     }
     let mut unknown = std::collections::HashSet::new();
@@ -210,8 +215,13 @@ fn statements(text: &str, keyword: &str) -> Vec<(usize, String)> {
 }
 
 /// Parses MTL text (tobj) and maps every material; `path` names the file
-/// in errors.
-fn parse_mtl(text: &str, path: &Path) -> Result<HashMap<String, MtlMaterial>, ObjSceneError> {
+/// in errors and is where `map_Kd` images are looked for; a texture that
+/// cannot be read is a warning (the material keeps `Kd`).
+fn parse_mtl(
+    text: &str,
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<HashMap<String, MtlMaterial>, ObjSceneError> {
     if let Some(line) = short_colour(text) {
         return Err(at(path, line, "a colour (Ka, Kd, Ks, Ke) needs three numbers"));
     }
@@ -222,10 +232,73 @@ fn parse_mtl(text: &str, path: &Path) -> Result<HashMap<String, MtlMaterial>, Ob
         .iter()
         .map(|m| {
             let line = lines.get(&m.name).copied().unwrap_or(1);
-            let mapped = map_material(m).map_err(|e| at(path, line, format!("material {}: {e}", m.name)))?;
+            let error = |e: String| at(path, line, format!("material {}: {e}", m.name));
+            let mut mapped = map_material(m).map_err(error)?;
+            if let Some(spec) = &m.diffuse_texture {
+                match diffuse_texture(path, spec) {
+                    Ok(texture) => {
+                        mapped.material = bind_diffuse(&mapped.material, texture).map_err(error)?
+                    }
+                    Err(e) => warnings.push(format!(
+                        "{}:{}: material {}: map_Kd {spec}: {e}; the material keeps Kd",
+                        path.display(),
+                        statement_line(text, &m.name, "map_Kd").unwrap_or(line),
+                        m.name
+                    )),
+                }
+            }
             Ok((m.name.clone(), mapped))
         })
         .collect()
+}
+
+/// The line of the first `keyword` statement of material `name`.
+fn statement_line(text: &str, name: &str, keyword: &str) -> Option<usize> {
+    let mut inside = false;
+    for (k, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("newmtl") => inside = words.collect::<Vec<_>>().join(" ") == name,
+            Some(w) if inside && w == keyword => return Some(k + 1),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The image a `map_Kd` statement names (relative to the MTL file, `\`
+/// read as `/`; options such as `-s` before the name are skipped, their
+/// effect not applied), as an sRGB texture looked up bilinearly with
+/// repeat wrapping.
+fn diffuse_texture(mtl: &Path, spec: &str) -> Result<Texture, String> {
+    let spec = spec.replace('\\', "/");
+    let whole = crate::io::input::reference(mtl, Path::new(&spec)).map_err(|e| e.to_string())?;
+    let path = match whole.is_file() || !spec.starts_with('-') {
+        true => whole,
+        false => {
+            let name = spec.split_whitespace().next_back().unwrap_or_default();
+            crate::io::input::reference(mtl, Path::new(name)).map_err(|e| e.to_string())?
+        }
+    };
+    let bitmap = Bitmap::read(&path, Encoding::ByFormat)?;
+    Ok(Texture::Bitmap {
+        bitmap: Arc::new(bitmap),
+        wrap: Wrap::Repeat,
+        to_uv: UvTransform::default(),
+        nearest: false,
+    })
+}
+
+/// `material` with its diffuse reflectance (Lambertian albedo, Phong
+/// `kd`) the texture times `Kd`, as the MTL format defines `map_Kd`;
+/// other materials have no diffuse part and are returned as they are.
+fn bind_diffuse(material: &Material, texture: Texture) -> Result<Material, String> {
+    let (param, kd) = match material {
+        Material::Lambertian(l) => (Param::Reflectance, l.reflectance),
+        Material::Phong(p) => (Param::DiffuseReflectance, p.kd()),
+        other => return Ok(other.clone()),
+    };
+    Material::textured(material.clone(), vec![(param, texture.scaled(kd))]).map_err(|e| e.to_string())
 }
 
 /// The line tobj most likely rejected: the first statement whose numbers

@@ -10,9 +10,16 @@
 //!   emission) of its triangles, named `node/mesh/primitive` (`#k` added
 //!   when textures or vertex colours split it); faces are one-sided, front
 //!   counter-clockwise as in glTF (`doubleSided` is reported, not honoured).
-//! - Materials: [`pbr`]'s table. Base colour and emissive textures are
-//!   sampled once per triangle at its uv centroid ([`texture`]);
-//!   metallic-roughness, normal and occlusion textures are not read.
+//! - Shading: `NORMAL` gives the shading normals and the base colour
+//!   texture's uv set (`TEXCOORD_0` without one) the texture coordinates,
+//!   per vertex ([`VertexAttributes`]).
+//! - Materials: [`pbr`]'s table. The base colour texture (sRGB) is bound
+//!   to the parameter the base colour drives ([`pbr::texture_binding`])
+//!   and looked up at every hit, bilinearly (nearest when the sampler's
+//!   magnification filter is `NEAREST`), with the sampler's `wrapS` on
+//!   both axes; emissive textures are sampled once per triangle at its uv
+//!   centroid; metallic-roughness, normal and occlusion textures are not
+//!   read.
 //! - Emission: emissive factor x texture x `KHR_materials_emissive_strength`
 //!   (cd/m²) / 683 lm/W is a diffuse area emitter's radiance in
 //!   W/(m² sr).
@@ -34,19 +41,20 @@
 
 mod pbr;
 mod primitive;
-mod texture;
 
 pub use pbr::LUMENS_PER_WATT;
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use super::model::{Emitter, NamedMaterial, Scene, SceneError};
 use super::obj_scene::frame_bounds;
 use crate::geom::{Mesh, Vec3};
+use crate::material::{Bitmap, Encoding, Material};
 use crate::render::{Camera, FovAxis};
 use glam::DMat4;
 use primitive::{Data, Triangle, read_triangles};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use texture::Texture;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Image height of the scene's camera (pixels), as for OBJ scenes.
@@ -86,15 +94,13 @@ pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
     let document = gltf::Document::from_json(document.into_json()).map_err(invalid)?;
     let at = |(element, message): ElementError| GltfError::At { path: path.to_owned(), element, message };
     let buffers = read_buffers(&document, path, blob).map_err(at)?;
-    let textures = read_textures(&document, path, &buffers).map_err(at)?;
+    let images = read_images(&document, path, &buffers).map_err(at)?;
     let scene = document
         .default_scene()
         .or_else(|| document.scenes().next())
         .ok_or_else(|| file("the file has no scene".into()))?;
     let mut builder = Builder::default();
-    builder
-        .walk(&scene, document.nodes().len(), &Data { buffers: &buffers, textures: &textures })
-        .map_err(at)?;
+    builder.walk(&scene, document.nodes().len(), &Data { buffers: &buffers, images: &images }).map_err(at)?;
     builder.finish(path)
 }
 
@@ -197,23 +203,25 @@ fn read_buffers(
 
 /// The decoded images of every base colour and emissive texture, by image
 /// index (other images, e.g. normal maps, are never decoded).
-fn read_textures(
+fn read_images(
     document: &gltf::Document,
     file: &Path,
     buffers: &[gltf::buffer::Data],
-) -> Result<HashMap<usize, Texture>, ElementError> {
-    let mut textures = HashMap::new();
+) -> Result<HashMap<usize, Arc<Bitmap>>, ElementError> {
+    let mut images = HashMap::new();
     for material in document.materials() {
         let infos = [material.pbr_metallic_roughness().base_color_texture(), material.emissive_texture()];
         for image in infos.into_iter().flatten().map(|info| info.texture().source()) {
-            if let std::collections::hash_map::Entry::Vacant(slot) = textures.entry(image.index()) {
+            if let std::collections::hash_map::Entry::Vacant(slot) = images.entry(image.index()) {
                 let element = format!("image {}", image.index());
                 let bytes = image_bytes(&image, file, buffers).map_err(|e| (element.clone(), e))?;
-                slot.insert(Texture::decode(&bytes).map_err(|e| (element, e))?);
+                let bitmap =
+                    Bitmap::decode(&bytes, Encoding::ByFormat, element.clone()).map_err(|e| (element, e))?;
+                slot.insert(Arc::new(bitmap));
             }
         }
     }
-    Ok(textures)
+    Ok(images)
 }
 
 /// The encoded bytes of an image, from its buffer view or its URI.
@@ -241,6 +249,7 @@ struct Builder {
     emitter_elements: Vec<String>,
     camera: Option<Result<Camera, ElementError>>,
     double_sided: Vec<usize>,
+    attributes: VertexAttributes,
     warnings: Vec<String>,
 }
 
@@ -297,7 +306,7 @@ impl Builder {
                     .push(format!("{element} (node {}): skipped {n} zero-area triangles", node.index()));
             }
             let name = format!("{node_name}/{mesh_name}/{}", primitive.index());
-            self.add_surfaces(&name, &primitive.material(), &read.triangles)?;
+            self.add_surfaces(&name, &primitive.material(), &read.triangles, data)?;
         }
         Ok(())
     }
@@ -308,6 +317,7 @@ impl Builder {
         name: &str,
         material: &gltf::Material,
         triangles: &[Triangle],
+        data: &Data,
     ) -> Result<(), ElementError> {
         let bits = |t: &Triangle| {
             [t.base_colour.to_array(), t.emission.to_array()]
@@ -330,9 +340,16 @@ impl Builder {
             let surface_name = if groups.len() > 1 { format!("{name}#{g}") } else { name.to_owned() };
             let s = self.mesh.add_surface(surface_name);
             for t in members {
+                let first = self.mesh.patches().len();
                 self.mesh.add_polygon(s, &t.vertices).map_err(|e| (name.to_owned(), e.to_string()))?;
+                if t.normals.is_some() || t.uvs.is_some() {
+                    let normals = t.normals.as_ref().map(|n| &n[..]);
+                    let uvs = t.uvs.as_ref().map(|u| &u[..]);
+                    let patches = &self.mesh.patches()[first..];
+                    self.attributes.add_face(first, patches, &t.vertices, FaceAttributes { normals, uvs });
+                }
             }
-            let k = self.material_for(material, members[0].base_colour)?;
+            let k = self.material_for(material, members[0].base_colour, data)?;
             self.surface_materials.push(k);
             let radiance = pbr::radiance_from_nits(members[0].emission);
             if !radiance.is_black() {
@@ -349,6 +366,7 @@ impl Builder {
         &mut self,
         material: &gltf::Material,
         base_colour: crate::material::Rgb,
+        data: &Data,
     ) -> Result<usize, ElementError> {
         let key = (material.index(), base_colour.to_array().map(f64::to_bits));
         if let Some(&k) = self.material_index.get(&key) {
@@ -363,7 +381,15 @@ impl Builder {
             ior: material.ior().map(f64::from),
         };
         let element = format!("material {}", material_element(material));
-        let mapped = pbr::map_pbr(&params).map_err(|e| (element, e.to_string()))?;
+        let mut mapped = pbr::map_pbr(&params).map_err(|e| (element.clone(), e.to_string()))?;
+        if let Some((param, scale)) = pbr::texture_binding(&params) {
+            let texture = primitive::base_texture(material, data, base_colour * scale)
+                .map_err(|e| (element.clone(), e))?;
+            if let Some(texture) = texture {
+                mapped = Material::textured(mapped, vec![(param, texture)])
+                    .map_err(|e| (element, e.to_string()))?;
+            }
+        }
         let base = material.name().map_or_else(|| material_element(material), str::to_owned);
         let name = (0..)
             .map(|n| if n == 0 { base.clone() } else { format!("{base}#{n}") })
@@ -439,6 +465,7 @@ impl Builder {
         }
         let elements = self.emitter_elements;
         let scene = Scene::new(self.mesh, self.materials, self.surface_materials, self.emitters, camera)
+            .and_then(|scene| scene.with_vertex_attributes(self.attributes))
             .map_err(|e| match e {
                 SceneError::Emitter { index, message } => at((elements[index].clone(), message)),
                 e => file(e.to_string()),

@@ -29,7 +29,7 @@
 //!   KHR_lights_punctual "Units"); radiant's intensity is W/sr, divided by
 //!   the same constant.
 
-use crate::material::{Material, MaterialError, Rgb, Ward};
+use crate::material::{Material, MaterialError, Param, Rgb, Ward};
 
 /// The luminous efficacy `K_m` = 683 lm/W that defines the candela (SI;
 /// monochromatic 540 THz radiation): photometric quantities are divided by
@@ -87,6 +87,23 @@ pub(super) fn map_pbr(p: &Pbr) -> Result<Material, MaterialError> {
     Material::lambertian(p.base_colour)
 }
 
+/// The parameter of [`map_pbr`]'s material that the base colour texture
+/// drives, and the factor between the base colour and it (the glossy
+/// dielectric's diffuse part keeps `1 - 0.04`); None for the dielectric,
+/// which has no colour.
+pub(super) fn texture_binding(p: &Pbr) -> Option<(Param, f64)> {
+    if p.transmission >= TRANSMISSION {
+        return None;
+    }
+    if p.metallic >= METALLIC {
+        return Some((Param::SpecularReflectance, 1.0));
+    }
+    if p.roughness < GLOSSY_ROUGHNESS {
+        return Some((Param::DiffuseReflectance, 1.0 - DIELECTRIC_F0));
+    }
+    Some((Param::Reflectance, 1.0))
+}
+
 /// Radiance (W/(m² sr) per band) of a glTF emissive luminance (cd/m²).
 pub(super) fn radiance_from_nits(nits: Rgb) -> Rgb {
     nits * (1.0 / LUMENS_PER_WATT)
@@ -140,6 +157,30 @@ mod tests {
         let glass = Pbr { transmission: 1.0, ior: Some(1.33), ..pbr(0.0, 0.0) };
         assert_eq!(map_pbr(&glass), Material::dielectric(1.33));
         assert_eq!(map_pbr(&Pbr { ior: None, ..glass }), Material::dielectric(1.5));
+    }
+
+    /// Every mapped material but the dielectric takes the base colour
+    /// texture on the parameter the base colour sets: the texture's mean
+    /// times the factor gives the untextured material again.
+    #[test]
+    fn the_texture_drives_what_the_base_colour_sets() {
+        use crate::material::{Bitmap, Texture, UvTransform, Wrap};
+        let grey = Rgb::splat(0.5);
+        for (metallic, roughness) in [(0.0, 1.0), (0.0, 0.2), (1.0, 0.0), (1.0, 0.6)] {
+            let p = pbr(metallic, roughness);
+            let (param, scale) = texture_binding(&p).unwrap();
+            let flat = map_pbr(&Pbr { base_colour: p.base_colour * grey, ..p }).unwrap();
+            let scaled = Bitmap::new(1, 1, vec![grey * p.base_colour * scale], "t").unwrap();
+            let texture = Texture::Bitmap {
+                bitmap: std::sync::Arc::new(scaled),
+                wrap: Wrap::Repeat,
+                to_uv: UvTransform::default(),
+                nearest: true,
+            };
+            let textured = Material::textured(map_pbr(&p).unwrap(), vec![(param, texture)]).unwrap();
+            assert_eq!(*textured.at([0.5, 0.5]), flat, "metallic {metallic}, roughness {roughness}");
+        }
+        assert_eq!(texture_binding(&Pbr { transmission: 1.0, ..pbr(0.0, 0.0) }), None);
     }
 
     #[test]

@@ -1,26 +1,38 @@
 //! One glTF mesh primitive placed by its node: its triangles in world
-//! space, each with its base colour and emitted luminance.
+//! space, each with its corners' shading normals (`NORMAL`, mapped by the
+//! inverse transpose of the node's transform) and texture coordinates, its
+//! base colour factor and emitted luminance.
 //!
 //! Only the `TRIANGLES` mode is read; the others are an error naming the
 //! mode. A node whose transform mirrors (negative determinant) reverses
 //! the winding, so its triangles' vertices are swapped to keep the front
 //! side counter-clockwise (spec 3.7.4). Triangles of zero area are skipped
 //! and counted; vertex colours (`COLOR_0`, linear) are averaged over the
-//! triangle's three vertices.
+//! triangle's three vertices (over the primitive when a base colour
+//! texture is bound). Emissive textures are looked up once per triangle,
+//! at the nearest texel to its uv centroid (an emitter's radiance is one
+//! per surface).
 
-use super::texture::Texture;
 use crate::geom::{Polygon, PolygonError, Vec3};
-use crate::material::Rgb;
-use glam::DMat4;
+use crate::material::{Bitmap, Rgb, Texture, UvTransform, Wrap};
+use glam::{DMat3, DMat4};
 use gltf::mesh::Mode;
+use gltf::texture::WrappingMode;
 use std::collections::HashMap;
+use std::sync::Arc;
 
-/// A world-space triangle, counter-clockwise seen from the front.
+/// A world-space triangle, counter-clockwise seen from the front, with
+/// its corners' shading normals and texture coordinates where the file
+/// gives them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Triangle {
     pub(super) vertices: [Vec3; 3],
-    /// glTF's base colour (linear, per band): factor x vertex colour x
-    /// texture.
+    /// `NORMAL`, in world space (unit).
+    pub(super) normals: Option<[Vec3; 3]>,
+    /// The base colour texture's uv set (`TEXCOORD_0` without one).
+    pub(super) uvs: Option<[[f64; 2]; 3]>,
+    /// glTF's base colour factor x vertex colour (linear, per band); the
+    /// base colour texture is bound to the material ([`base_texture`]).
     pub(super) base_colour: Rgb,
     /// Emitted luminance (cd/m² per band): factor x strength x texture.
     pub(super) emission: Rgb,
@@ -33,25 +45,55 @@ pub(super) struct Triangles {
     pub(super) degenerate: usize,
 }
 
-/// The buffers and decoded textures (by image index) of the file.
+/// The buffers and decoded images (by image index) of the file.
 pub(super) struct Data<'a> {
     pub(super) buffers: &'a [gltf::buffer::Data],
-    pub(super) textures: &'a HashMap<usize, Texture>,
+    pub(super) images: &'a HashMap<usize, Arc<Bitmap>>,
 }
 
-/// A colour texture as a primitive uses it: the image, the uv set and the
-/// sampler's wrap modes.
-struct Lookup<'t> {
-    texture: &'t Texture,
+/// radiant's wrap mode for a glTF sampler's.
+fn wrap_of(mode: WrappingMode) -> Wrap {
+    match mode {
+        WrappingMode::ClampToEdge => Wrap::Clamp,
+        WrappingMode::MirroredRepeat => Wrap::Mirror,
+        WrappingMode::Repeat => Wrap::Repeat,
+    }
+}
+
+/// The texture `info` names as a radiant texture (its image decoded, the
+/// sampler's wrap along `s` for both axes, nearest texels when `nearest`
+/// or the sampler's magnification filter says so, else bilinear).
+fn texture_of(info: &gltf::texture::Info, data: &Data, nearest: bool) -> Result<Texture, String> {
+    let image = info.texture().source().index();
+    let bitmap = data.images.get(&image).ok_or(format!("image {image} was not loaded"))?.clone();
+    let sampler = info.texture().sampler();
+    let nearest = nearest || sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest);
+    Ok(Texture::Bitmap { bitmap, wrap: wrap_of(sampler.wrap_s()), to_uv: UvTransform::default(), nearest })
+}
+
+/// The base colour texture of `material`, its texels scaled by `scale`
+/// (per band), or None without one.
+pub(super) fn base_texture(
+    material: &gltf::Material,
+    data: &Data,
+    scale: Rgb,
+) -> Result<Option<Texture>, String> {
+    let Some(info) = material.pbr_metallic_roughness().base_color_texture() else { return Ok(None) };
+    Ok(Some(texture_of(&info, data, false)?.scaled(scale)))
+}
+
+/// An emissive texture as a primitive uses it: the texture and its uv
+/// set, looked up once per triangle at the nearest texel.
+struct Lookup {
+    texture: Texture,
     uv: Vec<[f32; 2]>,
-    wrap: [gltf::texture::WrappingMode; 2],
 }
 
-impl Lookup<'_> {
+impl Lookup {
     /// The texel at the uv centroid of the triangle `corners`.
     fn at(&self, corners: [usize; 3]) -> Rgb {
         let mean = |axis: usize| corners.iter().map(|&i| f64::from(self.uv[i][axis])).sum::<f64>() / 3.0;
-        self.texture.sample([mean(0), mean(1)], self.wrap)
+        self.texture.eval([mean(0), mean(1)])
     }
 }
 
@@ -113,15 +155,31 @@ pub(super) fn read_triangles(
     }
     let colours: Option<Vec<[f32; 3]>> = reader.read_colors(0).map(|c| c.into_rgb_f32().collect());
     check_len("COLOR_0", colours.as_ref().map(Vec::len), n)?;
+    let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
+    check_len("NORMAL", normals.as_ref().map(Vec::len), n)?;
     let material = primitive.material();
     let pbr = material.pbr_metallic_roughness();
-    let base_texture = lookup(&reader, pbr.base_color_texture(), data, n)?;
-    let emissive_texture = lookup(&reader, material.emissive_texture(), data, n)?;
+    let textured = pbr.base_color_texture();
+    let uv_set = textured.as_ref().map_or(0, |info| info.tex_coord());
+    let uvs = tex_coords(&reader, uv_set, n, textured.is_some())?;
+    let emissive_texture = match material.emissive_texture() {
+        None => None,
+        Some(info) => Some(Lookup {
+            texture: texture_of(&info, data, true)?,
+            uv: tex_coords(&reader, info.tex_coord(), n, true)?.unwrap_or_default(),
+        }),
+    };
     let [r, g, b, _] = pbr.base_color_factor().map(f64::from);
     let base_factor = Rgb::new(r, g, b);
     let strength = material.emissive_strength().map_or(1.0, f64::from);
     let emissive_factor = Rgb::from_array(material.emissive_factor().map(f64::from)) * strength;
+    let colour_of = |i: usize| colours.as_ref().map_or(Rgb::WHITE, |c| Rgb::from_array(c[i].map(f64::from)));
+    // With a texture bound to the material, vertex colours are averaged
+    // over the primitive (one material per primitive and colour).
+    let primitive_colour = (textured.is_some() && colours.is_some())
+        .then(|| (0..n).map(colour_of).fold(Rgb::BLACK, |a, b| a + b) * (1.0 / n.max(1) as f64));
     let flip = world_from_mesh.determinant() < 0.0;
+    let normal_matrix = DMat3::from_mat4(world_from_mesh).inverse().transpose();
     let mut out = Triangles { triangles: Vec::with_capacity(indices.len() / 3), degenerate: 0 };
     for (t, c) in indices.chunks_exact(3).enumerate() {
         let corners = if flip { [c[0], c[2], c[1]] } else { [c[0], c[1], c[2]] };
@@ -135,15 +193,21 @@ pub(super) fn read_triangles(
                 continue;
             }
         }
-        let vertex_colour = colours.as_ref().map_or(Rgb::WHITE, |c| {
-            corners.iter().map(|&i| Rgb::from_array(c[i].map(f64::from))).fold(Rgb::BLACK, |a, b| a + b)
-                * (1.0 / 3.0)
+        let vertex_colour = primitive_colour.unwrap_or_else(|| {
+            corners.iter().map(|&i| colour_of(i)).fold(Rgb::BLACK, |a, b| a + b) * (1.0 / 3.0)
         });
-        let texel = |l: &Option<Lookup>| l.as_ref().map_or(Rgb::WHITE, |l| l.at(corners));
+        let emission = emissive_texture.as_ref().map_or(Rgb::WHITE, |l| l.at(corners));
+        let normal = |i: usize| {
+            let n = normals.as_ref().map(|n| Vec3::from_array(n[i].map(f64::from)))?;
+            (normal_matrix * n).try_normalize()
+        };
+        let corner_normals = corners.map(normal);
         out.triangles.push(Triangle {
             vertices,
-            base_colour: base_factor * vertex_colour * texel(&base_texture),
-            emission: emissive_factor * texel(&emissive_texture),
+            normals: corner_normals.iter().all(Option::is_some).then(|| corner_normals.map(Option::unwrap)),
+            uvs: uvs.as_ref().map(|uv| corners.map(|i| uv[i].map(f64::from))),
+            base_colour: base_factor * vertex_colour,
+            emission: emissive_factor * emission,
         });
     }
     Ok(out)
@@ -156,26 +220,25 @@ fn check_len(what: &str, len: Option<usize>, n: usize) -> Result<(), String> {
     }
 }
 
-/// The texture `info` names, with the uv set it reads; None without one.
-fn lookup<'t, 'a, 's, F>(
+/// The uv set `set` (None when absent and not `required`).
+fn tex_coords<'a, 's, F>(
     reader: &gltf::mesh::Reader<'a, 's, F>,
-    info: Option<gltf::texture::Info<'a>>,
-    data: &Data<'t>,
+    set: u32,
     n: usize,
-) -> Result<Option<Lookup<'t>>, String>
+    required: bool,
+) -> Result<Option<Vec<[f32; 2]>>, String>
 where
     F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
 {
-    let Some(info) = info else { return Ok(None) };
-    let image = info.texture().source().index();
-    let texture = data.textures.get(&image).ok_or(format!("image {image} was not loaded"))?;
-    let set = info.tex_coord();
-    let uv: Vec<[f32; 2]> = reader
-        .read_tex_coords(set)
-        .ok_or(format!("a texture reads TEXCOORD_{set}, which is missing or lies outside its buffer"))?
-        .into_f32()
-        .collect();
+    let Some(uv) = reader.read_tex_coords(set) else {
+        return match required {
+            true => {
+                Err(format!("a texture reads TEXCOORD_{set}, which is missing or lies outside its buffer"))
+            }
+            false => Ok(None),
+        };
+    };
+    let uv: Vec<[f32; 2]> = uv.into_f32().collect();
     check_len(&format!("TEXCOORD_{set}"), Some(uv.len()), n)?;
-    let sampler = info.texture().sampler();
-    Ok(Some(Lookup { texture, uv, wrap: [sampler.wrap_s(), sampler.wrap_t()] }))
+    Ok(Some(uv))
 }
