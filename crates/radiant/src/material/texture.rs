@@ -228,6 +228,14 @@ mod tests {
         assert_eq!(t.eval([0.07, 0.07]), Rgb::splat(0.2));
         assert_eq!(t.eval([-0.01, 0.01]), Rgb::splat(0.4));
         assert!(t.mean().to_array().iter().all(|c| (c - 0.3).abs() < 1e-15), "{:?}", t.mean());
+        let half = Rgb::new(0.5, 1.0, 0.25);
+        assert_eq!(t.scaled(half).eval([0.07, 0.01]), Rgb::splat(0.4) * half);
+        let bitmap = Arc::new(Bitmap::new(2, 1, vec![Rgb::splat(0.2), Rgb::splat(0.6)], "b").unwrap());
+        let b = Texture::Bitmap { bitmap, wrap: Wrap::Repeat, to_uv: UvTransform::default(), nearest: false };
+        for u in [0.1, 0.5, 0.8] {
+            let (scaled, direct) = (b.scaled(half).eval([u, 0.5]), b.eval([u, 0.5]) * half);
+            assert!((scaled - direct).map(f64::abs).max_component() < 1e-15, "{u}: {scaled:?} vs {direct:?}");
+        }
     }
 
     #[test]

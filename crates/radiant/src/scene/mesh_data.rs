@@ -314,7 +314,7 @@ impl MeshData {
 
 /// The groups among `names` (in order, each once) that are not surfaces
 /// of `mesh`.
-fn emptied_groups<'a>(mesh: &Mesh, names: Vec<&'a str>) -> Vec<String> {
+fn emptied_groups(mesh: &Mesh, names: Vec<&str>) -> Vec<String> {
     if names.is_empty() {
         return Vec::new();
     }

@@ -224,13 +224,19 @@ fn read_vertices(source: &mut Source, element: &Element, data: &mut MeshData) ->
     Ok(())
 }
 
-fn read_faces(source: &mut Source, element: &Element, data: &mut MeshData) -> Result<(), Fail> {
+/// Calls `each` for every record of `element` (a `face` or `tristrips`
+/// element) with the source at its `vertex_indices` list: the record's
+/// index and place, the list's length and scalar type; the record's other
+/// properties are skipped.
+fn read_index_lists(
+    source: &mut Source,
+    element: &Element,
+    mut each: impl FnMut(&mut Source, usize, Place, usize, Scalar) -> Result<(), Fail>,
+) -> Result<(), Fail> {
     let list = element
         .find(&["vertex_indices", "vertex_index"])
         .filter(|&k| element.properties[k].list.is_some())
-        .ok_or((None, "the face element has no `vertex_indices` list".to_owned()))?;
-    data.faces.reserve(element.count);
-    let mut corners = Vec::new();
+        .ok_or((None, format!("the {} element has no `vertex_indices` list", element.name)))?;
     for index in 0..element.count {
         let place = source.place(index);
         for (k, p) in element.properties.iter().enumerate() {
@@ -238,31 +244,34 @@ fn read_faces(source: &mut Source, element: &Element, data: &mut MeshData) -> Re
                 Some(count) => source.count(count)?,
                 None => 1,
             };
-            if k != list {
+            if k == list {
+                each(source, index, place, n, p.kind)?;
+            } else {
                 (0..n).try_for_each(|_| source.scalar(p.kind).map(drop))?;
-                continue;
             }
-            if n < 3 {
-                return Err((
-                    source.line(),
-                    format!("face {}: {n} vertex indices, a face needs 3", index + 1),
-                ));
-            }
-            corners.clear();
-            for _ in 0..n {
-                let i = source.scalar(p.kind)?;
-                if !(i >= 0.0 && i <= u32::MAX as f64 && i.fract() == 0.0) {
-                    return Err((
-                        source.line(),
-                        format!("face {}: vertex index {i} is not valid", index + 1),
-                    ));
-                }
-                corners.push(Corner::shared(i as u32, false, false));
-            }
-            data.push_face(&corners, None, None, place);
         }
     }
     Ok(())
+}
+
+fn read_faces(source: &mut Source, element: &Element, data: &mut MeshData) -> Result<(), Fail> {
+    data.faces.reserve(element.count);
+    let mut corners = Vec::new();
+    read_index_lists(source, element, |source, index, place, n, kind| {
+        if n < 3 {
+            return Err((source.line(), format!("face {}: {n} vertex indices, a face needs 3", index + 1)));
+        }
+        corners.clear();
+        for _ in 0..n {
+            let i = source.scalar(kind)?;
+            if !(i >= 0.0 && i <= u32::MAX as f64 && i.fract() == 0.0) {
+                return Err((source.line(), format!("face {}: vertex index {i} is not valid", index + 1)));
+            }
+            corners.push(Corner::shared(i as u32, false, false));
+        }
+        data.push_face(&corners, None, None, place);
+        Ok(())
+    })
 }
 
 /// The `tristrips` element (as in the Stanford models, e.g. igea.ply):
@@ -272,39 +281,23 @@ fn read_faces(source: &mut Source, element: &Element, data: &mut MeshData) -> Re
 /// with a repeated index are the strip's stitches, not faces, and are
 /// left out without a word.
 fn read_tristrips(source: &mut Source, element: &Element, data: &mut MeshData) -> Result<(), Fail> {
-    let list = element
-        .find(&["vertex_indices", "vertex_index"])
-        .filter(|&k| element.properties[k].list.is_some())
-        .ok_or((None, "the tristrips element has no `vertex_indices` list".to_owned()))?;
     let mut strip: Vec<u32> = Vec::new();
-    for index in 0..element.count {
-        let place = source.place(index);
-        for (k, p) in element.properties.iter().enumerate() {
-            let n = match p.list {
-                Some(count) => source.count(count)?,
-                None => 1,
-            };
-            if k != list {
-                (0..n).try_for_each(|_| source.scalar(p.kind).map(drop))?;
-                continue;
+    read_index_lists(source, element, |source, index, place, n, kind| {
+        strip.clear();
+        for _ in 0..n {
+            let i = source.scalar(kind)?;
+            if i == -1.0 {
+                push_strip(&strip, place, data);
+                strip.clear();
+            } else if i >= 0.0 && i <= u32::MAX as f64 && i.fract() == 0.0 {
+                strip.push(i as u32);
+            } else {
+                return Err((source.line(), format!("strip {}: vertex index {i} is not valid", index + 1)));
             }
-            strip.clear();
-            for _ in 0..n {
-                let i = source.scalar(p.kind)?;
-                if i == -1.0 {
-                    push_strip(&strip, place, data);
-                    strip.clear();
-                } else if i >= 0.0 && i <= u32::MAX as f64 && i.fract() == 0.0 {
-                    strip.push(i as u32);
-                } else {
-                    let what = format!("strip {}: vertex index {i} is not valid", index + 1);
-                    return Err((source.line(), what));
-                }
-            }
-            push_strip(&strip, place, data);
         }
-    }
-    Ok(())
+        push_strip(&strip, place, data);
+        Ok(())
+    })
 }
 
 /// The triangles of one strip (see [`read_tristrips`]).
