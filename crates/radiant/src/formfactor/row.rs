@@ -90,6 +90,23 @@ impl FormFactorRow {
         &self.values
     }
 
+    /// Keeps the entries for which `keep(j, F_ij)` is true and sets the
+    /// others to zero.
+    pub fn retain(&mut self, mut keep: impl FnMut(usize, f64) -> bool) {
+        let (values, errors) = (&mut self.values, &mut self.errors);
+        self.touched.retain(|&j| {
+            let j = j as usize;
+            let kept = keep(j, values[j]);
+            if !kept {
+                values[j] = 0.0;
+                if let Some(e) = errors.get_mut(j) {
+                    *e = 0.0;
+                }
+            }
+            kept
+        });
+    }
+
     /// The non-zero entries `(j, F_ij)` in ascending j.
     pub fn nonzeros(&mut self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.touched.sort_unstable();

@@ -9,6 +9,8 @@
 
 mod adaptive;
 mod checkpoint;
+pub mod directional;
+mod field;
 mod gather;
 mod progressive;
 mod scene_solve;
@@ -18,6 +20,7 @@ mod unshot;
 
 pub use adaptive::{AdaptiveError, AdaptiveOptions, AdaptiveRefinement};
 pub use checkpoint::CheckpointError;
+pub use field::BandField;
 pub use gather::{DIRECT_LIMIT, DirectError, GatherMethod, GatherReport, gather, solve_direct};
 pub use progressive::{ProgressiveRefinement, ProgressiveState, ShotReport, StopReason, StopRule};
 pub use scene_solve::{DiffuseOptics, RadiosityError, RadiositySettings, RadiositySolution, solve_radiosity};

@@ -138,15 +138,55 @@ impl<'a, S: Shooter> ProgressiveRefinement<'a, S> {
     /// Shoots patch `p`'s unshot radiosity to every element; returns what
     /// it shot, ΔB_p per band (W/m²).
     pub fn shoot(&mut self, patch: usize) -> Vec<f64> {
+        self.shoot_routed(patch, |_, _| {})
+    }
+
+    /// [`ProgressiveRefinement::shoot`] with the per-shot update behind the
+    /// shooter: `route` sees what is shot (ΔB_p per band) and the receiver
+    /// factors F_{e→p} before they are delivered, and may take receivers
+    /// out ([`FormFactorRow::retain`]) whose energy another transport
+    /// carries (the non-Lambertian group of [`super::directional`]).
+    pub fn shoot_routed(&mut self, patch: usize, route: impl FnOnce(&[f64], &mut FormFactorRow)) -> Vec<f64> {
         let scene = self.scene;
         let bands = scene.bands();
         let shot: Vec<f64> = self.state.unshot[patch * bands..][..bands].to_vec();
         self.state.unshot[patch * bands..][..bands].iter_mut().for_each(|u| *u = 0.0);
         self.blocks.touch(patch);
         self.shooter.receiver_factors(scene, patch, &mut self.workspace, &mut self.received);
+        route(&shot, &mut self.received);
         deliver(scene, &mut self.state, &mut self.blocks, &shot, &mut self.received);
         self.state.shots += 1;
         shot
+    }
+
+    /// Adds `delta` (W/m² per band) to the radiosity B of `element` only,
+    /// for radiosity that reaches it by another transport (its unshot
+    /// share goes through [`ProgressiveRefinement::add_unshot`]).
+    pub fn add_radiosity(&mut self, element: usize, delta: &[f64]) {
+        let bands = self.scene.bands();
+        for (b, d) in self.state.radiosity[element * bands..][..bands].iter_mut().zip(delta) {
+            *b += d;
+        }
+    }
+
+    /// Adds `delta` (W/m² per band, either sign) to the unshot radiosity ΔB of `patch`.
+    pub fn add_unshot(&mut self, patch: usize, delta: &[f64]) {
+        let bands = self.scene.bands();
+        for (u, d) in self.state.unshot[patch * bands..][..bands].iter_mut().zip(delta) {
+            *u += d;
+        }
+        self.blocks.touch(patch);
+        self.blocks.refresh(self.scene, &self.state);
+    }
+
+    /// Σ_p A_p Σ_b |ΔB_pb| (W), the numerator of the unshot fraction.
+    pub fn total_unshot_power(&self) -> f64 {
+        self.blocks.total()
+    }
+
+    /// Counts a shot made by another transport (the non-Lambertian group).
+    pub fn count_shot(&mut self) {
+        self.state.shots += 1;
     }
 
     /// Adds to every element e the radiosity ρ_e X F_{e→p} that a shot of
