@@ -253,7 +253,7 @@ fn write_outputs(
                 } else {
                     args.material_name.clone()
                 },
-                material: *m,
+                material: m.clone(),
                 spectrum: None,
             })
             .collect();

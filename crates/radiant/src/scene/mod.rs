@@ -9,6 +9,7 @@
 //! Loaders only build and check; they never solve (ARCHITECTURE.md, data
 //! flow). Every error from a file names the file and the line.
 
+mod attributes;
 mod builtin;
 mod cornell;
 mod format;
@@ -25,8 +26,11 @@ mod recipe;
 mod stl;
 mod surfaces;
 pub(crate) mod toml_finite;
+mod toml_lights;
+mod toml_materials;
 mod toml_scene;
 
+pub use attributes::{FaceAttributes, VertexAttributes};
 pub use builtin::{
     BUILTINS, Builtin, UnknownBuiltin, builtin_mesh, cube, geometry1, geometry1_walls, geometry2,
     parallel_plates, perpendicular_plates,

@@ -181,7 +181,7 @@ impl Recipe {
         let materials = self
             .materials
             .iter()
-            .map(|(name, m)| NamedMaterial { name: (*name).into(), material: *m, spectrum: None })
+            .map(|(name, m)| NamedMaterial { name: (*name).into(), material: m.clone(), spectrum: None })
             .collect();
         let camera =
             Camera::new(self.eye, self.target, Vec3::Y, self.fov_deg, FovAxis::X, self.width, self.height)

@@ -125,12 +125,12 @@ impl<C: RayCaster + ?Sized> Technique for LightTechnique<'_, C> {
                 return;
             }
             if !v.material.is_delta() {
-                let frame = &v.info.frame;
+                let frame = &v.frame;
                 let wi = v.wo;
                 self.connect(v.p, v.info.normal, |w| beta * v.material.eval(frame.to_local(w), wi), splat);
             }
             let Some(bs) = v.material.sample(v.wo, s.next_3d()) else { return };
-            beta = beta * bs.weight * flux_scale(v.material, v.wo, bs.wi);
+            beta = beta * bs.weight * flux_scale(&v.material, v.wo, bs.wi);
             if depth >= self.tracer.rr_depth {
                 let q = (beta.max_component() / start).min(0.95);
                 if s.next_1d() >= q {
@@ -138,7 +138,7 @@ impl<C: RayCaster + ?Sized> Technique for LightTechnique<'_, C> {
                 }
                 beta = beta / q;
             }
-            ray = spawn(self.scene, &v, v.info.frame.to_world(bs.wi));
+            ray = spawn(self.scene, &v, v.frame.to_world(bs.wi));
         }
     }
 }

@@ -66,12 +66,15 @@ impl LightSet {
                 let weight = intensity * (smoothstep(cos_total, cos_start, cos) * solid_angle / select);
                 Some(EmissionSample { point: position, direction, normal: None, weight, emitted: None })
             }
+            // Lights at infinity emit no light paths here (light tracing
+            // and caustic photons see only the lights in the scene).
+            Light::Infinite(_) => None,
         }
     }
 
     /// Total emitted power (W, luminance) of the lights.
     pub fn total_power(&self) -> f64 {
-        self.lights.iter().map(Light::power).sum()
+        self.lights.iter().map(|l| l.power(self.bounds)).sum()
     }
 }
 

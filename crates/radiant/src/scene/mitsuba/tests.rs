@@ -3,6 +3,7 @@
 //! and errors with file:line.
 
 use super::*;
+use crate::material::{Distribution, Microfacet};
 use crate::scene::cornell_box_mitsuba;
 use std::path::PathBuf;
 
@@ -120,17 +121,34 @@ fn bsdfs_map_onto_radiant_materials() {
 <bsdf type="conductor" id="metal"><rgb name="eta" value="0.2 0.4 1.2"/><rgb name="k" value="3 2.5 2"/></bsdf>
 <bsdf type="dielectric" id="glass"><string name="int_ior" value="bk7"/><float name="ext_ior" value="1"/></bsdf>
 <bsdf type="twosided" id="two"><bsdf type="roughplastic"><float name="alpha" value="0.2"/></bsdf></bsdf>
+<bsdf type="roughconductor" id="brushed"><string name="material" value="Au"/><string name="distribution" value="ggx"/>
+<float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.3"/></bsdf>
+<bsdf type="blendbsdf" id="mix"><float name="weight" value="0.25"/><bsdf type="diffuse"/><bsdf type="thindielectric"/></bsdf>
+<bsdf type="mask" id="leaf"><float name="opacity" value="0.3"/><bsdf type="roughdielectric"/></bsdf>
 <shape type="rectangle"><ref id="metal"/></shape>"#;
     let s = parse(&scene_with(body)).unwrap();
-    let m = s.scene.materials();
-    let f0 = |n: f64, k: f64| ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
-    let Material::Mirror(mirror) = m[0].material else { panic!("{:?}", m[0]) };
-    assert!((mirror.reflectance.r - f0(0.2, 3.0)).abs() < 1e-12);
-    assert_eq!(m[1].material, Material::dielectric(1.5046).unwrap());
-    let Material::Ward(w) = m[2].material else { panic!("{:?}", m[2]) };
-    let plastic_f0 = ((1.49f64 / 1.00028 - 1.0) / (1.49 / 1.00028 + 1.0)).powi(2);
-    assert!((w.rho_s().g - plastic_f0).abs() < 1e-12 && w.alpha() == (0.2, 0.2));
-    assert!(s.warnings.iter().any(|w| w.contains("one-sided")), "{:?}", s.warnings);
+    let m: Vec<&Material> = s.scene.materials().iter().map(|m| &m.material).collect();
+    let Material::Conductor(metal) = m[0] else { panic!("{:?}", m[0]) };
+    assert_eq!(
+        (metal.eta, metal.k, metal.roughness),
+        (Rgb::new(0.2, 0.4, 1.2), Rgb::new(3.0, 2.5, 2.0), None)
+    );
+    assert_eq!(*m[1], Material::dielectric(1.5046).unwrap());
+    let Material::TwoSided(two) = m[2] else { panic!("{:?}", m[2]) };
+    let Material::Plastic(p) = &two.front else { panic!() };
+    let r = p.roughness().unwrap();
+    assert_eq!((r.distribution, r.alpha_x, p.ior()), (Distribution::Beckmann, 0.2, 1.49 / 1.00028));
+    assert_eq!(two.front, two.back);
+    let Material::Conductor(gold) = m[3] else { panic!() };
+    assert_eq!(gold.roughness, Some(Microfacet::new(Distribution::Ggx, 0.05, 0.3).unwrap()));
+    assert!(gold.eta.b > 1.0 && gold.k.r > 3.0, "{gold:?}");
+    let Material::Blend(mix) = m[4] else { panic!() };
+    assert_eq!((mix.weight, &mix.b), (0.25, &Material::thin_dielectric(1.5046 / 1.00028).unwrap()));
+    let Material::Mask(leaf) = m[5] else { panic!() };
+    assert!(leaf.opacity == 0.3 && matches!(leaf.inner, Material::RoughDielectric(_)));
+    let e =
+        parse(&scene_with(r#"<bsdf type="conductor" id="x"><string name="material" value="Xx"/></bsdf>"#));
+    assert!(e.unwrap_err().to_string().contains("Au"));
 }
 
 #[test]
@@ -164,10 +182,10 @@ fn strict(text: &str) -> Result<MitsubaScene, MitsubaError> {
 /// references are errors either way.
 #[test]
 fn unsupported_plugins_are_named_and_left_out() {
-    let body = "<shape type=\"hair\"/>\n<bsdf type=\"principled\" id=\"p\"/>\n<emitter type=\"envmap\"/>\n<medium type=\"homogeneous\"/>\n<shape type=\"rectangle\"><ref id=\"p\"/></shape>";
+    let body = "<shape type=\"hair\"/>\n<bsdf type=\"principled\" id=\"p\"/>\n<emitter type=\"skydome\"/>\n<medium type=\"homogeneous\"/>\n<shape type=\"rectangle\"><ref id=\"p\"/></shape>";
     let s = parse(&scene_with(body)).unwrap();
     let w = s.warnings.join("\n");
-    for (line, what) in [(5, "\"hair\""), (6, "\"principled\""), (7, "\"envmap\""), (8, "<medium>")] {
+    for (line, what) in [(5, "\"hair\""), (6, "\"principled\""), (7, "\"skydome\""), (8, "<medium>")] {
         assert!(w.contains(&format!("scenes/test.xml:{line}:")) && w.contains(what), "{w}");
     }
     assert_eq!(s.scene.mesh().surfaces().len(), 1);
@@ -191,10 +209,10 @@ fn textures_stand_in_as_their_mean() {
             && w.contains("(0.2, 0.2, 0.2)"),
         "{w}"
     );
-    assert!(w.contains("scenes/test.xml:8:") && w.contains("for `reflectance`"), "{w}");
-    let diffuse = s.scene.materials().iter().find(|m| matches!(m.material, Material::Lambertian(_))).unwrap();
-    let Material::Lambertian(l) = diffuse.material else { unreachable!() };
-    assert!((l.reflectance.g - 0.3).abs() < 1e-12, "Mitsuba's defaults 0.4 and 0.2: {l:?}");
+    assert!(!w.contains("scenes/test.xml:8:"), "the diffuse reflectance is textured: {w}");
+    let textured: Vec<&Material> =
+        s.scene.materials().iter().map(|m| &m.material).filter(|m| m.is_textured()).collect();
+    assert!(matches!(textured[..], [Material::Textured(_)]), "only the diffuse one: {textured:?}");
     let e = strict(&scene_with(body)).unwrap_err().to_string();
     assert!(e.starts_with("scenes/test.xml:6:") && e.contains("--strict"), "{e}");
 }
@@ -203,8 +221,16 @@ fn textures_stand_in_as_their_mean() {
 fn errors_name_the_file_and_the_line() {
     let e = parse(&scene_with(r#"<shape type="serialized"/>"#)).unwrap_err();
     assert!(e.to_string().starts_with("scenes/test.xml:5:") && e.to_string().contains("filename"), "{e}");
+    let e = parse(&scene_with(r#"<emitter type="envmap"/>"#)).unwrap_err();
+    assert!(e.to_string().contains("envmap needs `filename`"), "{e}");
     let e = parse(&scene_with(r#"<shape type="cube"><ref id="nope"/></shape>"#)).unwrap_err();
     assert!(e.to_string().contains("nope"), "{e}");
+    let body = r#"<texture type="bitmap" id="t"/><bsdf type="diffuse" id="d"><ref name="reflectance" id="t"/></bsdf>"#;
+    let e = parse(&scene_with(body)).unwrap_err();
+    assert!(line_of(&e) == 5 && e.to_string().contains("needs `filename`"), "{e}");
+    let e = parse(&scene_with(r#"<texture type="noise" id="t"/><bsdf type="diffuse" id="d"><ref name="reflectance" id="t"/></bsdf>"#))
+        .unwrap_err();
+    assert!(e.to_string().contains("supported: bitmap, checkerboard"), "{e}");
     let e =
         parse(r#"<scene><sensor type="perspective"><float name="fov" value="$missing"/></sensor></scene>"#)
             .unwrap_err();
@@ -221,4 +247,33 @@ fn errors_name_the_file_and_the_line() {
     let e = parse(&scene_with("<bsdf type=\"diffuse\" id=\"a\"/>\n<bsdf type=\"diffuse\" id=\"a\"/>"))
         .unwrap_err();
     assert!(line_of(&e) == 6 && e.to_string().contains("defined twice"), "{e}");
+}
+
+#[test]
+fn emitters_at_infinity() {
+    let dir = std::env::temp_dir().join(format!("radiant-envmap-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let image = image::RgbImage::from_raw(4, 2, vec![255; 24]).unwrap();
+    image.save(dir.join("sky.png")).unwrap();
+    let body = r#"
+<emitter type="constant"><rgb name="radiance" value="0.5, 1, 2"/></emitter>
+<emitter type="directional"><vector name="direction" x="0" y="-2" z="0"/><rgb name="irradiance" value="3"/></emitter>
+<emitter type="envmap"><string name="filename" value="sky.png"/><float name="scale" value="2"/>
+<transform name="to_world"><rotate x="1" angle="90"/></transform></emitter>
+<shape type="disk"/>"#;
+    let s = parse_mitsuba(&scene_with(body), &dir.join("scene.xml")).unwrap();
+    let e = s.scene.emitters();
+    assert_eq!(e[0], Emitter::Constant { radiance: Rgb::new(0.5, 1.0, 2.0) });
+    assert_eq!(
+        e[1],
+        Emitter::Directional { direction: Vec3::new(0.0, -2.0, 0.0), irradiance: Rgb::splat(3.0) }
+    );
+    let Emitter::Environment { map } = &e[2] else { panic!("{:?}", e[2]) };
+    // White sRGB texels, scale 2; map +y turned to world +z.
+    assert!((map.radiance(Vec3::X) - Rgb::splat(2.0)).max_component().abs() < 1e-6);
+    assert!(map.uv(Vec3::Z)[1] < 1e-9, "{:?}", map.uv(Vec3::Z));
+    let bad = body.replace("sky.png", "none.png");
+    let err = parse_mitsuba(&scene_with(&bad), &dir.join("scene.xml")).unwrap_err();
+    assert!(line_of(&err) == 8 && err.to_string().contains("none.png"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
