@@ -164,14 +164,19 @@ fn scene_diffuse_power(scene: &RadiosityScene) -> f64 {
 /// B_R = ρ_R ρ_s E F_{R→S'} / (1 - ρ_R ρ_s F_{R→R'}), F of parallel
 /// rectangles 2h apart (Gross, Spindler & Hahne 1981).
 fn mirror_case(n: usize, resolution: u32, rule: IncidentRule) -> (f64, f64) {
-    let (rho_s, rho_r, e) = (0.8, 0.3, 1.0);
+    let (rho_s, rho_r, e, h) = (0.8, 0.3, 1.0, 1.13);
+    let (sx, sy, rx, ry) = ([-1.3, -0.7], [-0.22, 0.22], [0.65, 1.2], [-0.3, 0.25]);
+    let rectangle = |mesh: &mut Mesh, s, x: [f64; 2], y: [f64; 2]| {
+        let (u, v) = (Vec3::Y * (y[1] - y[0]), Vec3::X * (x[1] - x[0]));
+        grid(mesh, s, Vec3::new(x[0], y[0], h), u, v, [4, 4]);
+    };
     let mut mesh = Mesh::new();
     let mirror = mesh.add_surface("mirror");
-    grid(&mut mesh, mirror, Vec3::new(-1.5, -0.75, 0.0), Vec3::X * 3.0, Vec3::Y * 1.5, [2 * n, n]);
+    grid(&mut mesh, mirror, Vec3::new(-1.55, -0.8, 0.0), Vec3::X * 3.0, Vec3::Y * 1.5, [2 * n, n]);
     let source = mesh.add_surface("source");
-    grid(&mut mesh, source, Vec3::new(-1.25, -0.25, 1.0), Vec3::Y * 0.5, Vec3::X * 0.5, [4, 4]);
+    rectangle(&mut mesh, source, sx, sy);
     let receiver = mesh.add_surface("receiver");
-    grid(&mut mesh, receiver, Vec3::new(0.75, -0.25, 1.0), Vec3::Y * 0.5, Vec3::X * 0.5, [4, 4]);
+    rectangle(&mut mesh, receiver, rx, ry);
     let rho = [vec![rho_s], vec![0.0], vec![rho_r]];
     let emission = [vec![0.0], vec![e], vec![0.0]];
     let scene = RadiosityScene::new(mesh, Subdivision::default(), &rho, &emission).unwrap();
@@ -192,31 +197,70 @@ fn mirror_case(n: usize, resolution: u32, rule: IncidentRule) -> (f64, f64) {
             area += x.area;
         }
     }
-    let r = ([0.75, 1.25], [-0.25, 0.25]);
-    let f_image = parallel_rectangles_offset(r.0, r.1, [-1.25, -0.75], [-0.25, 0.25], 2.0);
-    let f_self = parallel_rectangles_offset(r.0, r.1, r.0, r.1, 2.0);
+    let f_image = parallel_rectangles_offset(rx, ry, sx, sy, 2.0 * h);
+    let f_self = parallel_rectangles_offset(rx, ry, rx, ry, 2.0 * h);
     let exact = rho_r * rho_s * e * f_image / (1.0 - rho_r * rho_s * f_self);
     (power / area, exact)
 }
 
 #[test]
-fn a_plane_mirror_adds_the_image_source_and_converges_with_its_mesh() {
-    let errors: Vec<f64> = [4, 8, 16]
-        .iter()
-        .map(|&n| {
-            let (got, exact) = mirror_case(n, 64, IncidentRule::Gathered);
-            (got - exact).abs() / exact
-        })
-        .collect();
-    assert!(errors[2] < errors[0], "{errors:?}");
-    assert!(errors[2] < 0.03, "{errors:?}");
+fn a_plane_mirror_adds_the_image_source_once_its_mesh_is_fine_enough() {
+    // Hall & Rushmeier's Fig. 2: a coarse mirror leaves gaps in the reflected light.
+    let (coarse, exact) = mirror_case(4, 64, IncidentRule::Gathered);
+    assert!((coarse - exact).abs() > 0.2 * exact, "{coarse} vs {exact}");
+    let (fine, exact) = mirror_case(12, 64, IncidentRule::Gathered);
+    assert!((fine - exact).abs() < 0.03 * exact, "{fine} vs {exact}");
+}
+
+/// A floor lit by a panel through a glossy wall; the floor's radiosity
+/// with `reflection` on the wall.
+fn glossy_case(reflection: Reflection, wall_rho: f64) -> Vec<f64> {
+    let mut mesh = Mesh::new();
+    let floor = mesh.add_surface("floor");
+    grid(&mut mesh, floor, Vec3::ZERO, Vec3::X * 2.0, Vec3::Y, [4, 2]);
+    let wall = mesh.add_surface("wall");
+    grid(&mut mesh, wall, Vec3::new(2.0, 0.0, 0.0), Vec3::Z, Vec3::Y, [2, 2]);
+    let light = mesh.add_surface("light");
+    grid(&mut mesh, light, Vec3::new(0.0, 0.0, 0.5), Vec3::Y, Vec3::Z * 0.5, [1, 1]);
+    let rho = [vec![0.5; 3], vec![wall_rho; 3], vec![0.0; 3]];
+    let emission = [vec![0.0; 3], vec![0.0; 3], vec![1.0, 0.5, 0.25]];
+    let scene = RadiosityScene::new(mesh, Subdivision::default(), &rho, &emission).unwrap();
+    let optics =
+        vec![SurfaceOptics::LAMBERTIAN, SurfaceOptics { reflection, spot: None }, SurfaceOptics::LAMBERTIAN];
+    let system = DirectionalSystem::new(&scene, optics, options(16), 2).unwrap();
+    let mut solver = system.refinement();
+    solver.run(&converge(1e-9), |_| Flow::Continue);
+    solver.radiosity()[..8 * 3].to_vec()
+}
+
+#[test]
+fn the_reflectance_hemisphere_converges_to_direct_evaluation() {
+    let phong = Material::Phong(Phong::new(Rgb::splat(0.1), Rgb::splat(0.6), 12.0).unwrap());
+    let direct = match Reflection::general(&phong, HemisphereResolution::default()).unwrap() {
+        Reflection::General { hemisphere, material, .. } => {
+            glossy_case(Reflection::General { hemisphere, material, direct: true }, 0.7)
+        }
+        _ => unreachable!(),
+    };
+    let unlit = glossy_case(Reflection::Lambertian, 0.0);
+    let error = |r: HemisphereResolution| {
+        let got = glossy_case(Reflection::general(&phong, r).unwrap(), 0.7);
+        // Relative to what the wall adds to the floor.
+        let norm: f64 = direct.iter().zip(&unlit).map(|(a, b)| a - b).sum();
+        got.iter().zip(&direct).map(|(a, b)| (a - b).abs()).sum::<f64>() / norm
+    };
+    let coarse = error(HemisphereResolution { rings: 3, sectors: 8, incidence: 4 });
+    let fine = error(HemisphereResolution { rings: 16, sectors: 64, incidence: 32 });
+    eprintln!("hemisphere vs Eq. 9: coarse {coarse:.4}, fine {fine:.4}");
+    assert!(fine < 0.5 * coarse && fine < 0.03, "coarse {coarse}, fine {fine}");
+    assert!(direct.iter().zip(&unlit).all(|(a, b)| a > b));
 }
 
 #[test]
 #[ignore]
 fn print_mirror_convergence() {
-    for n in [4, 8, 16, 24] {
-        for r in [32, 64] {
+    for n in [4, 8, 12, 16, 24] {
+        for r in [32, 48, 64] {
             for rule in [IncidentRule::Gathered, IncidentRule::Reciprocal] {
                 let t = std::time::Instant::now();
                 let (got, exact) = mirror_case(n, r, rule);
