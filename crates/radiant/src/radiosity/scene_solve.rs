@@ -7,6 +7,7 @@
 //! ([`crate::render::RadiosityView`]); the solver itself knows nothing of
 //! cameras or films.
 
+use super::directional::{DirectionalError, DirectionalSystem, SurfaceOptics, directional_optics};
 use super::{
     HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, SceneError, ShotReport,
     StopReason, StopRule,
@@ -128,9 +129,13 @@ pub fn solve_radiosity(
     settings: &RadiositySettings,
     observe: &mut dyn FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> progress::Flow,
 ) -> Result<RadiositySolution, RadiosityError> {
-    let optics = DiffuseOptics::of(scene);
+    let mut optics = DiffuseOptics::of(scene);
+    let directional = directional_optics(scene, &mut optics);
     let patches = scene.mesh().subdivided(settings.patches);
     let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)?;
+    if let Some(surfaces) = directional {
+        return solve_directional(system, surfaces, settings, optics.warnings, observe);
+    }
     let shooter = HemicubeShooter::new(&system, settings.hemicube)?;
     let mut prr = ProgressiveRefinement::new(&system, &shooter);
     let reason = prr.run(&settings.stop, |report, state| observe(report, &system, state));
@@ -138,4 +143,33 @@ pub fn solve_radiosity(
     let unshot_fraction = prr.unshot_fraction();
     let state = prr.into_state();
     Ok(RadiositySolution { system, state, display, unshot_fraction, reason, warnings: optics.warnings })
+}
+
+/// [`solve_radiosity`] for a scene with mirrors or glossy surfaces: the
+/// directional group of Hall & Rushmeier (1993) with pixel groups of 4 × 4.
+fn solve_directional(
+    system: RadiosityScene,
+    surfaces: Vec<SurfaceOptics>,
+    settings: &RadiositySettings,
+    warnings: Vec<String>,
+    observe: &mut dyn FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> progress::Flow,
+) -> Result<RadiositySolution, RadiosityError> {
+    let directional =
+        DirectionalSystem::new(&system, surfaces, settings.hemicube, 4).map_err(|e| match e {
+            DirectionalError::Hemicube(h) => RadiosityError::Hemicube(h),
+            other => RadiosityError::Scene(SceneError::Elements(other.to_string())),
+        })?;
+    let mut solver = directional.refinement();
+    let group = directional.members()[0];
+    let reason = solver.run(&settings.stop, |r, state| {
+        let patch = r.patch.unwrap_or(group);
+        let report =
+            ShotReport { shots: r.shots, patch, unshot_fraction: r.unshot_fraction, seconds: r.seconds };
+        observe(&report, &system, state)
+    });
+    let display = solver.display_radiosity();
+    let unshot_fraction = solver.unshot_fraction();
+    let state = solver.into_state();
+    drop(directional);
+    Ok(RadiositySolution { system, state, display, unshot_fraction, reason, warnings })
 }

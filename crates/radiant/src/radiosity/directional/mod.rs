@@ -37,12 +37,14 @@
 mod group;
 mod hemisphere;
 mod pixels;
+mod scene_optics;
 mod solver;
 #[cfg(test)]
 mod tests;
 
 pub use hemisphere::{HemisphereError, HemisphereResolution, ReflectanceHemisphere};
 pub use pixels::HemicubePixels;
+pub use scene_optics::directional_optics;
 pub use solver::{
     DirectionalError, DirectionalRefinement, DirectionalReport, DirectionalSystem, EnergyBalance,
     IncidentRule,

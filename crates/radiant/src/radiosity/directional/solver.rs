@@ -21,7 +21,9 @@ use crate::formfactor::{FormFactorEngine, FormFactorRow};
 use crate::geom::Vec3;
 use crate::progress::Flow;
 use crate::radiosity::field::BandField;
-use crate::radiosity::{HemicubeShooter, ProgressiveRefinement, RadiosityScene, StopReason, StopRule};
+use crate::radiosity::{
+    HemicubeShooter, ProgressiveRefinement, ProgressiveState, RadiosityScene, StopReason, StopRule,
+};
 use std::time::Instant;
 use thiserror::Error;
 
@@ -390,11 +392,12 @@ impl<'s> DirectionalRefinement<'s> {
         }
     }
 
-    /// Shoots until `rule` says stop or `observe` (after every step) says stop.
+    /// Shoots until `rule` says stop or `observe` (after every step, with
+    /// the report and the Lambertian part of the state) says stop.
     pub fn run(
         &mut self,
         rule: &StopRule,
-        mut observe: impl FnMut(&DirectionalReport) -> Flow,
+        mut observe: impl FnMut(&DirectionalReport, &ProgressiveState) -> Flow,
     ) -> StopReason {
         let start = Instant::now();
         loop {
@@ -417,10 +420,16 @@ impl<'s> DirectionalRefinement<'s> {
                 unshot_fraction: self.unshot_fraction(),
                 seconds: start.elapsed().as_secs_f64(),
             };
-            if observe(&report) == Flow::Stop {
+            if observe(&report, self.prr.state()) == Flow::Stop {
                 return StopReason::Interrupted;
             }
         }
+    }
+
+    /// The state, giving up the solver: radiosity B per element (members:
+    /// what they shot) and Lambertian B_u per patch.
+    pub fn into_state(self) -> ProgressiveState {
+        self.prr.into_state()
     }
 
     /// Radiosity for display: B_e + ρ_e × ambient of the Lambertian unshot power.

@@ -43,7 +43,7 @@ fn without_a_group_it_is_the_diffuse_solver_bit_for_bit() {
     diffuse.run(&rule, |_, _| Flow::Continue);
     let system = DirectionalSystem::new(&scene, lambertian(6), options(32), 4).unwrap();
     let mut directional = system.refinement();
-    directional.run(&rule, |_| Flow::Continue);
+    directional.run(&rule, |_, _| Flow::Continue);
     assert_eq!(directional.progressive().state(), diffuse.state());
 }
 
@@ -62,7 +62,7 @@ fn an_isotropic_member_reproduces_the_lambertian_solution() {
         .unwrap()
         .with_incident_rule(IncidentRule::Reciprocal);
     let mut directional = system.refinement();
-    directional.run(&converge(1e-13), |_| Flow::Continue);
+    directional.run(&converge(1e-13), |_, _| Flow::Continue);
     assert!(directional.group_shots() > 3);
     for (a, b) in directional.radiosity().iter().zip(&diffuse.state().radiosity) {
         assert!((a - b).abs() <= 1e-10 * (1.0 + b.abs()), "{a} vs {b}");
@@ -124,7 +124,7 @@ fn the_energy_books_close_after_every_step() {
             assert!(e.residual().abs() < 1e-10 * emitted, "{e:?}");
             assert!(e.absorbed_directional >= -1e-12 * emitted, "{e:?}");
         }
-        solver.run(&converge(1e-6), |_| Flow::Continue);
+        solver.run(&converge(1e-6), |_, _| Flow::Continue);
         let e = solver.energy();
         assert!(solver.group_shots() >= 2);
         // Converged: what was emitted (and, gathered, the hemi-cubes' reciprocity term) is absorbed or escaped.
@@ -188,7 +188,7 @@ fn mirror_case(n: usize, resolution: u32, rule: IncidentRule) -> (f64, f64) {
     let system =
         DirectionalSystem::new(&scene, optics, options(resolution), 4).unwrap().with_incident_rule(rule);
     let mut solver = system.refinement();
-    solver.run(&converge(1e-9), |_| Flow::Continue);
+    solver.run(&converge(1e-9), |_, _| Flow::Continue);
     let elements = scene.elements().patches();
     let (mut power, mut area) = (0.0, 0.0);
     for (k, x) in elements.iter().enumerate() {
@@ -229,7 +229,7 @@ fn glossy_case(reflection: Reflection, wall_rho: f64) -> Vec<f64> {
         vec![SurfaceOptics::LAMBERTIAN, SurfaceOptics { reflection, spot: None }, SurfaceOptics::LAMBERTIAN];
     let system = DirectionalSystem::new(&scene, optics, options(16), 2).unwrap();
     let mut solver = system.refinement();
-    solver.run(&converge(1e-9), |_| Flow::Continue);
+    solver.run(&converge(1e-9), |_, _| Flow::Continue);
     solver.radiosity()[..8 * 3].to_vec()
 }
 
