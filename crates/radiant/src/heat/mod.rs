@@ -24,7 +24,9 @@ mod gray;
 mod problem;
 mod result;
 mod shooting;
+mod smooth_normals;
 mod solve;
+mod specular;
 mod temperature;
 pub mod validation;
 
@@ -34,11 +36,13 @@ pub use choice::{DIRECT_MAX_NODES, method_for_size, size_choice_note};
 pub use direct::direct_memory_bytes;
 pub use enclosure::{EnclosureShape, enclosure_shape};
 pub use factors::Nodes;
+pub use gray::{known_flux_emissive_power, net_flux};
 pub use problem::{Boundary, Emissivity, HeatProblem, Openings, ProblemError, SurfaceCondition};
 pub use result::{
     Closure, CorrectionOutcome, FactorCorrection, HeatSolution, Method, NodeResult, SurfaceRow, Termination,
 };
 pub use solve::{Progress, SolveError, SolveOptions, solve};
+pub use specular::{SpecularOptions, SpecularReport};
 
 /// Stefan-Boltzmann constant σ (W m⁻² K⁻⁴), CODATA 2018.
 pub const STEFAN_BOLTZMANN: f64 = 5.670_374_419e-8;
