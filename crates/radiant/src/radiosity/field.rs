@@ -36,7 +36,7 @@ impl BandField {
 
     /// Number of items.
     pub fn items(&self) -> usize {
-        if self.bands == 0 { 0 } else { self.values.len() / self.bands }
+        self.values.len().checked_div(self.bands).unwrap_or(0)
     }
 
     /// The bands of item `i`.
