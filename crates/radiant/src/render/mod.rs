@@ -6,6 +6,7 @@ pub mod checkpoint;
 mod film;
 mod filter;
 mod geometry;
+pub mod gsii;
 pub mod integrator;
 mod light;
 pub mod pmm;
