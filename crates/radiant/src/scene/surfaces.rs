@@ -8,6 +8,7 @@
 //! built-in geometries feed faces in order through one [`MeshBuilder`], so
 //! both follow the same rule.
 
+use super::attributes::{FaceAttributes, VertexAttributes};
 use crate::geom::{FaceShape, Mesh, MeshError, NonPlanar, SurfaceId, Vec3};
 use std::collections::{HashMap, HashSet};
 use thiserror::Error;
@@ -121,6 +122,7 @@ pub struct MeshBuilder {
     group_numbers: HashSet<usize>,
     face_numbers: HashSet<usize>,
     faces: usize,
+    attributes: VertexAttributes,
 }
 
 impl MeshBuilder {
@@ -140,6 +142,7 @@ impl MeshBuilder {
             group_numbers: HashSet::new(),
             face_numbers: HashSet::new(),
             faces: 0,
+            attributes: VertexAttributes::new(),
         }
     }
 
@@ -151,12 +154,28 @@ impl MeshBuilder {
     /// Adds the next face, counter-clockwise seen from the front, in
     /// `group` (`None`: outside any group), by [`Mesh::add_face`].
     pub fn add_face(&mut self, group: Option<&str>, vertices: &[Vec3]) -> Result<FaceShape, FaceError> {
+        self.add_face_with(group, vertices, FaceAttributes::default())
+    }
+
+    /// [`MeshBuilder::add_face`] with the face's per-vertex normals and
+    /// texture coordinates, given to the patches it becomes.
+    pub fn add_face_with(
+        &mut self,
+        group: Option<&str>,
+        vertices: &[Vec3],
+        data: FaceAttributes,
+    ) -> Result<FaceShape, FaceError> {
         self.faces += 1;
         let surface = match (self.mode, group) {
             (SurfaceMode::Groups, Some(g)) => self.group_surface(g)?,
             _ => self.face_surface()?,
         };
-        Ok(self.mesh.add_face(surface, vertices, self.non_planar)?)
+        let first = self.mesh.patches().len();
+        let shape = self.mesh.add_face(surface, vertices, self.non_planar)?;
+        if data.normals.is_some() || data.uvs.is_some() {
+            self.attributes.add_face(first, &self.mesh.patches()[first..], vertices, data);
+        }
+        Ok(shape)
     }
 
     fn group_surface(&mut self, name: &str) -> Result<SurfaceId, FaceError> {
@@ -185,8 +204,14 @@ impl MeshBuilder {
 
     /// The mesh; an error if no face was added.
     pub fn finish(self) -> Result<Mesh, MeshError> {
+        self.finish_with_attributes().map(|(mesh, _)| mesh)
+    }
+
+    /// The mesh and the vertex attributes of its patches.
+    pub fn finish_with_attributes(mut self) -> Result<(Mesh, VertexAttributes), MeshError> {
         self.mesh.validate()?;
-        Ok(self.mesh)
+        self.attributes.pad_to(self.mesh.patches().len());
+        Ok((self.mesh, self.attributes))
     }
 }
 

@@ -10,8 +10,10 @@ use super::model::SceneFileError;
 use super::model::{Emitter, NamedMaterial, Scene};
 use super::obj_scene::MtlMaterial;
 use super::surfaces::FaceNotes;
+use super::toml_lights::{EmitterDesc, build_emitter, emitter_desc};
+use super::toml_materials::{MaterialDesc, build_material, material_desc};
 use crate::geom::{Mesh, NonPlanar, Vec3};
-use crate::material::{Material, Phong, Rgb, SampledSpectrum, SandfordRobertson, Ward, WardNormalisation};
+use crate::material::{Rgb, SampledSpectrum};
 use crate::render::{Camera, FovAxis};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
@@ -45,45 +47,9 @@ fn default_fov_axis() -> String {
 
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct SpectrumDesc {
+pub(super) struct SpectrumDesc {
     wavelengths: Vec<f64>,
     values: Vec<f64>,
-}
-
-#[derive(Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct MaterialDesc {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    reflectance: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ior: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    kd: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ks: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    exponent: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rho_d: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rho_s: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    alpha_x: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    alpha_y: Option<f64>,
-    /// Ward: `"bounded"` (default) or `"ward1992"`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    normalisation: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    epsilon: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    b: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    e: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectrum: Option<SpectrumDesc>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -131,29 +97,6 @@ struct ShapeDesc {
     translate: Option<[f64; 3]>,
 }
 
-#[derive(Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-struct EmitterDesc {
-    #[serde(rename = "type")]
-    kind: String,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    surface: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    radiance: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    spectrum: Option<SpectrumDesc>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    position: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    intensity: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    direction: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    cone_angle: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    falloff_start: Option<f64>,
-}
-
 /// The plain description of a scene file.
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -172,8 +115,8 @@ struct SceneDesc {
 }
 
 /// Turns byte offsets into `file:line` errors.
-struct Source<'a> {
-    file: &'a Path,
+pub(super) struct Source<'a> {
+    pub(super) file: &'a Path,
     text: &'a str,
 }
 
@@ -183,7 +126,7 @@ impl Source<'_> {
         TomlSceneError::Invalid { file: self.file.into(), line, message: message.into() }
     }
 
-    fn at<T>(&self, item: &Spanned<T>, message: impl Into<String>) -> TomlSceneError {
+    pub(super) fn at<T>(&self, item: &Spanned<T>, message: impl Into<String>) -> TomlSceneError {
         self.error(item.span().start, message)
     }
 }
@@ -227,11 +170,11 @@ fn parse_scene_noted(
     build(&desc, &src, non_planar)
 }
 
-fn rgb(a: [f64; 3]) -> Rgb {
+pub(super) fn rgb(a: [f64; 3]) -> Rgb {
     Rgb::from_array(a)
 }
 
-fn v3(a: [f64; 3]) -> Vec3 {
+pub(super) fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::from_array(a)
 }
 
@@ -257,8 +200,9 @@ fn build(
     }
     let Shapes { mesh, assign, emitters: mtl_emitters, warnings } =
         build_shapes(desc, src, &mut materials, non_planar)?;
+    let dir = src.file.parent().unwrap_or(Path::new("."));
     let mut emitters =
-        desc.emitter.iter().map(|e| build_emitter(e, src, &mesh)).collect::<Result<Vec<_>, _>>()?;
+        desc.emitter.iter().map(|e| build_emitter(e, src, &mesh, dir)).collect::<Result<Vec<_>, _>>()?;
     emitters.extend(mtl_emitters);
     let scene = Scene::new(mesh, materials, assign, emitters, camera).map_err(|e| match e {
         super::SceneError::Emitter { index, message } if index < desc.emitter.len() => {
@@ -269,51 +213,12 @@ fn build(
     Ok((scene, warnings))
 }
 
-fn build_spectrum(s: &SpectrumDesc) -> Result<SampledSpectrum, String> {
+pub(super) fn build_spectrum(s: &SpectrumDesc) -> Result<SampledSpectrum, String> {
     SampledSpectrum::new(s.wavelengths.clone(), s.values.clone()).map_err(|e| e.to_string())
 }
 
-fn need<T: Copy>(v: Option<T>, what: &str, kind: &str) -> Result<T, String> {
+pub(super) fn need<T: Copy>(v: Option<T>, what: &str, kind: &str) -> Result<T, String> {
     v.ok_or_else(|| format!("type {kind:?} needs `{what}`"))
-}
-
-fn build_material(m: &MaterialDesc) -> Result<Material, String> {
-    let k = m.kind.as_str();
-    let result = match k {
-        "diffuse" => Material::lambertian(rgb(need(m.reflectance, "reflectance", k)?)),
-        "mirror" => Material::mirror(rgb(m.reflectance.unwrap_or([1.0; 3]))),
-        "dielectric" => Material::dielectric(need(m.ior, "ior", k)?),
-        "phong" => {
-            Phong::new(rgb(need(m.kd, "kd", k)?), rgb(need(m.ks, "ks", k)?), need(m.exponent, "exponent", k)?)
-                .map(Material::Phong)
-        }
-        "ward" => {
-            let ax = need(m.alpha_x, "alpha_x", k)?;
-            let ay = m.alpha_y.unwrap_or(ax);
-            let normalisation = match m.normalisation.as_deref() {
-                None | Some("bounded") => WardNormalisation::BoundedAlbedo,
-                Some("ward1992") => WardNormalisation::Ward1992,
-                Some(other) => {
-                    return Err(format!("unknown Ward normalisation {other:?} (bounded, ward1992)"));
-                }
-            };
-            Ward::new(rgb(need(m.rho_d, "rho_d", k)?), rgb(need(m.rho_s, "rho_s", k)?), ax, ay)
-                .map(|w| Material::Ward(w.with_normalisation(normalisation)))
-        }
-        "sandford-robertson" => SandfordRobertson::new(
-            rgb(need(m.rho_d, "rho_d", k)?),
-            rgb(need(m.epsilon, "epsilon", k)?),
-            need(m.b, "b", k)?,
-            need(m.e, "e", k)?,
-        )
-        .map(Material::SandfordRobertson),
-        _ => {
-            return Err(format!(
-                "unknown material type {k:?} (diffuse, mirror, dielectric, phong, ward, sandford-robertson)"
-            ));
-        }
-    };
-    result.map_err(|e| e.to_string())
 }
 
 /// Scale, then rotate (Rodrigues, about a unit axis through the origin),
@@ -427,7 +332,7 @@ fn load_mesh_file(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, 
 fn load_obj_mtl(path: &Path, warnings: &mut Vec<String>) -> Result<Vec<Part>, String> {
     let obj = super::obj_scene::load_obj_mtl(path).map_err(|e| format!("mesh file {e}"))?;
     warnings.extend(obj.warnings);
-    Ok(mesh_parts(&obj.mesh, |name| obj.library.get(name).copied()))
+    Ok(mesh_parts(&obj.mesh, |name| obj.library.get(name).cloned()))
 }
 
 fn mesh_parts(mesh: &Mesh, material: impl Fn(&str) -> Option<MtlMaterial>) -> Vec<Part> {
@@ -479,6 +384,7 @@ fn build_shapes(
                 Some(p) if !single => format!("{base}/{p}"),
                 _ => base.clone(),
             };
+            let emission = mtl.as_ref().and_then(|m| m.emission);
             let material = match mtl {
                 Some(m) => {
                     materials.push(NamedMaterial {
@@ -490,7 +396,7 @@ fn build_shapes(
                 }
                 None => shape_material()?,
             };
-            if let Some(radiance) = mtl.and_then(|m| m.emission) {
+            if let Some(radiance) = emission {
                 let surface = out.mesh.surfaces().len() as u32;
                 out.emitters.push(Emitter::Area { surface, radiance, spectrum: None });
             }
@@ -513,107 +419,12 @@ fn build_shapes(
     Ok(out)
 }
 
-fn build_emitter(item: &Spanned<EmitterDesc>, src: &Source, mesh: &Mesh) -> Result<Emitter, TomlSceneError> {
-    let e = item.get_ref();
-    let k = e.kind.as_str();
-    let fail = |m: String| src.at(item, format!("emitter: {m}"));
-    match k {
-        "area" => {
-            let name = need(e.surface.as_ref(), "surface", k).map_err(fail)?;
-            let surface = mesh.surfaces().iter().position(|s| s.name == *name);
-            let surface = surface.ok_or_else(|| fail(format!("unknown surface {name:?}")))? as u32;
-            let spectrum = e.spectrum.as_ref().map(build_spectrum).transpose().map_err(fail)?;
-            let radiance = match (&e.radiance, &spectrum) {
-                (Some(r), _) => rgb(*r),
-                (None, Some(s)) => s.to_linear_srgb(),
-                (None, None) => return Err(fail("type \"area\" needs `radiance` or `spectrum`".into())),
-            };
-            Ok(Emitter::Area { surface, radiance, spectrum })
-        }
-        "point" => Ok(Emitter::Point {
-            position: v3(need(e.position, "position", k).map_err(fail)?),
-            intensity: rgb(need(e.intensity, "intensity", k).map_err(fail)?),
-        }),
-        "spot" => {
-            let cone = need(e.cone_angle, "cone_angle", k).map_err(fail)?;
-            Ok(Emitter::Spot {
-                position: v3(need(e.position, "position", k).map_err(fail)?),
-                direction: v3(need(e.direction, "direction", k).map_err(fail)?),
-                intensity: rgb(need(e.intensity, "intensity", k).map_err(fail)?),
-                cone_angle_deg: cone,
-                falloff_start_deg: e.falloff_start.unwrap_or(cone),
-            })
-        }
-        _ => Err(fail(format!("unknown emitter type {k:?} (area, point, spot)"))),
-    }
-}
-
 fn spanned<T>(value: T) -> Spanned<T> {
     Spanned::new(0..0, value)
 }
 
-fn spectrum_desc(s: &SampledSpectrum) -> SpectrumDesc {
+pub(super) fn spectrum_desc(s: &SampledSpectrum) -> SpectrumDesc {
     SpectrumDesc { wavelengths: s.wavelengths_nm().to_vec(), values: s.values().to_vec() }
-}
-
-fn material_desc(m: &NamedMaterial) -> MaterialDesc {
-    let spectrum = m.spectrum.as_ref().map(spectrum_desc);
-    let base = |kind: &str| MaterialDesc { kind: kind.into(), spectrum, ..Default::default() };
-    match m.material {
-        Material::Lambertian(l) => {
-            MaterialDesc { reflectance: Some(l.reflectance.to_array()), ..base("diffuse") }
-        }
-        Material::Mirror(l) => MaterialDesc { reflectance: Some(l.reflectance.to_array()), ..base("mirror") },
-        Material::Dielectric(d) => MaterialDesc { ior: Some(d.ior), ..base("dielectric") },
-        Material::Phong(p) => MaterialDesc {
-            kd: Some(p.kd().to_array()),
-            ks: Some(p.ks().to_array()),
-            exponent: Some(p.exponent()),
-            ..base("phong")
-        },
-        Material::Ward(w) => MaterialDesc {
-            rho_d: Some(w.rho_d().to_array()),
-            rho_s: Some(w.rho_s().to_array()),
-            alpha_x: Some(w.alpha().0),
-            alpha_y: Some(w.alpha().1),
-            normalisation: (w.normalisation() == WardNormalisation::Ward1992).then(|| "ward1992".into()),
-            ..base("ward")
-        },
-        Material::SandfordRobertson(m) => MaterialDesc {
-            rho_d: Some(m.rho_d().to_array()),
-            epsilon: Some(m.epsilon().to_array()),
-            b: Some(m.b()),
-            e: Some(m.e()),
-            ..base("sandford-robertson")
-        },
-    }
-}
-
-fn emitter_desc(e: &Emitter, mesh: &Mesh) -> EmitterDesc {
-    match e {
-        Emitter::Area { surface, radiance, spectrum } => EmitterDesc {
-            kind: "area".into(),
-            surface: Some(mesh.surfaces()[*surface as usize].name.clone()),
-            radiance: Some(radiance.to_array()),
-            spectrum: spectrum.as_ref().map(spectrum_desc),
-            ..Default::default()
-        },
-        Emitter::Point { position, intensity } => EmitterDesc {
-            kind: "point".into(),
-            position: Some(position.to_array()),
-            intensity: Some(intensity.to_array()),
-            ..Default::default()
-        },
-        Emitter::Spot { position, direction, intensity, cone_angle_deg, falloff_start_deg } => EmitterDesc {
-            kind: "spot".into(),
-            position: Some(position.to_array()),
-            direction: Some(direction.to_array()),
-            intensity: Some(intensity.to_array()),
-            cone_angle: Some(*cone_angle_deg),
-            falloff_start: Some(*falloff_start_deg),
-            ..Default::default()
-        },
-    }
 }
 
 /// Material blocks `[materials.NAME]` for a scene file, e.g. to paste a

@@ -6,7 +6,8 @@
 //!
 //! Estimates the rendering equation (Chen, Rushmeier, Miller & Turner 1991, eq. 4):
 //! `L_o = L_e + integral f_r L_i cos(theta_i) dw_i`. At each non-delta
-//! vertex one light is sampled (area, point or spot) and one BSDF direction
+//! vertex one light is sampled (area, point, spot, environment or
+//! directional) and one BSDF direction
 //! is drawn; for area lights the two are combined with Veach's power
 //! heuristic `w = p_a^2 / (p_a^2 + p_b^2)` (Veach & Guibas 1995). Paths are
 //! ended by Russian roulette after `rr_depth` vertices with survival
@@ -63,12 +64,15 @@ impl VertexPolicy for Unidirectional {
         s: &mut Sampler,
         l: &mut Rgb,
     ) -> Next {
-        if v.wo.z > 0.0 && !v.info.emission.is_black() {
+        // Emitters radiate from their geometric front (shading normals
+        // change how they reflect, not where they emit).
+        let cos_emit = v.info.normal.dot(v.frame.to_world(v.wo));
+        if cos_emit > 0.0 && !v.info.emission.is_black() {
             let weight = match walk.last_pdf {
                 None => 1.0,
                 Some(pb) => {
                     let d = v.p.distance(walk.last_p);
-                    power_heuristic(pb, scene.lights().pdf_triangle(v.triangle, v.info.area, d, v.wo.z))
+                    power_heuristic(pb, scene.lights().pdf_triangle(v.triangle, v.info.area, d, cos_emit))
                 }
             };
             *l += walk.beta * v.info.emission * weight;
@@ -79,7 +83,22 @@ impl VertexPolicy for Unidirectional {
         if !v.material.is_delta() {
             *l += walk.beta * direct(scene, caster, v, s);
         }
-        Next::Scatter { material: *v.material, scale: 1.0 }
+        Next::Scatter { material: v.material.as_ref().clone(), scale: 1.0 }
+    }
+
+    /// Radiance from the lights at infinity, MIS-weighted against their
+    /// sampling in [`direct`].
+    fn escaped(&self, scene: &RenderScene, ray: &Ray, walk: &Walk, l: &mut Rgb) {
+        let d = ray.direction.as_dvec3().normalize();
+        let le = scene.lights().environment_radiance(d);
+        if le.is_black() {
+            return;
+        }
+        let weight = match walk.last_pdf {
+            None => 1.0,
+            Some(pb) => power_heuristic(pb, scene.lights().pdf_environment(d)),
+        };
+        *l += walk.beta * le * weight;
     }
 }
 
@@ -108,9 +127,10 @@ pub(crate) fn direct<C: RayCaster + ?Sized>(
     s: &mut Sampler,
 ) -> Rgb {
     let Some(ls) = scene.lights().sample(v.p, s.next_2d()) else { return Rgb::BLACK };
-    let wi = v.info.frame.to_local(ls.wi);
+    let wi = v.frame.to_local(ls.wi);
     let f = v.material.eval(v.wo, wi);
-    if f.is_black() || wi.z <= 0.0 {
+    // Transmissive materials take light from below (wi.z < 0) too.
+    if f.is_black() || wi.z == 0.0 {
         return Rgb::BLACK;
     }
     let shadow = spawn(scene, v, ls.wi);
@@ -118,7 +138,7 @@ pub(crate) fn direct<C: RayCaster + ?Sized>(
         return Rgb::BLACK;
     }
     let weight = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, v.material.pdf(v.wo, wi)) };
-    f * ls.radiance * (wi.z * weight / ls.pdf)
+    f * ls.radiance * (wi.z.abs() * weight / ls.pdf)
 }
 
 /// The path tracer as a one-pass technique writing the final layer.

@@ -12,9 +12,10 @@
 
 use crate::accel::{Ray, RayCaster};
 use crate::geom::Vec3;
-use crate::material::{Material, Rgb};
+use crate::material::{Frame, Material, Rgb};
 use crate::render::geometry::{RenderScene, TriangleInfo};
 use crate::render::sampler::Sampler;
+use std::borrow::Cow;
 
 /// A surface point on a ray.
 pub(crate) struct Vertex<'a> {
@@ -23,8 +24,11 @@ pub(crate) struct Vertex<'a> {
     /// Barycentric coordinates of the hit in its triangle (`u`, `v`).
     pub uv: [f32; 2],
     pub info: &'a TriangleInfo,
-    pub material: &'a Material,
-    /// Outgoing direction (toward the previous vertex), local frame.
+    /// The material at the point (its textures looked up).
+    pub material: Cow<'a, Material>,
+    /// The shading frame (interpolated normal, first axis along dp/du).
+    pub frame: Frame,
+    /// Outgoing direction (toward the previous vertex), shading frame.
     pub wo: Vec3,
 }
 
@@ -70,6 +74,10 @@ pub(crate) trait VertexPolicy {
     /// What the path estimates (one or several radiances).
     type Out;
 
+    /// Adds what a ray leaving the scene brings (the lights at infinity)
+    /// to `out`; nothing by default.
+    fn escaped(&self, _scene: &RenderScene, _ray: &Ray, _walk: &Walk, _out: &mut Self::Out) {}
+
     /// Adds the vertex's contribution to `out` and says how to go on.
     fn visit<C: RayCaster + ?Sized>(
         &self,
@@ -103,9 +111,12 @@ pub(crate) fn walk<C: RayCaster + ?Sized, P: VertexPolicy>(
     let mut ray = ray;
     let mut walk = Walk { beta: Rgb::WHITE, depth: 0, last_pdf: None, last_p: ray.origin.as_dvec3() };
     for depth in 1..=limits.max_depth {
-        let Some(hit) = caster.intersect(&ray) else { break };
-        let v = vertex(scene, &ray, hit.t, hit.triangle, [hit.u, hit.v]);
         walk.depth = depth;
+        let Some(hit) = caster.intersect(&ray) else {
+            policy.escaped(scene, &ray, &walk, out);
+            break;
+        };
+        let v = vertex(scene, &ray, hit.t, hit.triangle, [hit.u, hit.v]);
         let Next::Scatter { material, scale } = policy.visit(scene, caster, &v, &walk, s, out) else { break };
         let Some(bs) = material.sample(v.wo, s.next_3d()) else { break };
         walk.beta *= bs.weight;
@@ -121,7 +132,7 @@ pub(crate) fn walk<C: RayCaster + ?Sized, P: VertexPolicy>(
             }
             walk.beta = walk.beta / q;
         }
-        let wi = v.info.frame.to_world(bs.wi);
+        let wi = v.frame.to_world(bs.wi);
         ray = spawn(scene, &v, wi);
     }
 }
@@ -136,8 +147,10 @@ pub(crate) fn vertex<'a>(
 ) -> Vertex<'a> {
     let info = scene.triangle(triangle);
     let p = ray.origin.as_dvec3() + t as f64 * ray.direction.as_dvec3();
-    let wo = info.frame.to_local(-ray.direction.as_dvec3().normalize());
-    Vertex { p, triangle, uv, info, material: &scene.materials()[info.material as usize], wo }
+    let (frame, tex) = scene.shading(triangle, [uv[0] as f64, uv[1] as f64]);
+    let wo = frame.to_local(-ray.direction.as_dvec3().normalize());
+    let material = scene.materials()[info.material as usize].at(tex);
+    Vertex { p, triangle, uv, info, material, frame, wo }
 }
 
 /// A ray leaving `v` along world direction `wi`, its origin pushed off

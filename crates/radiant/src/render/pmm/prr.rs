@@ -103,17 +103,17 @@ pub(crate) fn follow_specular(
         if !v.faces_path() {
             return;
         }
-        let (rho_l, rho_h) = part_weights(v.material);
+        let (rho_l, rho_h) = part_weights(&v.material);
         if bounce > 0 && rho_l > 0.0 {
             deposit(world.element(hit.triangle), v.p, beta);
         }
-        let Some(strong) = strong_part(v.material) else { return };
+        let Some(strong) = strong_part(&v.material) else { return };
         if s.next_1d() >= rho_h.min(1.0) {
             return;
         }
         let Some(bs) = strong.sample(v.wo, s.next_3d()) else { return };
         beta = beta * bs.weight * (flux_scale(&strong, v.wo, bs.wi) / rho_h.min(1.0));
-        ray = spawn(scene, &v, v.info.frame.to_world(bs.wi));
+        ray = spawn(scene, &v, v.frame.to_world(bs.wi));
     }
 }
 

@@ -40,10 +40,13 @@ const CYLINDER_SIDES: usize = 64;
 
 /// A mesh from positions with per-vertex normals and uvs, and faces as
 /// vertex index lists.
+/// Flat shapes give no normals (`normals` empty): they shade with the
+/// face's own.
 fn indexed(positions: Vec<Vec3>, normals: Vec<Vec3>, uvs: Vec<[f64; 2]>, faces: &[Vec<u32>]) -> MeshData {
+    let curved = !normals.is_empty();
     let mut m = MeshData { positions, normals, uvs, ..MeshData::default() };
     for (k, f) in faces.iter().enumerate() {
-        let corners: Vec<Corner> = f.iter().map(|&i| Corner::shared(i, true, true)).collect();
+        let corners: Vec<Corner> = f.iter().map(|&i| Corner::shared(i, curved, true)).collect();
         m.push_face(&corners, None, None, Place::Index(k as u32 + 1));
     }
     m
@@ -53,7 +56,7 @@ fn rectangle() -> MeshData {
     let p = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
     let positions = p.iter().map(|&(x, y)| Vec3::new(x, y, 0.0)).collect();
     let uvs = p.iter().map(|&(x, y)| [(x + 1.0) / 2.0, (y + 1.0) / 2.0]).collect();
-    indexed(positions, vec![Vec3::Z; 4], uvs, &[vec![0, 1, 2, 3]])
+    indexed(positions, Vec::new(), uvs, &[vec![0, 1, 2, 3]])
 }
 
 /// Six faces, counter-clockwise seen from outside, four vertices each.
@@ -68,10 +71,9 @@ fn cube() -> MeshData {
             let first = m.positions.len() as u32;
             for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
                 m.positions.push(n + a * u + b * v);
-                m.normals.push(n);
                 m.uvs.push([(a + 1.0) / 2.0, (b + 1.0) / 2.0]);
             }
-            let corners: Vec<Corner> = (first..first + 4).map(|i| Corner::shared(i, true, true)).collect();
+            let corners: Vec<Corner> = (first..first + 4).map(|i| Corner::shared(i, false, true)).collect();
             let k = m.faces.len() as u32 + 1;
             m.push_face(&corners, None, None, Place::Index(k));
         }
@@ -83,7 +85,7 @@ fn disk() -> MeshData {
     let ring: Vec<f64> = (0..DISK_SIDES).map(|k| TAU * k as f64 / DISK_SIDES as f64).collect();
     let positions = ring.iter().map(|phi| Vec3::new(phi.cos(), phi.sin(), 0.0)).collect();
     let uvs = ring.iter().map(|phi| [1.0, phi / TAU]).collect();
-    indexed(positions, vec![Vec3::Z; DISK_SIDES], uvs, &[(0..DISK_SIDES as u32).collect()])
+    indexed(positions, Vec::new(), uvs, &[(0..DISK_SIDES as u32).collect()])
 }
 
 /// Latitude-longitude cells, counter-clockwise seen from outside; the
@@ -214,7 +216,15 @@ mod tests {
     fn built(m: &MeshData) -> Mesh {
         let mut mesh = Mesh::new();
         let s = mesh.add_surface("s");
-        m.add_to(&mut mesh, s, NonPlanar::Refuse, &mut FaceNotes::default(), "test").unwrap();
+        m.add_to(
+            &mut mesh,
+            s,
+            NonPlanar::Refuse,
+            &mut FaceNotes::default(),
+            &mut crate::scene::VertexAttributes::new(),
+            "test",
+        )
+        .unwrap();
         mesh
     }
 
@@ -237,8 +247,9 @@ mod tests {
                 let c = m.corners_of(f);
                 let p: Vec<Vec3> = c.iter().map(|c| m.positions[c.position as usize]).collect();
                 let n = crate::geom::newell(&p).normalize();
-                let shading = m.normals[c[0].normal.unwrap() as usize];
-                assert!(n.dot(shading) > 0.9, "case {k}");
+                if let Some(i) = c[0].normal {
+                    assert!(n.dot(m.normals[i as usize]) > 0.9, "case {k}");
+                }
                 if let Some(o) = centre {
                     assert!(n.dot(p[0] - o) > 0.0, "case {k}: inward face");
                 }
