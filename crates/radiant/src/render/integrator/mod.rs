@@ -84,6 +84,9 @@ pub enum Integrator {
     Light(light::LightTracer),
     /// The progressive multi-pass method (Chen et al. 1991).
     Pmm(crate::render::pmm::PmmSettings),
+    /// Geometric simplification for indirect illumination (Rushmeier,
+    /// Patterson & Veerasamy 1993) on the multi-pass method.
+    Gsii(crate::render::gsii::GsiiSettings),
     /// Progressive refinement radiosity of the diffuse parts, seen
     /// through the camera (`L = B / π`).
     Radiosity(RadiositySettings),
@@ -99,6 +102,7 @@ impl Integrator {
             Integrator::Light(l) => format!("light max_depth {} rr_depth {}", l.max_depth, l.rr_depth),
             Integrator::Radiosity(r) => format!("radiosity {}", radiosity_key(r)),
             Integrator::Pmm(p) => p.key(),
+            Integrator::Gsii(g) => g.key(),
         }
     }
 }
@@ -255,6 +259,7 @@ impl RenderOptions {
             Integrator::Light(l) => l.max_depth,
             Integrator::Radiosity(_) => 1,
             Integrator::Pmm(p) => p.max_depth,
+            Integrator::Gsii(g) => g.pmm.max_depth,
         };
         if depth == 0 {
             return Err(RenderError::MaxDepth);
@@ -362,6 +367,13 @@ pub fn render_scene(
         }
         Integrator::Pmm(settings) => {
             let mut technique = crate::render::pmm::Pmm::new(scene, settings)?;
+            drive(&mut technique, scene.camera(), options, start, observer)
+        }
+        Integrator::Gsii(settings) => {
+            settings.check()?;
+            let simplified = crate::render::gsii::simplify(scene, &settings.simplify)?;
+            let r_close = settings.r_close.unwrap_or(simplified.thresholds.r_close);
+            let mut technique = crate::render::pmm::Pmm::gsii(scene, &simplified, settings.pmm, r_close)?;
             drive(&mut technique, scene.camera(), options, start, observer)
         }
         Integrator::Radiosity(settings) => {

@@ -37,16 +37,21 @@ use crate::render::integrator::path_loop::{Next, Vertex, VertexPolicy, Walk, spa
 use crate::render::{LightSet, RenderScene, Sampler};
 use std::f64::consts::PI;
 
+/// A per-triangle table at a hit, black below `offset`.
+pub(crate) fn at(table: &[[Rgb; 3]], offset: u32, triangle: u32, uv: [f32; 2]) -> Rgb {
+    triangle.checked_sub(offset).map_or(Rgb::BLACK, |t| interpolate(table, t, uv))
+}
+
 /// Eq. 11's choice at a vertex: the part and its probability.
 // A stack temporary per vertex (see `Next`): not boxed.
 #[allow(clippy::large_enum_variant)]
-enum Part {
+pub(crate) enum Part {
     Weak(f64),
     Strong(Material, f64),
     Null,
 }
 
-fn choose(m: &Material, first: bool, u: f64) -> Part {
+pub(crate) fn choose(m: &Material, first: bool, u: f64) -> Part {
     let (rho_l, rho_h) = part_weights(m);
     let (pl, ph) = if first {
         let sum = rho_l + rho_h;
@@ -85,7 +90,7 @@ fn emission(scene: &RenderScene, v: &Vertex, walk: &Walk) -> Rgb {
 
 /// Light sampling of `lights` for `material` at `v` (W/(m² sr)), with MIS
 /// against `material`'s sampling when `mis`.
-fn sample_light<C: RayCaster + ?Sized>(
+pub(crate) fn sample_light<C: RayCaster + ?Sized>(
     scene: &RenderScene,
     caster: &C,
     lights: &LightSet,
@@ -175,6 +180,9 @@ pub(crate) struct HighFrequency {
 }
 
 pub(crate) struct HighFrequencyPass<'a> {
+    /// Triangles below `offset` have no radiosity element (GSII's complex
+    /// surfaces); the tables are indexed by `triangle - offset`.
+    pub offset: u32,
     pub sources: &'a LightSet,
     pub direct_prr: &'a [[Rgb; 3]],
     pub indirect_prr: &'a [[Rgb; 3]],
@@ -200,12 +208,12 @@ impl VertexPolicy for HighFrequencyPass<'_> {
         match choose(&v.material, walk.depth == 1, s.next_1d()) {
             Part::Weak(p) => {
                 let w = walk.beta / p;
-                out.direct_prr += w * interpolate(self.direct_prr, v.triangle, v.uv);
-                out.indirect_prr += w * interpolate(self.indirect_prr, v.triangle, v.uv);
+                out.direct_prr += w * at(self.direct_prr, self.offset, v.triangle, v.uv);
+                out.indirect_prr += w * at(self.indirect_prr, self.offset, v.triangle, v.uv);
                 if let Some(weak) = weak_part(&v.material) {
                     out.direct += w * sample_light(scene, caster, self.sources, &weak, v, false, s);
                     let rho = weak.split().weak;
-                    out.caustic += w * rho * self.caustics.irradiance(v.triangle, v.p) / PI;
+                    out.caustic += w * rho * self.caustics.irradiance(v.triangle, self.offset, v.p) / PI;
                 }
                 Next::Stop
             }
@@ -219,12 +227,14 @@ impl VertexPolicy for HighFrequencyPass<'_> {
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct LowFrequency {
     pub indirect: Rgb,
-    bounced: bool,
+    pub bounced: bool,
 }
 
 pub(crate) struct LowFrequencyPass<'a> {
     /// `I_prr` for the second diffuse-like vertex (corner radiance).
     pub lookup: &'a [[Rgb; 3]],
+    /// As [`HighFrequencyPass::offset`].
+    pub offset: u32,
 }
 
 impl LowFrequencyPass<'_> {
@@ -235,7 +245,7 @@ impl LowFrequencyPass<'_> {
     /// lookup with probability ρ_l,ave as well, as eq. 11 would, leaves the
     /// mean unchanged but multiplies its variance by (1 - ρ_l) / ρ_l for
     /// nothing: the lookup costs no ray.
-    fn look_up<C: RayCaster + ?Sized>(
+    pub(crate) fn look_up<C: RayCaster + ?Sized>(
         &self,
         scene: &RenderScene,
         caster: &C,
@@ -244,7 +254,7 @@ impl LowFrequencyPass<'_> {
         s: &mut Sampler,
         out: &mut LowFrequency,
     ) -> Next {
-        out.indirect += walk.beta * interpolate(self.lookup, v.triangle, v.uv);
+        out.indirect += walk.beta * at(self.lookup, self.offset, v.triangle, v.uv);
         let p = part_weights(&v.material).1.min(1.0);
         match strong_part(&v.material) {
             Some(m) if s.next_1d() < p => strong_step(scene, caster, v, walk, (m, p), s, None),

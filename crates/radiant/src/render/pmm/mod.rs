@@ -35,11 +35,11 @@
 //! (the paper's "passes of one trial per unconverged pixel").
 
 mod caustic;
-mod estimators;
-mod photons;
+pub(crate) mod estimators;
+pub(crate) mod photons;
 mod prr;
-mod sources;
-mod world;
+pub(crate) mod sources;
+pub(crate) mod world;
 
 pub use caustic::{CausticMap, MAX_RESOLUTION, MIN_RESOLUTION};
 
@@ -181,9 +181,11 @@ impl PmmSettings {
 }
 
 /// The method's state between passes.
-pub(crate) struct Pmm<'a> {
-    scene: &'a Scene,
+pub(crate) struct Pmm {
+    emitters: Vec<crate::scene::Emitter>,
     settings: PmmSettings,
+    /// GSII: the detailed scene beside the (simplified) world.
+    detail: Option<crate::render::gsii::Detail>,
     world: World,
     state: Option<ProgressiveState>,
     /// ΔB each patch shot (RGB, patch-major).
@@ -196,14 +198,15 @@ pub(crate) struct Pmm<'a> {
     lookup: Vec<[Rgb; 3]>,
 }
 
-impl<'a> Pmm<'a> {
-    pub fn new(scene: &'a Scene, settings: PmmSettings) -> Result<Pmm<'a>, RenderError> {
+impl Pmm {
+    pub fn new(scene: &Scene, settings: PmmSettings) -> Result<Pmm, RenderError> {
         settings.check()?;
         let world = World::new(scene, &settings.radiosity)?;
         let patches = world.system.patches().patches().len();
         Ok(Pmm {
-            scene,
+            emitters: scene.emitters().to_vec(),
             settings,
+            detail: None,
             world,
             state: None,
             shot_total: vec![0.0; patches * 3],
@@ -214,6 +217,20 @@ impl<'a> Pmm<'a> {
             maps: Vec::new(),
             lookup: Vec::new(),
         })
+    }
+
+    /// GSII (Rushmeier, Patterson & Veerasamy 1993): the radiosity passes
+    /// on `simplified`'s scene, the camera passes on `detailed` with
+    /// indirect rays seeing the detailed geometry within `r_close`.
+    pub fn gsii(
+        detailed: &Scene,
+        simplified: &crate::render::gsii::Simplified,
+        settings: PmmSettings,
+        r_close: f64,
+    ) -> Result<Pmm, RenderError> {
+        let mut pmm = Pmm::new(&simplified.scene, settings)?;
+        pmm.detail = Some(crate::render::gsii::Detail::new(detailed, simplified, &pmm.world, r_close)?);
+        Ok(pmm)
     }
 
     fn shooter(&self) -> Result<ExtendedShooter<'_>, RenderError> {
@@ -231,7 +248,7 @@ impl<'a> Pmm<'a> {
         control(&Stage::Begin { pass, name: "radiosity" });
         if self.state.is_none() {
             self.delta_irradiance =
-                prr::delta_irradiance(&self.world, self.scene.emitters(), self.settings.delta_rays);
+                prr::delta_irradiance(&self.world, &self.emitters, self.settings.delta_rays);
             let mut state = ProgressiveState::initial(&self.world.system, "pmm".into());
             prr::add_delta_shot(&self.world.system, &mut state, &self.delta_irradiance);
             self.state = Some(state);
@@ -298,7 +315,7 @@ impl<'a> Pmm<'a> {
         let sources = Sources::new(
             &self.world,
             &shooter,
-            self.scene.emitters(),
+            &self.emitters,
             &self.display_int,
             &self.shot_total,
             &self.delta_irradiance,
@@ -314,7 +331,7 @@ impl<'a> Pmm<'a> {
             "sources: {} emitter and {} reflector patches, {} delta lights (negative light excess {:.1e}); {} caustic photons on {} maps",
             sources.emitters,
             sources.reflectors,
-            self.scene.emitters().iter().filter(|e| !matches!(e, crate::scene::Emitter::Area { .. })).count(),
+            self.emitters.iter().filter(|e| !matches!(e, crate::scene::Emitter::Area { .. })).count(),
             sources.excess,
             self.maps.iter().flatten().map(CausticMap::photons).sum::<usize>(),
             self.maps.iter().flatten().filter(|m| m.photons() > 0).count()
@@ -329,7 +346,7 @@ impl<'a> Pmm<'a> {
     }
 }
 
-impl Technique for Pmm<'_> {
+impl Technique for Pmm {
     fn layout(&self) -> FilmLayout {
         FilmLayout {
             layers: LAYERS.iter().map(|n| (n.to_string(), LayerKind::Camera)).collect(),
@@ -383,9 +400,34 @@ impl Technique for Pmm<'_> {
     }
 
     fn sample(&self, pass: usize, ray: Ray, s: &mut Sampler, out: &mut [Rgb]) {
-        let (scene, bvh, limits) = (&self.world.scene, &self.world.bvh, self.limits());
+        match &self.detail {
+            None => self.sample_in(pass, (&self.world.scene, &self.world.bvh, 0), None, ray, s, out),
+            Some(d) => {
+                let segments = d.segments(&self.world.bvh);
+                self.sample_in(pass, (&d.scene, &segments, d.offset), Some(&segments), ray, s, out)
+            }
+        }
+    }
+}
+
+impl Pmm {
+    /// A camera sample of `pass` traced in `scene` by `caster`, whose
+    /// triangles from `offset` on are the world's (GSII's detailed scene,
+    /// or the world itself with offset 0); `gsii` switches the
+    /// low-frequency pass to the GSII rule.
+    fn sample_in<C: crate::accel::RayCaster>(
+        &self,
+        pass: usize,
+        (scene, caster, offset): (&crate::render::RenderScene, &C, u32),
+        gsii: Option<&crate::render::gsii::Segments>,
+        ray: Ray,
+        s: &mut Sampler,
+        out: &mut [Rgb],
+    ) {
+        let limits = self.limits();
         match (pass, &self.sources) {
             (0, _) => {
+                let (scene, bvh) = (&self.world.scene, &self.world.bvh);
                 let mut l = Rgb::BLACK;
                 walk(scene, bvh, ray, limits, s, &RadiosityView { radiance: &self.view }, &mut l);
                 out[0] = l;
@@ -393,19 +435,33 @@ impl Technique for Pmm<'_> {
             (1, Some(sources)) => {
                 let caustics = CausticLookup { world: &self.world, maps: &self.maps };
                 let policy = HighFrequencyPass {
+                    offset,
                     sources: &sources.lights,
                     direct_prr: &sources.direct_prr,
                     indirect_prr: &sources.indirect_prr,
                     caustics: &caustics,
                 };
                 let mut t = HighFrequency::default();
-                walk(scene, bvh, ray, limits, s, &policy, &mut t);
+                walk(scene, caster, ray, limits, s, &policy, &mut t);
                 out[0] = t.emission + t.direct + t.caustic + t.indirect_prr;
                 out[1..].copy_from_slice(&[t.emission, t.direct, t.caustic, t.direct_prr, t.indirect_prr]);
             }
-            (2, Some(_)) => {
+            (2, Some(sources)) => {
                 let mut t = LowFrequency::default();
-                walk(scene, bvh, ray, limits, s, &LowFrequencyPass { lookup: &self.lookup }, &mut t);
+                let low = LowFrequencyPass { lookup: &self.lookup, offset };
+                match gsii {
+                    None => walk(scene, caster, ray, limits, s, &low, &mut t),
+                    Some(segments) => {
+                        let policy = crate::render::gsii::GsiiLowFrequency {
+                            low,
+                            segments,
+                            sources: &sources.lights,
+                            reflector_nee: &sources.reflector_nee,
+                            world: &self.world,
+                        };
+                        walk(scene, caster, ray, limits, s, &policy, &mut t)
+                    }
+                }
                 out[0] = t.indirect;
             }
             _ => {}

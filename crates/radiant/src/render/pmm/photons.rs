@@ -131,7 +131,10 @@ pub(crate) struct CausticLookup<'a> {
 
 impl CausticLookup<'_> {
     /// The caustic irradiance (W/m²) at point `p` of triangle `triangle`.
-    pub fn irradiance(&self, triangle: u32, p: Vec3) -> Rgb {
+    /// Triangles below `offset` have no element (see
+    /// [`super::estimators::HighFrequencyPass::offset`]).
+    pub fn irradiance(&self, triangle: u32, offset: u32, p: Vec3) -> Rgb {
+        let Some(triangle) = triangle.checked_sub(offset) else { return Rgb::BLACK };
         let polygon = self.world.polygon_of_element(self.world.element(triangle));
         self.maps[polygon].as_ref().map_or(Rgb::BLACK, |m| m.irradiance(p))
     }

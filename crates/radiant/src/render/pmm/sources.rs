@@ -36,6 +36,10 @@ pub(crate) struct Sources {
     /// π L of each element as a source (0 for non-sources), W/m² RGB,
     /// element-major: what next-event estimation covers of its radiosity.
     pub nee_radiosity: Vec<f64>,
+    /// Per element, the radiance next-event estimation covers of a
+    /// reflector source (`B_int / π`; black for emitters and non-sources):
+    /// what a path-traced vertex on it must not count again (GSII).
+    pub reflector_nee: Vec<Rgb>,
     /// Per triangle corner radiance of Fig. 5a (removed by negative
     /// light) and Fig. 5b (what stays), W/(m² sr).
     pub direct_prr: Vec<[Rgb; 3]>,
@@ -95,6 +99,13 @@ impl Sources {
                 value.copy_from_slice(b);
             }
         }
+        let reflector_nee = (0..elements.len())
+            .map(|e| {
+                let p = system.patch_of(e);
+                let b = &nee_radiosity[e * 3..e * 3 + 3];
+                if emits(p) { Rgb::BLACK } else { Rgb::new(b[0], b[1], b[2]) / PI }
+            })
+            .collect();
         let negative = negative_light(world, shooter, &is_source, shot_total, delta_irradiance);
         let reflected: Vec<f64> = (0..elements.len() * 3)
             .map(|i| (display[i] - system.emission(system.patch_of(i / 3))[i % 3]).max(0.0))
@@ -110,6 +121,7 @@ impl Sources {
         Sources {
             lights,
             nee_radiosity,
+            reflector_nee,
             direct_prr: world.corners(&removed),
             indirect_prr: world.corners(&kept),
             excess,
