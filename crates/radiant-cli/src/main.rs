@@ -28,11 +28,13 @@ mod progress;
 mod radiosity;
 mod render;
 mod render_checkpoint;
+mod render_gsii;
 mod render_output;
 mod render_pmm;
 mod render_watch;
 mod scene_args;
 mod serve;
+mod simplify;
 mod viewfactors;
 
 use clap::{Parser, Subcommand};
@@ -69,6 +71,10 @@ enum Command {
     /// point and by lobe features.
     #[command(after_help = fit_brdf::EXAMPLES)]
     FitBrdf(Box<fit_brdf::Args>),
+    /// Simplifies a scene for indirect illumination (GSII): clusters of
+    /// small surfaces become boxes; writes OBJ or TOML and a report.
+    #[command(after_help = simplify::EXAMPLES)]
+    Simplify(Box<simplify::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
     Bench(Box<bench::Args>),
@@ -131,6 +137,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
         Command::Heat(a) => (&a.common, false, None),
         Command::FitBrdf(a) => (&a.common, false, None),
         Command::Bench(a) => (&a.common, false, None),
+        Command::Simplify(a) => (&a.common, false, a.scene.as_ref()),
     };
     let scene_dir = || scene.and_then(|s| s.parent()).filter(|d| !d.as_os_str().is_empty());
     common.sandbox.clone().or_else(|| served.then(|| scene_dir().unwrap_or(std::path::Path::new(".")).into()))
@@ -149,6 +156,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Animate(args) => animate::run(*args),
         Command::FitBrdf(args) => fit_brdf::run(*args),
         Command::Bench(args) => bench::run(*args),
+        Command::Simplify(args) => simplify::run(*args),
     }
 }
 

@@ -43,6 +43,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
   radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/
   radiant render --integrator pmm --builtin pmm-room --time 30 --output room   # the 1991 test room
+  radiant render --integrator gsii --builtin office --output office   # simplified radiosity, detailed view
   radiant render --integrator pmm --prr-stop 2s --accuracy 0.03 --serve          # watch each pass
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
@@ -62,6 +63,11 @@ pub enum IntegratorArg {
     /// pass, high-frequency pass (direct light, caustic maps, highlights),
     /// low-frequency pass (path tracing with the radiosity solution).
     Pmm,
+    /// Geometric simplification for indirect illumination (Rushmeier,
+    /// Patterson & Veerasamy 1993): pmm with the radiosity solution on a
+    /// simplified scene and the detailed one within r_close of each
+    /// indirect ray's origin.
+    Gsii,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -173,6 +179,8 @@ pub struct Args {
     #[command(flatten)]
     pub pmm: crate::render_pmm::PmmArgs,
     #[command(flatten)]
+    pub gsii: crate::render_gsii::GsiiArgs,
+    #[command(flatten)]
     pub scene_args: SceneArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
@@ -255,7 +263,7 @@ fn plan(args: &Args) -> Result<Plan> {
     // The film's layers and the image written from them (a pmm film has
     // its components besides).
     let layers = match args.integrator {
-        IntegratorArg::Pmm => 1 + radiant::render::pmm::LAYERS.len(),
+        IntegratorArg::Pmm | IntegratorArg::Gsii => 1 + radiant::render::pmm::LAYERS.len(),
         _ => 1,
     };
     crate::preflight::image(scene.camera().width(), scene.camera().height(), layers)?;
@@ -294,6 +302,21 @@ fn plan(args: &Args) -> Result<Plan> {
         IntegratorArg::Pmm => {
             let depth = args.max_depth.or(hints.max_depth).unwrap_or(16);
             Integrator::Pmm(crate::render_pmm::settings(args, radiosity_settings(args, &scene)?, depth)?)
+        }
+        IntegratorArg::Gsii => {
+            let depth = args.max_depth.or(hints.max_depth).unwrap_or(16);
+            let mut pmm = crate::render_pmm::settings(args, radiosity_settings(args, &scene)?, depth)?;
+            if args.accuracy.is_none() {
+                pmm.high = radiant::render::gsii::PAPER_TRIALS;
+                pmm.low = pmm.low.map(|_| radiant::render::gsii::PAPER_TRIALS);
+            }
+            let settings = radiant::render::gsii::GsiiSettings {
+                pmm,
+                simplify: args.gsii.simplify.options()?,
+                r_close: args.gsii.r_close,
+            };
+            settings.check().map_err(|e| bad_input_msg(e.to_string()))?;
+            Integrator::Gsii(settings)
         }
     };
     let options = RenderOptions { integrator, budget, seed: args.seed, filter };
@@ -405,6 +428,7 @@ fn stop_fraction(options: &RenderOptions) -> f64 {
     match options.integrator {
         Integrator::Radiosity(r) => r.stop.unshot_fraction,
         Integrator::Pmm(p) => p.prr_stop.unshot_fraction,
+        Integrator::Gsii(g) => g.pmm.prr_stop.unshot_fraction,
         Integrator::Path(_) | Integrator::Light(_) => 0.0,
     }
 }

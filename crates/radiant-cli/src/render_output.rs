@@ -109,6 +109,9 @@ pub struct Summary {
     integrator: IntegratorArg,
     width: u32,
     height: u32,
+    /// Surfaces and polygons of the scene.
+    surfaces: usize,
+    polygons: usize,
     /// Mean samples per pixel, and the fewest and most in any pixel.
     spp: f64,
     min_spp: u32,
@@ -138,6 +141,8 @@ impl Summary {
             integrator,
             width: film.width(),
             height: film.height(),
+            surfaces: plan.scene.mesh().surfaces().len(),
+            polygons: plan.scene.mesh().patches().len(),
             spp: output.samples as f64 / pixels,
             min_spp: counts.iter().copied().min().unwrap_or(0),
             max_spp: counts.iter().copied().max().unwrap_or(0),
