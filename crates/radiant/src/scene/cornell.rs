@@ -31,6 +31,8 @@ pub const BUILTIN_SCENES: &[&str] = &[
     "pmm-spot-wall",
     "pmm-mirror-caustic",
     "pmm-window-spot",
+    "office",
+    "office-bright",
 ];
 
 /// A built-in scene by name.
@@ -38,6 +40,8 @@ pub fn builtin_scene(name: &str) -> Result<Scene, SceneError> {
     match name {
         "cornell-box" => Ok(cornell_box()),
         "cornell-box-mitsuba" => Ok(cornell_box_mitsuba()),
+        "office" => super::office::office(0.41),
+        "office-bright" => super::office::office(0.56),
         _ => super::pmm_rooms::pmm_room(name).unwrap_or_else(|| Err(SceneError::UnknownBuiltin(name.into()))),
     }
 }

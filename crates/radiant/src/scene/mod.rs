@@ -20,6 +20,7 @@ mod mitsuba;
 mod model;
 mod obj;
 mod obj_scene;
+mod office;
 mod ply;
 mod pmm_rooms;
 mod recipe;
@@ -47,6 +48,7 @@ pub use mitsuba::{
 pub use model::{Emitter, NamedMaterial, Scene, SceneError, SceneFileError};
 pub use obj::{LoadError, LoadErrorKind, load_obj, parse_obj, parse_obj_by_material};
 pub use obj_scene::{ObjSceneError, frame_bounds, load_obj_scene};
+pub use office::{OFFICES, office};
 pub use ply::{parse_ply, read_ply};
 pub use pmm_rooms::{PMM_ROOMS, pmm_recipe, pmm_room};
 pub use recipe::{Part, Recipe, Shape, Spot};

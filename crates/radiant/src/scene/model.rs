@@ -64,7 +64,7 @@ pub enum SceneError {
     #[error("surface {surface:?} uses material index {index}, but there are {count} materials")]
     MaterialIndex { surface: String, index: usize, count: usize },
     #[error(
-        "unknown built-in scene {0:?} (known: cornell-box, cornell-box-mitsuba, pmm-room, pmm-spot-wall, pmm-mirror-caustic, pmm-window-spot)"
+        "unknown built-in scene {0:?} (known: cornell-box, cornell-box-mitsuba, pmm-room, pmm-spot-wall, pmm-mirror-caustic, pmm-window-spot, office, office-bright)"
     )]
     UnknownBuiltin(String),
     #[error("emitter {index}: {message}")]
