@@ -82,9 +82,10 @@ pub fn office(mean: f64) -> Result<Scene, SceneError> {
         };
         b.surface((*name).into(), m, std::slice::from_ref(&room[k]))?;
     }
+    // Facing down: u x v = -y.
     for (k, x) in [1.3, 2.7].iter().enumerate() {
         let panel =
-            Shape::Rectangle { centre: v(*x, h - 0.005, 1.6), u: v(0.0, 0.0, 0.3), v: v(0.3, 0.0, 0.0) };
+            Shape::Rectangle { centre: v(*x, h - 0.005, 1.6), u: v(0.3, 0.0, 0.0), v: v(0.0, 0.0, 0.3) };
         let s = b.surface(format!("light_{k}"), light, &panel.polygons())?;
         b.emitters.push(Emitter::Area { surface: s, radiance: Rgb::new(9.0, 8.6, 8.0), spectrum: None });
     }
