@@ -143,7 +143,7 @@ impl ClusterGeometry {
             let Some((k, p, front)) = self.hit(o, d) else { return (w, absorbed) };
             let rho = self.seen_rho(k, front);
             absorbed += w * (Rgb::WHITE - rho);
-            w = w * rho;
+            w *= rho;
             if w.max_component() <= 0.0 {
                 return (Rgb::BLACK, absorbed);
             }

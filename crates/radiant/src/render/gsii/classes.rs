@@ -87,7 +87,7 @@ impl SimplifyOptions {
     /// Checks α, β, `L` and the ray count.
     pub fn check(&self) -> Result<(), RenderError> {
         let positive = |x: f64| x > 0.0 && x.is_finite();
-        if !positive(self.alpha) || !(self.beta > 0.0 && self.beta < 1.0) {
+        if !(positive(self.alpha) && self.beta > 0.0 && self.beta < 1.0) {
             return Err(RenderError::Settings(format!(
                 "gsii: alpha must be positive and beta in (0, 1), got alpha {} beta {}",
                 self.alpha, self.beta
