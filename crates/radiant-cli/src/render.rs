@@ -20,7 +20,7 @@ use crate::serve::{Preview, ServeArgs};
 use anyhow::Result;
 use radiant::render::{Integrator, RenderOptions, RenderScene, Start, render_scene};
 use radiant::scene::{self, RenderHints, Scene};
-use radiant_cli::render_request::{PmmRequest, Prepared, RenderRequest, seconds, sized};
+use radiant_cli::render_request::{GsiiRequest, PmmRequest, Prepared, RenderRequest, seconds, sized};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -38,6 +38,7 @@ pub const EXAMPLES: &str = "Examples:
   radiant render --integrator radiosity --stop 0.001 --elements 3 --spp 16 --output box_rad
   radiant render --integrator radiosity --stop 0 --serve    # watch and interrupt it at http://127.0.0.1:8080/
   radiant render --integrator pmm --builtin pmm-room --time 30 --output room   # the 1991 test room
+  radiant render --integrator gsii --builtin office --output office   # simplified radiosity, detailed view
   radiant render --integrator pmm --prr-stop 2s --accuracy 0.03 --serve          # watch each pass
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box
   radiant render --spp 1024 --checkpoint box.ckpt --checkpoint-every 60 --output box --resume box.ckpt
@@ -147,6 +148,8 @@ pub struct Args {
     #[command(flatten)]
     pub pmm: crate::render_pmm::PmmArgs,
     #[command(flatten)]
+    pub gsii: crate::render_gsii::GsiiArgs,
+    #[command(flatten)]
     pub scene_args: SceneArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
@@ -212,6 +215,7 @@ fn request(args: &Args) -> RenderRequest {
             neighbours: p.neighbours,
             low_frequency: !p.no_low_frequency,
         },
+        gsii: GsiiRequest { simplify: args.gsii.simplify.values(), r_close: args.gsii.r_close },
     }
 }
 
@@ -315,6 +319,7 @@ fn stop_fraction(options: &RenderOptions) -> f64 {
     match options.integrator {
         Integrator::Radiosity(r) => r.stop.unshot_fraction,
         Integrator::Pmm(p) => p.prr_stop.unshot_fraction,
+        Integrator::Gsii(g) => g.pmm.prr_stop.unshot_fraction,
         Integrator::Path(_) | Integrator::Light(_) => 0.0,
     }
 }

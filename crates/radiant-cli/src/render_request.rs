@@ -8,6 +8,7 @@ use crate::failure::bad_input_msg;
 use anyhow::Result;
 use radiant::geom::Subdivision;
 use radiant::radiosity::{RadiositySettings, StopRule};
+use radiant::render::gsii::{GsiiSettings, PAPER_TRIALS, SimplifyOptions};
 use radiant::render::pmm::{PmmSettings, PrrStop};
 use radiant::render::{Adaptive, Budget, Filter, Integrator, LightTracer, PathTracer, RenderOptions};
 use radiant::scene::{RenderHints, Scene};
@@ -27,6 +28,11 @@ pub enum IntegratorArg {
     /// pass, high-frequency pass (direct light, caustic maps, highlights),
     /// low-frequency pass (path tracing with the radiosity solution).
     Pmm,
+    /// Geometric simplification for indirect illumination (Rushmeier,
+    /// Patterson & Veerasamy 1993): pmm with the radiosity solution on a
+    /// simplified scene and the detailed one within r_close of each
+    /// indirect ray's origin.
+    Gsii,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -66,6 +72,15 @@ impl Default for PmmRequest {
     }
 }
 
+/// Geometric simplification's settings (`--integrator gsii`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GsiiRequest {
+    /// Surface classes and cluster boxes (Eq. 3's α, β and L).
+    pub simplify: SimplifyOptions,
+    /// The floating radius r_close in scene units (`None`: α L).
+    pub r_close: Option<f64>,
+}
+
 /// A render's inputs besides the scene; [`Default`] is `radiant render`
 /// without flags.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,6 +108,7 @@ pub struct RenderRequest {
     pub patch_size: f64,
     pub elements: u32,
     pub pmm: PmmRequest,
+    pub gsii: GsiiRequest,
 }
 
 impl Default for RenderRequest {
@@ -112,6 +128,7 @@ impl Default for RenderRequest {
             patch_size: 1.0 / 16.0,
             elements: 2,
             pmm: PmmRequest::default(),
+            gsii: GsiiRequest::default(),
         }
     }
 }
@@ -128,7 +145,7 @@ impl RenderRequest {
     /// The film's layers: the image, and a pmm film's components.
     pub fn layers(&self) -> usize {
         match self.integrator {
-            IntegratorArg::Pmm => 1 + radiant::render::pmm::LAYERS.len(),
+            IntegratorArg::Pmm | IntegratorArg::Gsii => 1 + radiant::render::pmm::LAYERS.len(),
             _ => 1,
         }
     }
@@ -155,6 +172,12 @@ impl RenderRequest {
             IntegratorArg::Pmm => {
                 let depth = self.max_depth.or(hints.max_depth).unwrap_or(16);
                 Integrator::Pmm(self.pmm_settings(self.radiosity_settings(&scene)?, depth)?)
+            }
+            IntegratorArg::Gsii => {
+                let depth = self.max_depth.or(hints.max_depth).unwrap_or(16);
+                Integrator::Gsii(
+                    self.gsii_settings(self.pmm_settings(self.radiosity_settings(&scene)?, depth)?)?,
+                )
             }
         };
         let options = RenderOptions { integrator, budget, seed: self.seed, filter };
@@ -205,6 +228,19 @@ impl RenderRequest {
             stop: StopRule { unshot_fraction: self.stop, ..defaults.stop },
             ..defaults
         })
+    }
+
+    /// The simplification's settings over the multi-pass ones `pmm`; the
+    /// paper's trials (5 %, 10 to 30 per pixel) unless an accuracy is given.
+    fn gsii_settings(&self, mut pmm: PmmSettings) -> Result<GsiiSettings> {
+        if self.accuracy.is_none() {
+            pmm.high = PAPER_TRIALS;
+            pmm.low = pmm.low.map(|_| PAPER_TRIALS);
+        }
+        self.gsii.simplify.check().map_err(|e| bad_input_msg(e.to_string()))?;
+        let settings = GsiiSettings { pmm, simplify: self.gsii.simplify, r_close: self.gsii.r_close };
+        settings.check().map_err(|e| bad_input_msg(e.to_string()))?;
+        Ok(settings)
     }
 
     /// The multi-pass settings: the radiosity meshing of `radiosity`,

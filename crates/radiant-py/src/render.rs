@@ -112,6 +112,7 @@ pub fn render<'py>(
             neighbours: neighbours.unwrap_or(p.neighbours),
             low_frequency,
         },
+        ..d
     };
     let load = LoadOptions { defines: defines.unwrap_or_default(), strict, non_planar: NonPlanar::Split };
     let (loaded, hints, warnings) = py.detach(|| load_scene(scene, builtin, &load)).py_err()?;
@@ -172,7 +173,9 @@ fn load_scene(
 /// The integrator's name (as `radiant render --integrator`).
 fn integrator_arg(name: &str) -> PyResult<IntegratorArg> {
     clap::ValueEnum::from_str(name, false).map_err(|_| {
-        bad_input(format!("integrator={name:?}: give \"path\", \"light\", \"radiosity\" or \"pmm\""))
+        bad_input(format!(
+            "integrator={name:?}: give \"path\", \"light\", \"radiosity\", \"pmm\" or \"gsii\""
+        ))
     })
 }
 

@@ -8,6 +8,7 @@ mod environment;
 mod film;
 mod filter;
 mod geometry;
+pub mod gsii;
 pub mod integrator;
 mod light;
 pub mod pmm;
