@@ -122,6 +122,12 @@ pub struct Args {
     /// Radiosity: splits every patch into K x K receiving elements.
     #[arg(long, default_value_t = 2)]
     pub elements: u32,
+    /// Radiosity: mirrors and isotropic glossy surfaces reflect
+    /// directionally (Hall & Rushmeier 1993) instead of by their diffuse
+    /// part only; slower (their group shoots on one thread), and the
+    /// camera image does not yet trace through them.
+    #[arg(long)]
+    pub directional: bool,
     /// Writes the render state here (atomically) every --checkpoint-every
     /// seconds and at the end; Ctrl-C writes one (here, else render.ckpt).
     #[arg(long)]
@@ -207,6 +213,7 @@ fn request(args: &Args) -> RenderRequest {
         stop: args.stop,
         patch_size: args.patch_size,
         elements: args.elements,
+        directional: args.directional,
         pmm: PmmRequest {
             prr_stop: p.prr_stop.clone(),
             prr_final: p.prr_final,

@@ -107,6 +107,8 @@ pub struct RenderRequest {
     pub stop: f64,
     pub patch_size: f64,
     pub elements: u32,
+    /// Radiosity: mirrors and glossy surfaces reflect directionally.
+    pub directional: bool,
     pub pmm: PmmRequest,
     pub gsii: GsiiRequest,
 }
@@ -127,6 +129,7 @@ impl Default for RenderRequest {
             stop: 0.01,
             patch_size: 1.0 / 16.0,
             elements: 2,
+            directional: false,
             pmm: PmmRequest::default(),
             gsii: GsiiRequest::default(),
         }
@@ -226,6 +229,7 @@ impl RenderRequest {
             patches,
             elements: Subdivision { factor: self.elements, max_area: None },
             stop: StopRule { unshot_fraction: self.stop, ..defaults.stop },
+            directional: self.directional,
             ..defaults
         })
     }

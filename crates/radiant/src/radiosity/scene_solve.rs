@@ -72,6 +72,12 @@ pub struct RadiositySettings {
     pub elements: Subdivision,
     pub stop: StopRule,
     pub hemicube: HemicubeOptions,
+    /// Mirrors and isotropic glossy surfaces reflect directionally (Hall &
+    /// Rushmeier 1993, [`super::directional`]) instead of by their diffuse
+    /// part only. Off by default: the camera image does not yet trace
+    /// through them, and their group shoots on one thread (minutes on the
+    /// pmm test room where the diffuse solve takes seconds).
+    pub directional: bool,
 }
 
 impl Default for RadiositySettings {
@@ -81,6 +87,7 @@ impl Default for RadiositySettings {
             elements: Subdivision { factor: 2, max_area: None },
             stop: StopRule::default(),
             hemicube: HemicubeOptions { resolution: 150, ..HemicubeOptions::default() },
+            directional: false,
         }
     }
 }
@@ -130,7 +137,7 @@ pub fn solve_radiosity(
     observe: &mut dyn FnMut(&ShotReport, &RadiosityScene, &ProgressiveState) -> progress::Flow,
 ) -> Result<RadiositySolution, RadiosityError> {
     let mut optics = DiffuseOptics::of(scene);
-    let directional = directional_optics(scene, &mut optics);
+    let directional = if settings.directional { directional_optics(scene, &mut optics) } else { None };
     let patches = scene.mesh().subdivided(settings.patches);
     let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)?;
     if let Some(surfaces) = directional {
