@@ -57,7 +57,9 @@ pub struct Args {
     /// A built-in scene: cornell-box, cornell-box-mitsuba, pmm-room (the 1991
     /// multi-pass test room), pmm-spot-wall (its Fig. 8), pmm-mirror-caustic
     /// (a spotlight reaching the floor only through a mirror),
-    /// pmm-window-spot (its equivalent without the mirror).
+    /// pmm-window-spot (its equivalent without the mirror), office and
+    /// office-bright (the GSII paper's office, mean reflectance 0.41 and
+    /// 0.56).
     #[arg(long, conflicts_with = "scene")]
     pub builtin: Option<String>,
     #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]

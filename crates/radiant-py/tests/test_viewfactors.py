@@ -112,8 +112,10 @@ def test_progress_sees_every_row_and_false_stops():
     radiant.view_factors(mesh, subdivide=3, progress=lambda done, total: calls.append((done, total)))
     assert calls and calls[-1] == (54, 54)
     assert all(total == 54 and 0 <= done <= total for done, total in calls)
+    # Large enough (1536 patches, seconds of work) that the first call back,
+    # after 0.1 s, comes before the end on any machine.
     with pytest.raises(radiant.Stopped, match="interrupted: view factors stopped after"):
-        radiant.view_factors(mesh, subdivide=6, progress=lambda done, total: False)
+        radiant.view_factors(mesh, subdivide=16, progress=lambda done, total: False)
 
 
 def test_an_exception_in_the_callback_stops_the_run_and_propagates():
