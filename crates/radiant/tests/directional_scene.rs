@@ -13,10 +13,24 @@ use radiant::radiosity::{RadiositySettings, RadiositySolution, StopRule, solve_r
 use radiant::scene::{Scene, parse_scene};
 use std::path::Path;
 
+/// The room's rectangles: name, material, corner, edge1, edge2 (fronts
+/// towards edge1 x edge2, inwards).
+type Rectangle<'a> = (&'a str, &'a str, [f64; 3], [f64; 3], [f64; 3]);
+
 /// A unit room (fronts inwards), a lamp under the ceiling, the `x = 1` wall
 /// of material `side`.
 fn room(side: &str) -> Scene {
-    let text = format!(
+    let (o, x, y, z) = ([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let rectangles: [Rectangle; 7] = [
+        ("floor", "white", o, z, x),
+        ("ceiling", "white", y, x, z),
+        ("west", "white", o, y, z),
+        ("east", side, x, z, y),
+        ("south", "white", o, x, y),
+        ("north", "white", z, y, x),
+        ("lamp", "black", [0.4, 0.99, 0.4], [0.2, 0.0, 0.0], [0.0, 0.0, 0.2]),
+    ];
+    let mut text = String::from(
         r#"
 [camera]
 eye = [0.5, 0.5, 0.05]
@@ -29,80 +43,30 @@ height = 8
 type = "diffuse"
 reflectance = [0.5, 0.5, 0.5]
 
-[materials.mirror]
-type = "mirror"
-reflectance = [0.9, 0.9, 0.9]
-
 [materials.pale]
 type = "diffuse"
+reflectance = [0.9, 0.9, 0.9]
+
+[materials.mirror]
+type = "mirror"
 reflectance = [0.9, 0.9, 0.9]
 
 [materials.black]
 type = "diffuse"
 reflectance = [0, 0, 0]
 
-[[shape]]
-name = "floor"
-type = "rectangle"
-material = "white"
-corner = [0, 0, 0]
-edge1 = [0, 0, 1]
-edge2 = [1, 0, 0]
-
-[[shape]]
-name = "ceiling"
-type = "rectangle"
-material = "white"
-corner = [0, 1, 0]
-edge1 = [1, 0, 0]
-edge2 = [0, 0, 1]
-
-[[shape]]
-name = "west"
-type = "rectangle"
-material = "white"
-corner = [0, 0, 0]
-edge1 = [0, 1, 0]
-edge2 = [0, 0, 1]
-
-[[shape]]
-name = "east"
-type = "rectangle"
-material = "{side}"
-corner = [1, 0, 0]
-edge1 = [0, 0, 1]
-edge2 = [0, 1, 0]
-
-[[shape]]
-name = "south"
-type = "rectangle"
-material = "white"
-corner = [0, 0, 0]
-edge1 = [1, 0, 0]
-edge2 = [0, 1, 0]
-
-[[shape]]
-name = "north"
-type = "rectangle"
-material = "white"
-corner = [0, 0, 1]
-edge1 = [0, 1, 0]
-edge2 = [1, 0, 0]
-
-[[shape]]
-name = "lamp"
-type = "rectangle"
-material = "black"
-corner = [0.4, 0.99, 0.4]
-edge1 = [0.2, 0, 0]
-edge2 = [0, 0, 0.2]
-
 [[emitter]]
 type = "area"
 surface = "lamp"
 radiance = [10, 10, 10]
-"#
+"#,
     );
+    for (name, material, corner, edge1, edge2) in rectangles {
+        text += &format!(
+            "\n[[shape]]\nname = \"{name}\"\ntype = \"rectangle\"\nmaterial = \"{material}\"\n\
+             corner = {corner:?}\nedge1 = {edge1:?}\nedge2 = {edge2:?}\n"
+        );
+    }
     parse_scene(&text, Path::new("room.toml")).expect("the test room is valid")
 }
 
