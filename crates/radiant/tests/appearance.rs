@@ -135,3 +135,28 @@ fn shading_normals_set_the_cosine_of_direct_light() {
     let checked = check_pixels(&scene, 64, |grid| Some(rho * mean(grid, &cos_at)));
     assert!(checked > 100, "{checked}");
 }
+
+/// A constant normal map tilts the shading normal of a flat quad by the
+/// angle it encodes, towards `dp/du` for red and towards image up
+/// (decreasing `v`; here `-y`, as the quad's `v` grows with `y`) for
+/// green: under a directional light the quad shows `rho E cos / pi` with
+/// the cosine of the tilted normal (glTF 2.0 spec 3.9.3).
+#[test]
+fn a_normal_map_tilts_the_cosine_of_direct_light() {
+    use radiant::material::NormalMap;
+    let (rho, a) = (0.5, 0.4f64);
+    let direction = -Vec3::new(0.3, -0.2, 1.0).normalize();
+    let light = Emitter::Directional { direction, irradiance: Rgb::splat(std::f64::consts::PI) };
+    let encode = |x: f64| 0.5 * (x + 1.0);
+    for (texel, tilted) in [
+        (Rgb::new(encode(a.sin()), 0.5, encode(a.cos())), Vec3::new(a.sin(), 0.0, a.cos())),
+        (Rgb::new(0.5, encode(a.sin()), encode(a.cos())), Vec3::new(0.0, -a.sin(), a.cos())),
+    ] {
+        let texture = Texture::Checkerboard { color0: texel, color1: texel, to_uv: UvTransform::default() };
+        let map = NormalMap { texture, scale: 1.0 };
+        let material = Material::normal_mapped(Material::lambertian(Rgb::splat(rho)).unwrap(), map);
+        let cos = tilted.dot(-direction);
+        let checked = check_pixels(&quad_scene(material, light.clone(), None), 4, |_| Some(rho * cos));
+        assert!(checked > 100, "{checked}");
+    }
+}

@@ -357,3 +357,85 @@ fn fuzz_found_image_without_source_is_an_error_not_a_panic() {
     assert!(err.contains("image 0 has neither a uri nor a bufferView"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+// ---- normal maps -------------------------------------------------------
+
+/// Writes a glTF file (ours, generated here) of the square `[-1, 1]^2` at
+/// `z = 0` facing `+z`, with glTF's uv convention (`v = 0` at the image's
+/// top: `u = (x + 1) / 2`, `v = (1 - y) / 2`) and a normal texture of one
+/// colour `texel` (8-bit PNG) with `scale`; returns its path.
+fn write_normal_mapped_quad(dir: &Path, texel: [u8; 3], scale: f64) -> PathBuf {
+    let corners = [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+    let mut bin = Vec::new();
+    for (x, y) in corners {
+        bin.extend([x, y, 0.0].iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for _ in corners {
+        bin.extend([0.0f32, 0.0, 1.0].iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for (x, y) in corners {
+        bin.extend([0.5 * (x + 1.0), 0.5 * (1.0 - y)].iter().flat_map(|c| c.to_le_bytes()));
+    }
+    bin.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    std::fs::write(dir.join("quad.bin"), &bin).unwrap();
+    image::RgbImage::from_pixel(2, 2, image::Rgb(texel)).save(dir.join("normal.png")).unwrap();
+    let view = |offset: usize, length: usize| serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": length});
+    let accessor = |view: usize, kind: &str, component: u32, count: usize| serde_json::json!({"bufferView": view, "type": kind, "componentType": component, "count": count});
+    let mut position = accessor(0, "VEC3", 5126, 4);
+    position["min"] = serde_json::json!([-1.0, -1.0, 0.0]);
+    position["max"] = serde_json::json!([1.0, 1.0, 0.0]);
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0, "name": "quad"}],
+        "meshes": [{"primitives": [{
+            "attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2},
+            "indices": 3,
+            "material": 0
+        }]}],
+        "materials": [{
+            "pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "normalTexture": {"index": 0, "scale": scale}
+        }],
+        "textures": [{"source": 0}],
+        "images": [{"uri": "normal.png"}],
+        "accessors": [position, accessor(1, "VEC3", 5126, 4), accessor(2, "VEC2", 5126, 4), accessor(3, "SCALAR", 5123, 6)],
+        "bufferViews": [view(0, 48), view(48, 48), view(96, 32), view(128, 12)],
+        "buffers": [{"uri": "quad.bin", "byteLength": bin.len()}]
+    });
+    let path = dir.join("quad.gltf");
+    std::fs::write(&path, serde_json::to_string(&json).unwrap()).unwrap();
+    path
+}
+
+/// The normal texture is read as linear data (128/255 stays 0.502, not
+/// sRGB-decoded to 0.216), with its scale, and tilts the shading normal
+/// of the render scene the way the spec's convention says: red towards
+/// `+u` (here `+x`), green towards image up, which is `+y` for this
+/// layout (decreasing `v`).
+#[test]
+fn normal_texture_tilts_shading_normals_in_the_spec_convention() {
+    use radiant::render::RenderScene;
+    let dir = scratch("normal-map");
+    let encode = |x: f64| (255.0 * 0.5 * (x + 1.0)).round() as u8;
+    let a = 0.5f64;
+    for (texel, scale, expected) in [
+        ([128, 128, 255], 1.0, Vec3::Z),
+        ([encode(a.sin()), 128, encode(a.cos())], 1.0, Vec3::new(a.sin(), 0.0, a.cos())),
+        ([128, encode(a.sin()), encode(a.cos())], 1.0, Vec3::new(0.0, a.sin(), a.cos())),
+        ([128, encode(a.sin()), encode(a.cos())], 2.0, Vec3::new(0.0, 2.0 * a.sin(), a.cos()).normalize()),
+    ] {
+        let scene = load_gltf(write_normal_mapped_quad(&dir, texel, scale)).unwrap().scene;
+        let map = scene.materials()[0].material.normal_map().expect("a normal map");
+        assert_eq!(map.scale, scale);
+        let decoded = map.texture.eval([0.5, 0.5]);
+        assert!((decoded.r - f64::from(texel[0]) / 255.0).abs() < 1e-6, "linear, not sRGB: {decoded:?}");
+        let rs = RenderScene::new(&scene);
+        for t in 0..2 {
+            let (frame, _) = rs.shading(t, [0.3, 0.3]);
+            // 8-bit texels: the encoded angle is off by up to ~1/255.
+            assert!(frame.n.distance(expected) < 1e-2, "texel {texel:?}: {} vs {expected}", frame.n);
+        }
+    }
+}

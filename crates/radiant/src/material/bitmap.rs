@@ -61,7 +61,7 @@ pub struct Bitmap {
 }
 
 /// Whether 8-bit data are sRGB-encoded colours or linear values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Encoding {
     /// sRGB for 8-bit formats, linear for float formats.
     ByFormat,

@@ -13,7 +13,7 @@
 //! parameters (a blend's weight, a mask's opacity) take the luminance of
 //! the texture's colour, as Mitsuba evaluates a colour texture as a float.
 
-use super::{Bitmap, Material, MaterialError, Rgb, Wrap};
+use super::{Bitmap, Material, MaterialError, NormalMap, Rgb, Wrap};
 use std::borrow::Cow;
 use std::sync::Arc;
 
@@ -109,11 +109,14 @@ pub enum Param {
     Opacity,
 }
 
-/// A material with textured parameters.
+/// A material with textured parameters and, optionally, a normal map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Textured {
     pub base: Material,
     pub bindings: Vec<(Param, Texture)>,
+    /// Tilts the shading frame per point ([`Material::normal_map`]); the
+    /// BSDF itself is `base`'s.
+    pub normal_map: Option<NormalMap>,
 }
 
 /// Sets one parameter of `m` to `value` (colours clamped to [0, 1]).
@@ -162,7 +165,30 @@ impl Material {
         if bindings.is_empty() {
             return Ok(base);
         }
-        Ok(Material::Textured(Box::new(Textured { base: mean, bindings })))
+        Ok(Material::Textured(Box::new(Textured { base: mean, bindings, normal_map: None })))
+    }
+
+    /// `m` with the normal map `map` (replacing one it had).
+    pub fn normal_mapped(m: Material, map: NormalMap) -> Material {
+        match m {
+            Material::Textured(mut t) => {
+                t.normal_map = Some(map);
+                Material::Textured(t)
+            }
+            base => {
+                Material::Textured(Box::new(Textured { base, bindings: Vec::new(), normal_map: Some(map) }))
+            }
+        }
+    }
+
+    /// The normal map that tilts the shading frame of this material (of
+    /// its front side for a two-sided one), if any.
+    pub fn normal_map(&self) -> Option<&NormalMap> {
+        match self {
+            Material::Textured(t) => t.normal_map.as_ref(),
+            Material::TwoSided(t) => t.front.normal_map(),
+            _ => None,
+        }
     }
 
     /// True when some part of the material is textured.

@@ -14,14 +14,15 @@ fn triangle_corners(a: &VertexAttributes, k: usize, j: usize, t: &[Vec3; 3]) -> 
     let ids = [0, j + 1, j + 2];
     let normals = a.normals(k).map(|n| ids.map(|i| n[i]));
     let uvs = a.uvs(k).map(|u| ids.map(|i| u[i]));
-    let dp_du = uvs.and_then(|u| {
+    // The edges `e1, e2` are `dp/du du_k + dp/dv dv_k`: solved for both.
+    let derivatives = uvs.and_then(|u| {
         let (du1, dv1, du2, dv2) =
             (u[1][0] - u[0][0], u[1][1] - u[0][1], u[2][0] - u[0][0], u[2][1] - u[0][1]);
         let det = du1 * dv2 - dv1 * du2;
         let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-        (det.abs() > 1e-20).then(|| (dv2 * e1 - dv1 * e2) / det)
+        (det.abs() > 1e-20).then(|| ((dv2 * e1 - dv1 * e2) / det, (du1 * e2 - du2 * e1) / det))
     });
-    Corners { normals, uvs, dp_du }
+    Corners { normals, uvs, dp_du: derivatives.map(|d| d.0), dp_dv: derivatives.map(|d| d.1) }
 }
 
 /// A triangle's shading data.
@@ -51,6 +52,8 @@ struct Corners {
     normals: Option<[Vec3; 3]>,
     uvs: Option<[[f64; 2]; 3]>,
     dp_du: Option<Vec3>,
+    /// The direction of increasing `v`, `dp/dv` (for normal maps' handedness).
+    dp_dv: Option<Vec3>,
 }
 
 /// Triangles, their data and the light sources of one [`Scene`].
@@ -112,8 +115,9 @@ impl RenderScene {
         }
     }
 
-    /// The shading frame (its normal the interpolated shading normal, its
-    /// first axis along `dp/du` where the triangle has texture
+    /// The shading frame (its normal the interpolated shading normal tilted
+    /// by the material's [`NormalMap`](crate::material::NormalMap) where it
+    /// has one, its first axis along `dp/du` where the triangle has texture
     /// coordinates) and the texture coordinates at barycentric coordinates
     /// `b` (`point = (1 - b0 - b1) p0 + b0 p1 + b1 p2`) of triangle `t`.
     /// Without texture coordinates `uv` is `b`, as in Mitsuba 3.
@@ -130,6 +134,15 @@ impl RenderScene {
             Some(s) => Frame { s, t: n.cross(s), n },
             None if c.normals.is_none() => info.frame,
             None => Frame::from_z(n),
+        };
+        let normal_map = self.materials[info.material as usize].normal_map();
+        let frame = match (normal_map, s, c.dp_dv) {
+            (Some(map), Some(_), Some(dp_dv)) => {
+                // +1 where `t = n x s` points to decreasing v (image up).
+                let handedness = if frame.t.dot(dp_dv) > 0.0 { -1.0 } else { 1.0 };
+                map.perturb(&frame, handedness, uv)
+            }
+            _ => frame,
         };
         (frame, uv)
     }

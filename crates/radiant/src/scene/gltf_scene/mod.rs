@@ -11,15 +11,19 @@
 //!   when textures or vertex colours split it); faces are one-sided, front
 //!   counter-clockwise as in glTF (`doubleSided` is reported, not honoured).
 //! - Shading: `NORMAL` gives the shading normals and the base colour
-//!   texture's uv set (`TEXCOORD_0` without one) the texture coordinates,
+//!   texture's uv set (else the normal texture's, `TEXCOORD_0` without
+//!   either) the texture coordinates,
 //!   per vertex ([`VertexAttributes`]).
 //! - Materials: [`pbr`]'s table. The base colour texture (sRGB) is bound
 //!   to the parameter the base colour drives ([`pbr::texture_binding`])
 //!   and looked up at every hit, bilinearly (nearest when the sampler's
 //!   magnification filter is `NEAREST`), with the sampler's `wrapS` on
 //!   both axes; emissive textures are sampled once per triangle at its uv
-//!   centroid; metallic-roughness, normal and occlusion textures are not
-//!   read.
+//!   centroid; the normal texture (linear) tilts the shading normal
+//!   ([`NormalMap`](crate::material::NormalMap), tangents from the uv
+//!   derivatives of each triangle); metallic-roughness and occlusion
+//!   textures are not read (occlusion is baked ambient shadowing, which a
+//!   renderer that traces the light does not need).
 //! - Emission: emissive factor x texture x `KHR_materials_emissive_strength`
 //!   (cd/m²) / 683 lm/W is a diffuse area emitter's radiance in
 //!   W/(m² sr).
@@ -201,22 +205,24 @@ fn read_buffers(
         .collect()
 }
 
-/// The decoded images of every base colour and emissive texture, by image
-/// index (other images, e.g. normal maps, are never decoded).
+/// The decoded images of every base colour, emissive and normal texture,
+/// by image index and encoding (colours sRGB, normals linear); other
+/// images (metallic-roughness, occlusion) are never decoded.
 fn read_images(
     document: &gltf::Document,
     file: &Path,
     buffers: &[gltf::buffer::Data],
-) -> Result<HashMap<usize, Arc<Bitmap>>, ElementError> {
+) -> Result<HashMap<(usize, Encoding), Arc<Bitmap>>, ElementError> {
     let mut images = HashMap::new();
     for material in document.materials() {
-        let infos = [material.pbr_metallic_roughness().base_color_texture(), material.emissive_texture()];
-        for image in infos.into_iter().flatten().map(|info| info.texture().source()) {
-            if let std::collections::hash_map::Entry::Vacant(slot) = images.entry(image.index()) {
+        let colours = [material.pbr_metallic_roughness().base_color_texture(), material.emissive_texture()];
+        let colours = colours.into_iter().flatten().map(|info| (info.texture(), Encoding::ByFormat));
+        let normals = material.normal_texture().map(|info| (info.texture(), Encoding::Linear));
+        for (image, encoding) in colours.chain(normals).map(|(t, e)| (t.source(), e)) {
+            if let std::collections::hash_map::Entry::Vacant(slot) = images.entry((image.index(), encoding)) {
                 let element = format!("image {}", image.index());
                 let bytes = image_bytes(&image, file, buffers).map_err(|e| (element.clone(), e))?;
-                let bitmap =
-                    Bitmap::decode(&bytes, Encoding::ByFormat, element.clone()).map_err(|e| (element, e))?;
+                let bitmap = Bitmap::decode(&bytes, encoding, element.clone()).map_err(|e| (element, e))?;
                 slot.insert(Arc::new(bitmap));
             }
         }
@@ -387,8 +393,11 @@ impl Builder {
                 .map_err(|e| (element.clone(), e))?;
             if let Some(texture) = texture {
                 mapped = Material::textured(mapped, vec![(param, texture)])
-                    .map_err(|e| (element, e.to_string()))?;
+                    .map_err(|e| (element.clone(), e.to_string()))?;
             }
+        }
+        if let Some(map) = primitive::normal_map(material, data).map_err(|e| (element, e))? {
+            mapped = Material::normal_mapped(mapped, map);
         }
         let base = material.name().map_or_else(|| material_element(material), str::to_owned);
         let name = (0..)

@@ -14,7 +14,7 @@
 //! per surface).
 
 use crate::geom::{Polygon, PolygonError, Vec3};
-use crate::material::{Bitmap, Rgb, Texture, UvTransform, Wrap};
+use crate::material::{Bitmap, Encoding, NormalMap, Rgb, Texture, UvTransform, Wrap};
 use glam::{DMat3, DMat4};
 use gltf::mesh::Mode;
 use gltf::texture::WrappingMode;
@@ -29,7 +29,8 @@ pub(super) struct Triangle {
     pub(super) vertices: [Vec3; 3],
     /// `NORMAL`, in world space (unit).
     pub(super) normals: Option<[Vec3; 3]>,
-    /// The base colour texture's uv set (`TEXCOORD_0` without one).
+    /// The base colour texture's uv set (else the normal texture's,
+    /// `TEXCOORD_0` without either).
     pub(super) uvs: Option<[[f64; 2]; 3]>,
     /// glTF's base colour factor x vertex colour (linear, per band); the
     /// base colour texture is bound to the material ([`base_texture`]).
@@ -45,10 +46,11 @@ pub(super) struct Triangles {
     pub(super) degenerate: usize,
 }
 
-/// The buffers and decoded images (by image index) of the file.
+/// The buffers and decoded images (by image index and the encoding they
+/// were decoded with) of the file.
 pub(super) struct Data<'a> {
     pub(super) buffers: &'a [gltf::buffer::Data],
-    pub(super) images: &'a HashMap<usize, Arc<Bitmap>>,
+    pub(super) images: &'a HashMap<(usize, Encoding), Arc<Bitmap>>,
 }
 
 /// radiant's wrap mode for a glTF sampler's.
@@ -63,10 +65,15 @@ fn wrap_of(mode: WrappingMode) -> Wrap {
 /// The texture `info` names as a radiant texture (its image decoded, the
 /// sampler's wrap along `s` for both axes, nearest texels when `nearest`
 /// or the sampler's magnification filter says so, else bilinear).
-fn texture_of(info: &gltf::texture::Info, data: &Data, nearest: bool) -> Result<Texture, String> {
-    let image = info.texture().source().index();
-    let bitmap = data.images.get(&image).ok_or(format!("image {image} was not loaded"))?.clone();
-    let sampler = info.texture().sampler();
+fn texture_of(
+    texture: gltf::Texture,
+    encoding: Encoding,
+    data: &Data,
+    nearest: bool,
+) -> Result<Texture, String> {
+    let image = texture.source().index();
+    let bitmap = data.images.get(&(image, encoding)).ok_or(format!("image {image} was not loaded"))?.clone();
+    let sampler = texture.sampler();
     let nearest = nearest || sampler.mag_filter() == Some(gltf::texture::MagFilter::Nearest);
     Ok(Texture::Bitmap { bitmap, wrap: wrap_of(sampler.wrap_s()), to_uv: UvTransform::default(), nearest })
 }
@@ -79,7 +86,15 @@ pub(super) fn base_texture(
     scale: Rgb,
 ) -> Result<Option<Texture>, String> {
     let Some(info) = material.pbr_metallic_roughness().base_color_texture() else { return Ok(None) };
-    Ok(Some(texture_of(&info, data, false)?.scaled(scale)))
+    Ok(Some(texture_of(info.texture(), Encoding::ByFormat, data, false)?.scaled(scale)))
+}
+
+/// The normal map of `material` (its texture's texels linear, as the
+/// spec requires), or None without one.
+pub(super) fn normal_map(material: &gltf::Material, data: &Data) -> Result<Option<NormalMap>, String> {
+    let Some(info) = material.normal_texture() else { return Ok(None) };
+    let texture = texture_of(info.texture(), Encoding::Linear, data, false)?;
+    Ok(Some(NormalMap { texture, scale: f64::from(info.scale()) }))
 }
 
 /// An emissive texture as a primitive uses it: the texture and its uv
@@ -160,12 +175,16 @@ pub(super) fn read_triangles(
     let material = primitive.material();
     let pbr = material.pbr_metallic_roughness();
     let textured = pbr.base_color_texture();
-    let uv_set = textured.as_ref().map_or(0, |info| info.tex_coord());
-    let uvs = tex_coords(&reader, uv_set, n, textured.is_some())?;
+    // One uv set per vertex: the base colour texture's, else the normal
+    // texture's (a normal texture on another set than the base colour's
+    // reads the base colour's).
+    let normal_set = material.normal_texture().map(|info| info.tex_coord());
+    let uv_set = textured.as_ref().map(|info| info.tex_coord()).or(normal_set).unwrap_or(0);
+    let uvs = tex_coords(&reader, uv_set, n, textured.is_some() || normal_set.is_some())?;
     let emissive_texture = match material.emissive_texture() {
         None => None,
         Some(info) => Some(Lookup {
-            texture: texture_of(&info, data, true)?,
+            texture: texture_of(info.texture(), Encoding::ByFormat, data, true)?,
             uv: tex_coords(&reader, info.tex_coord(), n, true)?.unwrap_or_default(),
         }),
     };
