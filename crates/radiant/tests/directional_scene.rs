@@ -117,3 +117,68 @@ fn without_directional_surfaces_the_switch_changes_nothing() {
     let scene = room("white");
     assert_eq!(solve(&scene, false).state.radiosity, solve(&scene, true).state.radiosity);
 }
+
+/// The room seen by `render --integrator radiosity` looking at its east
+/// wall: with the mirror there, each pixel on the wall shows 0.9 times the
+/// radiosity view (B / π, interpolated) of what the reflected rays meet,
+/// traced here independently of the integrator; with a Lambertian wall,
+/// the wall's own B / π. A pixel's one jittered sample lies somewhere in
+/// the pixel, so it is checked against the range of the expected value
+/// over a 5 x 5 grid of the pixel (2 % slack for the curvature between
+/// grid points).
+#[test]
+fn the_radiosity_camera_sees_the_solution_through_a_mirror() {
+    use radiant::accel::Ray;
+    use radiant::geom::Vec3;
+    use radiant::render::{
+        Budget, Camera, Film, FovAxis, Integrator, Progress, RadiosityView, RenderOptions,
+    };
+    use radiant::render::{Start, render_scene};
+    let settings = RadiositySettings {
+        stop: StopRule { unshot_fraction: 1e-2, ..StopRule::default() },
+        directional: true,
+        ..RadiositySettings::default()
+    };
+    let (w, h) = (10u32, 10u32);
+    let (eye, target) = (Vec3::new(0.3, 0.5, 0.5), Vec3::new(1.0, 0.55, 0.45));
+    let camera = Camera::new(eye, target, Vec3::Y, 40.0, FovAxis::X, w, h).unwrap();
+    for (side, mirrored) in [("mirror", true), ("pale", false)] {
+        let scene = room(side).with_camera(camera);
+        let options = RenderOptions {
+            integrator: Integrator::Radiosity(settings),
+            budget: Budget::Samples(1),
+            ..RenderOptions::default()
+        };
+        let mut go = |_: &Progress, _: &Film| Flow::Continue;
+        let film = render_scene(&scene, &options, Start::default(), &mut go).unwrap().film;
+        let pixels = film.layer("final").unwrap().pixels();
+        let view = RadiosityView::of_solution(
+            &solve_radiosity(&scene, &settings, &mut |_, _, _| Flow::Continue).unwrap(),
+        );
+        // The expected radiance of the camera ray through film point (x, y).
+        let expected = |x: f64, y: f64| {
+            let ray = camera.ray(x, y);
+            let (o, d) = (ray.origin.as_dvec3(), ray.direction.as_dvec3());
+            let hit = o + d * ((1.0 - o.x) / d.x);
+            if !mirrored {
+                return view.radiance(&ray).max_component();
+            }
+            let reflected = Ray::new((hit - 1e-6 * Vec3::X).as_vec3(), Vec3::new(-d.x, d.y, d.z).as_vec3());
+            0.9 * view.radiance(&reflected).max_component()
+        };
+        for y in 0..h {
+            for x in 0..w {
+                let grid: Vec<f64> = (0..25)
+                    .map(|k| expected(x as f64 + (k % 5) as f64 / 4.0, y as f64 + (k / 5) as f64 / 4.0))
+                    .collect();
+                let (lo, hi) = grid.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+                let got = pixels[(y * w + x) as usize].mean().max_component();
+                assert!(lo > 0.0, "{side} pixel ({x}, {y}) sees a lit surface");
+                assert!(
+                    got >= 0.98 * lo && got <= 1.02 * hi,
+                    "{side} pixel ({x}, {y}): {got} not in [{lo}, {hi}]"
+                );
+            }
+        }
+    }
+}

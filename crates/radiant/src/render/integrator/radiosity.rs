@@ -9,9 +9,14 @@
 //! seen at `L_e`, as the path tracer sees it. Back sides are black, as the
 //! path tracer's one-sided surfaces are.
 //!
+//! Where the scene has delta surfaces (mirrors, smooth glass, smooth
+//! metals) the camera rays are traced through them to the first other
+//! surface ([`SpecularView`]); elsewhere the view is the lookup alone.
+//!
 //! As a [`Technique`], the solve ([`solve_radiosity`]) is the scene
 //! pre-pass and the lookup the camera pass.
 
+use super::path_loop::{Limits, Next, Vertex, VertexPolicy, Walk, walk};
 use super::technique::{PassPlan, Prepared, Replay, Stage, StageFlow, Technique};
 use super::{Budget, FINAL_LAYER, Flow, Progress, RenderError, RenderOptions, RenderOutput, Start, drive};
 use crate::accel::{Bvh, Ray, RayCaster, Vec3f};
@@ -21,7 +26,8 @@ use crate::material::Rgb;
 use crate::progress;
 use crate::radiosity::{RadiositySettings, RadiositySolution, StopRule, solve_radiosity};
 use crate::render::film::FilmLayout;
-use crate::render::{Camera, Film, GouraudMesh, Sampler};
+use crate::render::pmm::world::{corner_table, element_scene, interpolate};
+use crate::render::{Camera, Film, GouraudMesh, RenderScene, Sampler};
 use crate::scene::Scene;
 
 /// Element triangles with their vertex radiance, and a BVH over them.
@@ -115,18 +121,88 @@ pub fn render_radiosity(
     drive(&mut technique, camera, options, Start::default(), &mut progress)
 }
 
+/// The most delta bounces a camera ray follows through mirrors and glass
+/// before it is taken as black.
+const MAX_SPECULAR_BOUNCES: u32 = 16;
+
+/// The solution seen through mirrors, smooth glass and smooth metals: a
+/// camera ray is traced through the delta surfaces (reflection and
+/// refraction sampled by their Fresnel weights) to the first surface
+/// without a delta lobe, whose interpolated B / π it shows (the two-pass
+/// idea of Wallace, Cohen & Greenberg 1987: view-dependent specular
+/// transfer ray-traced, view-independent diffuse transfer from the
+/// radiosity solution). Glossy surfaces show their own B / π, as in
+/// [`RadiosityView`].
+struct SpecularView {
+    /// The solution's elements as ray-tracing triangles, with materials.
+    scene: RenderScene,
+    bvh: Bvh,
+    /// Per triangle, its corners' B / π (RGB).
+    radiance: Vec<[Rgb; 3]>,
+}
+
+impl SpecularView {
+    fn new(scene: &Scene, solution: &RadiositySolution) -> Result<SpecularView, RenderError> {
+        let rs = element_scene(scene, &solution.system)?;
+        let bands = solution.system.bands();
+        let rgb: Vec<f64> = solution
+            .display
+            .chunks_exact(bands)
+            .flat_map(|b| (0..3).map(move |k| b.get(k).map_or(0.0, |v| v / std::f64::consts::PI)))
+            .collect();
+        let radiance = corner_table(&CellMesh::welded(solution.system.elements()), &rgb);
+        Ok(SpecularView { bvh: Bvh::new(rs.triangles()), scene: rs, radiance })
+    }
+
+    fn radiance(&self, ray: Ray, s: &mut Sampler) -> Rgb {
+        let limits = Limits { max_depth: MAX_SPECULAR_BOUNCES + 1, rr_depth: u32::MAX };
+        let mut l = Rgb::BLACK;
+        walk(&self.scene, &self.bvh, ray, limits, s, &ThroughDelta { radiance: &self.radiance }, &mut l);
+        l
+    }
+}
+
+/// The vertex policy of [`SpecularView`].
+struct ThroughDelta<'a> {
+    radiance: &'a [[Rgb; 3]],
+}
+
+impl VertexPolicy for ThroughDelta<'_> {
+    type Out = Rgb;
+
+    fn visit<C: RayCaster + ?Sized>(
+        &self,
+        _scene: &RenderScene,
+        _caster: &C,
+        v: &Vertex,
+        walk: &Walk,
+        _s: &mut Sampler,
+        out: &mut Rgb,
+    ) -> Next {
+        if !v.faces_path() {
+            return Next::Stop;
+        }
+        if v.material.is_delta() {
+            return Next::Scatter { material: v.material.clone().into_owned(), scale: 1.0 };
+        }
+        *out += walk.beta * interpolate(self.radiance, v.triangle, v.uv);
+        Next::Stop
+    }
+}
+
 /// The radiosity integrator: the solve as the pre-pass, the view as the
-/// camera pass.
+/// camera pass (through delta surfaces where the scene has any).
 pub(crate) struct RadiosityTechnique<'a> {
     scene: &'a Scene,
     settings: RadiositySettings,
     budget: Budget,
     view: Option<RadiosityView>,
+    specular: Option<SpecularView>,
 }
 
 impl<'a> RadiosityTechnique<'a> {
     pub fn new(scene: &'a Scene, settings: RadiositySettings, budget: Budget) -> Self {
-        RadiosityTechnique { scene, settings, budget, view: None }
+        RadiosityTechnique { scene, settings, budget, view: None, specular: None }
     }
 }
 
@@ -180,13 +256,17 @@ impl Technique for RadiosityTechnique<'_> {
             })
             .map_err(|e| RenderError::Prepass(e.to_string()))?;
         control(&Stage::Done { summary: &solution.summary(), warnings: &solution.warnings });
+        let delta = self.scene.materials().iter().any(|m| m.material.is_delta());
+        self.specular = if delta { Some(SpecularView::new(self.scene, &solution)?) } else { None };
         self.view = Some(RadiosityView::of_solution(&solution));
         Ok(Prepared { steps: solution.state.shots, stopped })
     }
 
-    fn sample(&self, _pass: usize, ray: Ray, _s: &mut Sampler, out: &mut [Rgb]) {
-        if let Some(view) = &self.view {
-            out[0] = view.radiance(&ray);
+    fn sample(&self, _pass: usize, ray: Ray, s: &mut Sampler, out: &mut [Rgb]) {
+        match (&self.specular, &self.view) {
+            (Some(specular), _) => out[0] = specular.radiance(ray, s),
+            (None, Some(view)) => out[0] = view.radiance(&ray),
+            (None, None) => {}
         }
     }
 }

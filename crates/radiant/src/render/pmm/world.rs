@@ -40,15 +40,7 @@ impl World {
         let (patches, polygon_of_patch) = scene.mesh().subdivided_with_parents(settings.patches);
         let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)
             .map_err(|e| RenderError::Prepass(e.to_string()))?;
-        let elements = Scene::new(
-            system.elements().clone(),
-            scene.materials().to_vec(),
-            scene.surface_materials().to_vec(),
-            scene.emitters().to_vec(),
-            *scene.camera(),
-        )
-        .map_err(|e| RenderError::Prepass(e.to_string()))?;
-        let rs = RenderScene::new(&elements);
+        let rs = element_scene(scene, &system)?;
         let bvh = Bvh::new(rs.triangles());
         let specular = rs.materials().iter().any(|m| !m.split().strong.is_black());
         let cells = CellMesh::welded(system.elements());
@@ -79,15 +71,37 @@ impl World {
     /// quantity (`values`: RGB per element, element-major), averaged to
     /// the welded vertices.
     pub fn corners(&self, values: &[f64]) -> Vec<[Rgb; 3]> {
-        let points = self.cells.point_average(values, 3);
-        let at =
-            |p: u32| Rgb::new(points[p as usize * 3], points[p as usize * 3 + 1], points[p as usize * 3 + 2]);
-        self.cells
-            .cells
-            .iter()
-            .flat_map(|c| (1..c.len().saturating_sub(1)).map(move |k| [at(c[0]), at(c[k]), at(c[k + 1])]))
-            .collect()
+        corner_table(&self.cells, values)
     }
+}
+
+/// The elements of `system` as ray-tracing triangles (in element order,
+/// each triangle's `patch` its element) with `scene`'s materials,
+/// emitters and camera.
+pub(crate) fn element_scene(scene: &Scene, system: &RadiosityScene) -> Result<RenderScene, RenderError> {
+    let elements = Scene::new(
+        system.elements().clone(),
+        scene.materials().to_vec(),
+        scene.surface_materials().to_vec(),
+        scene.emitters().to_vec(),
+        *scene.camera(),
+    )
+    .map_err(|e| RenderError::Prepass(e.to_string()))?;
+    Ok(RenderScene::new(&elements))
+}
+
+/// Per triangle of the fanned `cells` (the order of [`element_scene`]'s
+/// triangles), the corner values of a per-cell quantity (`values`: RGB
+/// per cell, cell-major), averaged to the welded vertices.
+pub(crate) fn corner_table(cells: &CellMesh, values: &[f64]) -> Vec<[Rgb; 3]> {
+    let points = cells.point_average(values, 3);
+    let at =
+        |p: u32| Rgb::new(points[p as usize * 3], points[p as usize * 3 + 1], points[p as usize * 3 + 2]);
+    cells
+        .cells
+        .iter()
+        .flat_map(|c| (1..c.len().saturating_sub(1)).map(move |k| [at(c[0]), at(c[k]), at(c[k + 1])]))
+        .collect()
 }
 
 /// A per-triangle corner table read at a hit's barycentric coordinates.
