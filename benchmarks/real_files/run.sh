@@ -1,12 +1,12 @@
 #!/bin/bash
-# usage: run.sh BINARY TAG LIST...   -> /tmp/real/result_TAG.tsv
+# usage: [RADIANT_FLAGS="-a DIR ..."] run.sh BINARY TAG LIST...   -> /tmp/real/result_TAG.tsv
 # One line per file: status (nonblack | black | error rc=N | timeout), file, first error/warning.
 BIN=$1; TAG=$2; shift 2
 OUT=/tmp/real/out_$TAG; mkdir -p $OUT; RES=/tmp/real/result_$TAG.tsv; : > $RES
 for f in $(cat "$@"); do
   n=$(echo "$f" | sed 's|^\./||; s|[/.]|_|g')
   d=/tmp/real/src/$(dirname "$f")
-  err=$( cd "$d" && timeout 180 $BIN render "$(basename "$f")" --spp 4 --width 64 --height 48 --json --output $OUT/$n.png 2>&1 >$OUT/$n.json ); rc=$?
+  err=$( cd "$d" && timeout 180 $BIN render "$(basename "$f")" $RADIANT_FLAGS --spp 4 --width 64 --height 48 --json --output $OUT/$n.png 2>&1 >$OUT/$n.json ); rc=$?
   mean=$(grep -o '"mean_rgb":\[[^]]*\]' $OUT/$n.json 2>/dev/null | head -1 | sed 's/.*\[//; s/\]//')
   if [ $rc -eq 124 ]; then st="timeout"
   elif [ $rc -ne 0 ]; then st="error_rc=$rc"

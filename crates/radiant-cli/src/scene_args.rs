@@ -16,13 +16,23 @@ pub struct SceneArgs {
     /// default each is named in a warning and left out).
     #[arg(long)]
     pub strict: bool,
+    /// Adds a folder to the search path of the files a Mitsuba scene
+    /// names (textures, meshes, includes), looked in after the scene's own
+    /// folders, as `mitsuba -a DIR` (repeatable).
+    #[arg(short = 'a', long = "search-path", value_name = "DIR")]
+    pub search_path: Vec<std::path::PathBuf>,
 }
 
 impl SceneArgs {
     /// The library's options (faces off their plane split, as rendering
     /// wants).
     pub fn options(&self) -> LoadOptions {
-        LoadOptions { defines: self.define.clone(), strict: self.strict, non_planar: NonPlanar::Split }
+        LoadOptions {
+            defines: self.define.clone(),
+            strict: self.strict,
+            non_planar: NonPlanar::Split,
+            search_paths: self.search_path.clone(),
+        }
     }
 }
 

@@ -114,7 +114,12 @@ pub fn render<'py>(
         },
         ..d
     };
-    let load = LoadOptions { defines: defines.unwrap_or_default(), strict, non_planar: NonPlanar::Split };
+    let load = LoadOptions {
+        defines: defines.unwrap_or_default(),
+        strict,
+        non_planar: NonPlanar::Split,
+        ..LoadOptions::default()
+    };
     let (loaded, hints, warnings) = py.detach(|| load_scene(scene, builtin, &load)).py_err()?;
     crate::mesh::warn_all(py, &warnings)?;
     let loaded = sized(loaded, width, height).py_err()?;

@@ -39,6 +39,9 @@ pub struct LoadOptions {
     pub strict: bool,
     /// What to do with faces off their plane.
     pub non_planar: NonPlanar,
+    /// Folders a Mitsuba scene's file names are looked for in last (as
+    /// `mitsuba -a DIR`).
+    pub search_paths: Vec<std::path::PathBuf>,
 }
 
 /// Render settings a scene file asks for (Mitsuba's sampler, integrator
@@ -112,6 +115,7 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<LoadedScene, SceneLoad
                 defines: options.defines.clone(),
                 strict: options.strict,
                 non_planar: options.non_planar,
+                search_paths: options.search_paths.clone(),
             };
             let m = load_mitsuba_with(path, &mitsuba)?;
             let hints = RenderHints { spp: m.spp, max_depth: m.max_depth, filter: Some(m.filter) };

@@ -99,6 +99,8 @@ pub(super) struct Resolver {
     /// `<path>` folders, in the order declared.
     folders: Vec<PathBuf>,
     scene_dir: PathBuf,
+    /// The caller's search path (`-a DIR`), looked in last.
+    search_paths: Vec<PathBuf>,
 }
 
 impl Resolver {
@@ -111,7 +113,8 @@ impl Resolver {
             return crate::io::input::resolve(Path::new(""), path);
         }
         let here = file.parent().unwrap_or(Path::new(".")).join(path);
-        let others = self.folders.iter().chain([&self.scene_dir]).map(|d| d.join(path));
+        let others =
+            self.folders.iter().chain([&self.scene_dir]).chain(&self.search_paths).map(|d| d.join(path));
         let found = std::iter::once(here.clone()).chain(others).find(|p| p.exists()).unwrap_or(here);
         crate::io::input::resolve(Path::new(""), &found)
     }
@@ -119,14 +122,15 @@ impl Resolver {
 
 /// The scene file (`path`, its `text`) and, recursively, every file it
 /// includes; the scene file comes first. Fills `params` with the files' defaults and
-/// returns the resolver of the scene's `<path>`s.
+/// returns the resolver of the scene's `<path>`s and then `search_paths`.
 pub(super) fn read_sources(
     path: &Path,
     text: String,
     params: &mut Params,
+    search_paths: &[PathBuf],
 ) -> Result<(Vec<Source>, Resolver), MitsubaError> {
     let scene_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let mut resolver = Resolver { folders: Vec::new(), scene_dir };
+    let mut resolver = Resolver { folders: Vec::new(), scene_dir, search_paths: search_paths.to_vec() };
     {
         let doc = parse(&text, path)?;
         add_defaults(&doc, path, params)?;

@@ -1,5 +1,6 @@
 //! Mitsuba 3 emitters at infinity mapped onto radiant's: `constant`
-//! (`radiance`), `envmap` (`filename` relative to the scene file, `scale`,
+//! (`radiance`), `envmap` (`filename` found as every file name is, see
+//! [`super::document`]; `scale`,
 //! `to_world` a rotation; the same latitude-longitude convention, see
 //! [`crate::render::EnvironmentMap`]) and `directional` (`irradiance`,
 //! light travelling along `direction` or along the local `+z` of
@@ -12,7 +13,6 @@ use crate::render::EnvironmentMap;
 use crate::scene::Emitter;
 use glam::DMat3;
 use roxmltree::Node;
-use std::path::Path;
 use std::sync::Arc;
 
 /// Emitter plugins at infinity this importer knows.
@@ -42,8 +42,7 @@ impl Reader<'_> {
     fn envmap(&self, node: Node) -> Result<Emitter, MitsubaError> {
         let name =
             self.string(node, "filename")?.ok_or_else(|| self.error(node, "envmap needs `filename`"))?;
-        let path = crate::io::input::reference(self.file_of(node), Path::new(&name))
-            .map_err(|e| self.error(node, format!("envmap {name:?}: {e}")))?;
+        let path = self.resolve_path(node, &name)?;
         let bitmap =
             Bitmap::read(&path, Encoding::ByFormat).map_err(|e| self.error(node, format!("envmap: {e}")))?;
         let m = self.transform(node, "to_world")?;

@@ -47,7 +47,7 @@ use glam::DMat4;
 use reader::Reader;
 use roxmltree::{Node, NodeId};
 use std::collections::{HashMap, HashSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Why a Mitsuba scene could not be imported.
 pub type MitsubaError = SceneFileError;
@@ -77,6 +77,10 @@ pub struct MitsubaOptions {
     pub strict: bool,
     /// What to do with mesh faces off their plane.
     pub non_planar: NonPlanar,
+    /// Folders searched last for the files a scene names, as `mitsuba -a
+    /// DIR` (after the referring file's folder, the `<path>`s and the
+    /// scene's folder).
+    pub search_paths: Vec<PathBuf>,
 }
 
 /// Top-level elements this importer knows.
@@ -103,7 +107,7 @@ pub fn parse_mitsuba(text: &str, file: &Path) -> Result<MitsubaScene, MitsubaErr
 
 fn import(text: String, file: &Path, options: &MitsubaOptions) -> Result<MitsubaScene, MitsubaError> {
     let mut params: Params = options.defines.iter().cloned().collect();
-    let (sources, resolver) = document::read_sources(file, text, &mut params)?;
+    let (sources, resolver) = document::read_sources(file, text, &mut params, &options.search_paths)?;
     let docs =
         sources.iter().map(|s: &Source| document::parse(&s.text, &s.file)).collect::<Result<Vec<_>, _>>()?;
     let reader = Reader::new(&sources, &docs, params, resolver, options.strict)?;

@@ -277,3 +277,34 @@ fn emitters_at_infinity() {
     assert!(line_of(&err) == 8 && err.to_string().contains("none.png"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A file the scene names relative to a folder it does not declare (as
+/// Mitsuba's test scenes name `textures/museum.exr`, found through the
+/// resolver's search path) is found with a search path (`-a DIR`), after
+/// the scene's own folders; without one the error names it.
+#[test]
+fn search_paths_find_files_after_the_scenes_own_folders() {
+    let root = std::env::temp_dir().join(format!("radiant-search-path-test-{}", std::process::id()));
+    let (scenes, common) = (root.join("scenes"), root.join("common"));
+    std::fs::create_dir_all(common.join("textures")).unwrap();
+    std::fs::create_dir_all(&scenes).unwrap();
+    let texel = |v: u8| image::RgbImage::from_raw(4, 2, vec![v; 24]).unwrap();
+    texel(255).save(common.join("textures/sky.png")).unwrap();
+    let body = r#"<emitter type="envmap"><string name="filename" value="textures/sky.png"/></emitter>
+<shape type="disk"/>"#;
+    let file = scenes.join("scene.xml");
+    std::fs::write(&file, scene_with(body)).unwrap();
+    let err = load_mitsuba(&file).unwrap_err();
+    assert!(err.to_string().contains("textures/sky.png"), "{err}");
+    let options = MitsubaOptions { search_paths: vec![common.clone()], ..MitsubaOptions::default() };
+    let radiance = |s: MitsubaScene| match &s.scene.emitters()[0] {
+        Emitter::Environment { map } => map.radiance(Vec3::X).g,
+        other => panic!("{other:?}"),
+    };
+    assert!((radiance(load_mitsuba_with(&file, &options).unwrap()) - 1.0).abs() < 1e-6);
+    // The scene's folder comes first: a copy beside the scene wins.
+    std::fs::create_dir_all(scenes.join("textures")).unwrap();
+    texel(0).save(scenes.join("textures/sky.png")).unwrap();
+    assert_eq!(radiance(load_mitsuba_with(&file, &options).unwrap()), 0.0);
+    std::fs::remove_dir_all(&root).unwrap();
+}

@@ -81,8 +81,7 @@ impl Reader<'_> {
                     .string(node, "filename")?
                     .ok_or_else(|| self.error(node, "bitmap texture needs `filename`"))?;
                 let encoding = if self.boolean(node, "raw")? { Encoding::Linear } else { Encoding::ByFormat };
-                let path = crate::io::input::reference(self.file_of(node), std::path::Path::new(&file))
-                    .map_err(|e| self.error(node, format!("bitmap {file:?}: {e}")))?;
+                let path = self.resolve_path(node, &file)?;
                 let bitmap =
                     Bitmap::read(&path, encoding).map_err(|e| self.error(node, format!("bitmap: {e}")))?;
                 let wrap_name = self.string(node, "wrap_mode")?.unwrap_or_else(|| "repeat".into());
