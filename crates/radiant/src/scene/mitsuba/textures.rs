@@ -3,7 +3,7 @@
 //!
 //! | Mitsuba | radiant |
 //! |---|---|
-//! | `bitmap` | [`Texture::Bitmap`]: `filename` (PNG, JPEG, EXR, HDR; relative to the scene file), `raw` (false: 8-bit images are sRGB-decoded), `filter_type` (bilinear, nearest), `wrap_mode` (repeat, mirror, clamp), `to_uv` |
+//! | `bitmap` | [`Texture::Bitmap`]: `filename` (PNG, JPEG, EXR, HDR; found as every file name is), `raw` (false: 8-bit images are sRGB-decoded), `filter_type` (bilinear, nearest; Mitsuba 0.6's mip-mapped `trilinear` and `ewa` read as bilinear, which they are under magnification), `wrap_mode` (repeat, mirror, clamp), `to_uv` |
 //! | `checkerboard` | [`Texture::Checkerboard`]: `color0` (0.4), `color1` (0.2), `to_uv` |
 //!
 //! A texture is given in place (`<texture name="reflectance" type=...>`)
@@ -89,12 +89,13 @@ impl Reader<'_> {
                     self.error(node, format!("wrap_mode {wrap_name:?} unknown (repeat, mirror, clamp)"))
                 })?;
                 let nearest = match self.string(node, "filter_type")?.as_deref() {
-                    None | Some("bilinear") => false,
+                    // Mitsuba 0.6's mip-mapped filters: bilinear under
+                    // magnification, so read as bilinear (no mip maps here).
+                    None | Some("bilinear" | "trilinear" | "ewa") => false,
                     Some("nearest") => true,
                     Some(other) => {
-                        return Err(
-                            self.error(node, format!("filter_type {other:?} unknown (bilinear, nearest)"))
-                        );
+                        let known = "bilinear, nearest; trilinear and ewa read as bilinear";
+                        return Err(self.error(node, format!("filter_type {other:?} unknown ({known})")));
                     }
                 };
                 Ok(Texture::Bitmap { bitmap: Arc::new(bitmap), wrap, to_uv, nearest })
