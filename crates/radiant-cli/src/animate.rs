@@ -14,7 +14,7 @@ use anyhow::Result;
 use frames::{Checkpoint, FramePattern, FrameRange};
 use radiant::animation::{
     AnimatedScene, FilterKind, FrameReport, PosedSystem, Sequence, SequenceOptions, Start, TemporalFilter,
-    builtin_animation, load_animated_scene,
+    builtin_animation, load_animated,
 };
 use radiant::formfactor::hemicube::{Coherence, HemicubeOptions};
 use radiant::geom::Subdivision;
@@ -59,7 +59,8 @@ pub enum FilterSpace {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A TOML scene file with [[animation]] keyframes; or use --builtin.
+    /// A TOML scene file with [[animation]] keyframes, or a .gltf/.glb file
+    /// with node animations; or use --builtin.
     pub scene: Option<PathBuf>,
     /// A built-in animated scene: cornell-slide.
     #[arg(long, conflicts_with = "scene")]
@@ -179,7 +180,13 @@ fn validate(args: &Args) -> Result<()> {
 /// The animated scene the arguments name, with the camera resized if asked.
 fn load(args: &Args) -> Result<AnimatedScene> {
     let mut animated = match (&args.scene, &args.builtin) {
-        (Some(path), _) => load_animated_scene(path).input()?,
+        (Some(path), _) => {
+            let (animated, warnings) = load_animated(path).input()?;
+            if !args.common.quiet {
+                warnings.iter().for_each(|w| eprintln!("warning: {w}"));
+            }
+            animated
+        }
         (None, Some(name)) => builtin_animation(name).ok_or_else(|| {
             let names = radiant::animation::BUILTIN_ANIMATIONS.join(", ");
             bad_input_msg(format!("unknown built-in animation {name:?}; valid names: {names}"))

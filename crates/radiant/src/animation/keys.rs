@@ -25,7 +25,7 @@ use super::motion::{Animation, Motion, Target, Trs, TrsTracks};
 use super::pose::AnimatedScene;
 use super::track::{Interpolation, Track};
 use crate::geom::{Aabb, SurfaceId};
-use crate::scene::{Emitter, Scene, SceneFileError};
+use crate::scene::{Emitter, Scene, SceneFileError, SceneLoadError};
 use glam::{DQuat, DVec3};
 use serde::Deserialize;
 use std::path::Path;
@@ -66,6 +66,18 @@ struct MotionDesc {
 
 fn linear() -> String {
     "linear".into()
+}
+
+/// Loads an animated scene from a TOML scene file (its `[[animation]]`
+/// keys) or a `.gltf` / `.glb` file (its node animations,
+/// [`crate::scene::GltfScene::animation`]), with the loader's warnings.
+pub fn load_animated(path: &Path) -> Result<(AnimatedScene, Vec<String>), SceneLoadError> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("gltf" | "glb")) {
+        let loaded = crate::scene::load_gltf(path)?;
+        return Ok((AnimatedScene { scene: loaded.scene, animation: loaded.animation }, loaded.warnings));
+    }
+    Ok((load_animated_scene(path)?, Vec::new()))
 }
 
 /// Loads a scene file and its keyframes.

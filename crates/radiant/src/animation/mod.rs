@@ -22,7 +22,7 @@ pub mod track;
 pub mod update;
 
 pub use filter::{FilterKind, TemporalFilter};
-pub use keys::{load_animated_scene, parse_animated_scene};
+pub use keys::{load_animated, load_animated_scene, parse_animated_scene};
 pub use motion::{Animation, Local, Motion, Target, Trs, TrsTracks};
 pub use pose::{AnimatedScene, PoseError, PosedSystem};
 pub use rows::{CachedShooter, RowCache};

@@ -4,8 +4,11 @@
 //! - Geometry: every `TRIANGLES` primitive of every mesh instanced by the
 //!   default scene's node tree (the first scene when none is default),
 //!   placed by the product of the node transforms (matrices and TRS) from
-//!   the root down (spec 3.5.3). Lengths are metres. Skins, morph targets
-//!   and animations are ignored (the rest pose).
+//!   the root down (spec 3.5.3). Lengths are metres. Skins and morph
+//!   targets are ignored (the rest pose).
+//! - Animations: node TRS channels as keyframed rigid motions of the
+//!   surfaces, lights and camera below the keyed nodes ([`animation`]);
+//!   [`GltfScene::animation`], which `radiant animate` plays.
 //! - Surfaces: one per primitive instance and per distinct (base colour,
 //!   emission) of its triangles, named `node/mesh/primitive` (`#k` added
 //!   when textures or vertex colours split it); faces are one-sided, front
@@ -39,6 +42,7 @@
 //! glTF has no lines: errors name the file and the element ("mesh 3
 //! primitive 0: ...", "buffer 1: ...").
 
+mod animation;
 mod pbr;
 mod primitive;
 
@@ -77,6 +81,8 @@ pub enum GltfError {
 #[derive(Clone, Debug)]
 pub struct GltfScene {
     pub scene: Scene,
+    /// The file's node animations, relative to `scene` (its rest pose).
+    pub animation: crate::animation::Animation,
     pub warnings: Vec<String>,
 }
 
@@ -101,7 +107,12 @@ pub fn load_gltf(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
         .ok_or_else(|| file("the file has no scene".into()))?;
     let mut builder = Builder::default();
     builder.walk(&scene, document.nodes().len(), &Data { buffers: &buffers, images: &images }).map_err(at)?;
-    builder.finish(path)
+    let (animation, warnings) =
+        animation::read_animation(&document, &buffers, &builder.placed).map_err(at)?;
+    builder.warnings.extend(warnings);
+    let mut loaded = builder.finish(path)?;
+    loaded.animation = animation;
+    Ok(loaded)
 }
 
 /// An error's glTF element and message.
@@ -251,6 +262,8 @@ struct Builder {
     double_sided: Vec<usize>,
     attributes: VertexAttributes,
     warnings: Vec<String>,
+    /// Where each node put its surfaces, lights and camera (for animations).
+    placed: animation::Placed,
 }
 
 /// The local transform of a node (column-major matrix or TRS).
@@ -266,13 +279,18 @@ impl Builder {
     /// Visits the nodes depth first, each with its world transform.
     fn walk(&mut self, scene: &gltf::Scene, nodes: usize, data: &Data) -> Result<(), ElementError> {
         let mut seen = vec![false; nodes];
-        let mut stack: Vec<(gltf::Node, DMat4)> = scene.nodes().map(|n| (n, DMat4::IDENTITY)).collect();
+        self.placed.parents = vec![None; nodes];
+        self.placed.locals = vec![DMat4::IDENTITY; nodes];
+        let mut stack: Vec<(gltf::Node, DMat4, Option<usize>)> =
+            scene.nodes().map(|n| (n, DMat4::IDENTITY, None)).collect();
         stack.reverse();
-        while let Some((node, parent)) = stack.pop() {
+        while let Some((node, parent, parent_index)) = stack.pop() {
             let element = || format!("node {}", node.index());
             if std::mem::replace(&mut seen[node.index()], true) {
                 return Err((element(), "appears twice in the node tree (glTF nodes form a tree)".into()));
             }
+            self.placed.parents[node.index()] = parent_index;
+            self.placed.locals[node.index()] = local_transform(&node);
             let world = parent * local_transform(&node);
             if let Some(mesh) = node.mesh() {
                 self.add_mesh(&node, &mesh, world, data)?;
@@ -283,8 +301,10 @@ impl Builder {
             if let Some(camera) = node.camera() {
                 self.add_camera(&node, &camera, world);
             }
-            stack.extend(node.children().collect::<Vec<_>>().into_iter().rev().map(|c| (c, world)));
+            let index = Some(node.index());
+            stack.extend(node.children().collect::<Vec<_>>().into_iter().rev().map(|c| (c, world, index)));
         }
+        self.placed.in_scene = seen;
         Ok(())
     }
 
@@ -297,6 +317,7 @@ impl Builder {
     ) -> Result<(), ElementError> {
         let node_name = name_or(node.name(), "node", node.index());
         let mesh_name = name_or(mesh.name(), "mesh", mesh.index());
+        let first_surface = self.mesh.surfaces().len();
         for primitive in mesh.primitives() {
             let element = format!("mesh {} primitive {}", mesh.index(), primitive.index());
             let read = read_triangles(&primitive, world, data).map_err(|e| (element.clone(), e))?;
@@ -308,6 +329,9 @@ impl Builder {
             let name = format!("{node_name}/{mesh_name}/{}", primitive.index());
             self.add_surfaces(&name, &primitive.material(), &read.triangles, data)?;
         }
+        let surfaces =
+            (first_surface..self.mesh.surfaces().len()).map(|s| s as crate::geom::SurfaceId).collect();
+        self.placed.surfaces.push((node.index(), surfaces));
         Ok(())
     }
 
@@ -419,6 +443,10 @@ impl Builder {
             // (W/m^2) on a surface facing the light; it travels along -z.
             Kind::Directional => Emitter::Directional { direction, irradiance: intensity },
         };
+        match emitter {
+            Emitter::Directional { .. } => self.placed.directional.push(node.index()),
+            _ => self.placed.lights.push((node.index(), self.emitters.len())),
+        }
         self.emitters.push(emitter);
         self.emitter_elements.push(element);
     }
@@ -441,6 +469,7 @@ impl Builder {
             Camera::new(eye, eye + forward, up, fov, FovAxis::Y, width, height).map_err(|e| e.to_string())
         });
         self.camera = Some(camera.map_err(|e| (element, e)));
+        self.placed.camera = Some(node.index());
     }
 
     /// Checks and builds the scene.
@@ -470,7 +499,7 @@ impl Builder {
                 SceneError::Emitter { index, message } => at((elements[index].clone(), message)),
                 e => file(e.to_string()),
             })?;
-        Ok(GltfScene { scene, warnings: self.warnings })
+        Ok(GltfScene { scene, animation: Default::default(), warnings: self.warnings })
     }
 }
 
