@@ -2,7 +2,9 @@
 //! progressive refinement radiosity, each frame starting from the previous
 //! frame's solution and shooting only the change (or from scratch, for
 //! comparison), optionally filtered over time; every frame written as a
-//! PNG or EXR image. Interruptible (Ctrl-C, exit 130) and resumable at the
+//! PNG or EXR image, the element radiosities drawn (`--integrator
+//! radiosity`) or rendered by the progressive multi-pass method with the
+//! frame's solution as its radiosity pass (`--integrator pmm`). Interruptible (Ctrl-C, exit 130) and resumable at the
 //! first frame not written.
 
 mod frames;
@@ -21,8 +23,11 @@ use radiant::geom::Subdivision;
 use radiant::io::CellMesh;
 use radiant::material::Rgb;
 use radiant::progress::Flow;
-use radiant::radiosity::DiffuseOptics;
+use radiant::radiosity::{DiffuseOptics, RadiositySettings};
 use radiant::radiosity::{StopReason, StopRule};
+use radiant::render::Filter;
+use radiant::render::pmm::{GivenRadiosity, PmmSettings, PrrStop, render_with_radiosity};
+use radiant::render::{Budget, Integrator, Observer, RenderOptions};
 use radiant::render::{Camera, Image};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -55,6 +60,16 @@ pub enum FilterSpace {
     Elements,
     /// On image pixels: a fixed place on the screen (not motion compensated).
     Pixels,
+}
+
+/// How each frame's image is made from its radiosity solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum AnimateIntegrator {
+    /// The element radiosities, Gouraud shaded.
+    Radiosity,
+    /// The progressive multi-pass method (as `render --integrator pmm`),
+    /// the frame's solution being its radiosity pass.
+    Pmm,
 }
 
 #[derive(clap::Args, Debug)]
@@ -96,6 +111,16 @@ pub struct Args {
     /// Splits every patch into K x K receiving elements.
     #[arg(long, default_value_t = 2)]
     pub elements: u32,
+    /// What draws each frame: its radiosity solution, or the multi-pass
+    /// method on that solution (--filter-space pixels for filters).
+    #[arg(long, value_enum, default_value_t = AnimateIntegrator::Radiosity)]
+    pub integrator: AnimateIntegrator,
+    /// Pmm: caustic photons traced from the sources per frame.
+    #[arg(long, default_value_t = 262_144)]
+    pub photons: u64,
+    /// Pmm: no low-frequency pass (path-traced indirect light).
+    #[arg(long)]
+    pub no_low_frequency: bool,
     /// Solves every frame from scratch instead of from the previous one.
     #[arg(long)]
     pub from_scratch: bool,
@@ -168,6 +193,14 @@ fn validate(args: &Args) -> Result<()> {
         if let Some(v) = v.filter(|v| !(v.is_finite() && *v > 0.0)) {
             return Err(bad_input_msg(format!("{flag} {v}: give a positive number")));
         }
+    }
+    if args.integrator == AnimateIntegrator::Pmm
+        && args.filter != FilterArg::None
+        && args.filter_space == FilterSpace::Elements
+    {
+        return Err(bad_input_msg(
+            "--integrator pmm draws pixels, not elements: filter them with --filter-space pixels",
+        ));
     }
     if args.resume && args.filter != FilterArg::None {
         return Err(bad_input_msg(
@@ -246,6 +279,8 @@ struct Summary {
 /// A frame solved and waiting for its filter: what its image needs.
 struct Solved {
     frame: i64,
+    /// The frame rendered by the multi-pass method (`--integrator pmm`).
+    pmm: Option<Image>,
     cells: CellMesh,
     bands: usize,
     camera: Camera,
@@ -270,7 +305,7 @@ pub fn run(args: Args) -> Result<()> {
     let subdivision = Subdivision { factor: args.subdivide, max_area: args.patch_area };
     let flags = "--subdivide/--patch-area/--elements";
     crate::preflight::subdivision(animated.scene.mesh(), subdivision, args.elements, flags)?;
-    let patches = animated.scene.mesh().subdivided(subdivision);
+    let (patches, polygon_of_patch) = animated.scene.mesh().subdivided_with_parents(subdivision);
     let elements = Subdivision { factor: args.elements, max_area: None };
     let posed = PosedSystem::new(patches, elements, reflectance, emission).input()?;
     if !args.common.quiet {
@@ -310,8 +345,26 @@ pub fn run(args: Args) -> Result<()> {
         }
         per_frame.push(FrameSummary::new(frame, &report));
         let (system, state) = sequence.last().expect("a frame was just solved");
+        let pmm = match args.integrator {
+            AnimateIntegrator::Radiosity => None,
+            AnimateIntegrator::Pmm => {
+                let given = GivenRadiosity {
+                    system: system.clone(),
+                    polygon_of_patch: polygon_of_patch.clone(),
+                    state: state.clone(),
+                };
+                match pmm_frame(&args, &animated, time_of(frame), &options, given)? {
+                    Some(image) => Some(image),
+                    None => {
+                        stopped_at = Some(frame);
+                        break;
+                    }
+                }
+            }
+        };
         let solved = Solved {
             frame,
+            pmm,
             cells: CellMesh::welded(system.elements()),
             bands: system.bands(),
             camera: animated.camera_at(time_of(frame)).input()?,
@@ -401,10 +454,58 @@ fn emit(
     Ok(count)
 }
 
-/// The image of a frame's element values (display radiosity, W/m²).
+/// The image of a frame's element values (display radiosity, W/m²), or
+/// its multi-pass image.
 fn render(s: &Solved, values: &[f64]) -> Result<Image> {
+    if let Some(image) = &s.pmm {
+        return Ok(image.clone());
+    }
     let display = Display::new(s.cells.clone(), s.bands, values.to_vec(), values.to_vec());
     output::image(&display, &s.camera)
+}
+
+/// Stops a render when Ctrl-C is pressed.
+struct Interruptible;
+
+impl Observer for Interruptible {
+    fn wave(&mut self, _: &radiant::render::Progress, _: &radiant::render::Film) -> Flow {
+        if crate::progress::stop_requested() { Flow::Stop } else { Flow::Continue }
+    }
+}
+
+/// The frame at `time` rendered by the multi-pass method on its solution
+/// (`None`: interrupted). Its radiosity passes end at the sequence's stop
+/// fraction, which the given solution meets: they add no shots.
+fn pmm_frame(
+    args: &Args,
+    animated: &AnimatedScene,
+    time: f64,
+    sequence: &SequenceOptions,
+    given: GivenRadiosity,
+) -> Result<Option<Image>> {
+    let scene = animated.at(time).input()?;
+    let defaults = PmmSettings::default();
+    let settings = PmmSettings {
+        radiosity: RadiositySettings {
+            hemicube: sequence.hemicube,
+            patches: Subdivision { factor: args.subdivide, max_area: args.patch_area },
+            elements: Subdivision { factor: args.elements, max_area: None },
+            ..defaults.radiosity
+        },
+        prr_stop: PrrStop { unshot_fraction: args.stop, seconds: None },
+        final_fraction: args.stop,
+        photons: args.photons,
+        low: if args.no_low_frequency { None } else { defaults.low },
+        ..defaults
+    };
+    let options = RenderOptions {
+        integrator: Integrator::Pmm(settings),
+        budget: Budget::Samples(64),
+        seed: 0,
+        filter: Filter::default(),
+    };
+    let out = render_with_radiosity(&scene, given, &options, &mut Interruptible).input()?;
+    Ok((!out.stopped).then(|| out.film.display_image()))
 }
 
 fn pixels(image: &Image) -> Vec<f64> {

@@ -1,6 +1,10 @@
 //! End-to-end runs of `radiant animate`: frames written, incremental
 //! frames cheaper than frames from scratch, a resumed sequence giving the
-//! same files, filters, and bad input (exit code 2, nothing written).
+//! same files, filters, a glTF file's node animation, and bad input (exit
+//! code 2, nothing written).
+
+#[path = "../../radiant/tests/support/animated_gltf.rs"]
+mod animated_gltf;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -127,6 +131,84 @@ fn filters_write_every_frame() {
 }
 
 #[test]
+fn a_gltf_animation_is_played_frame_by_frame() {
+    let dir = scratch("gltf");
+    std::fs::write(dir.join("scene.glb"), animated_gltf::animated_scene().glb()).unwrap();
+    let args = [
+        "animate",
+        "scene.glb",
+        "--frames",
+        "0..2",
+        "--fps",
+        "1",
+        "-r",
+        "32",
+        "--subdivide",
+        "2",
+        "--elements",
+        "1",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--threads",
+        "2",
+        "-o",
+        "%d.png",
+        "--json",
+    ];
+    let o = radiant(&args, &dir);
+    let summary = json(&o);
+    assert!(stderr(&o).contains("morph target weights"), "{}", stderr(&o));
+    assert_eq!(summary["frames_written"], 3);
+    let frames = summary["per_frame"].as_array().unwrap();
+    // The card and the camera move every frame: the update re-shoots.
+    assert!(frames[1]["reshot_patches"].as_u64().unwrap() > 0, "{summary}");
+    let image = |k: u32| std::fs::read(dir.join(format!("{k}.png"))).unwrap();
+    assert_ne!(image(0), image(1));
+    assert_ne!(image(1), image(2));
+    // The same scene as .gltf + .bin gives the same frames.
+    animated_gltf::animated_scene().write_gltf(&dir, "text");
+    let text_args: Vec<&str> = args
+        .iter()
+        .map(|a| {
+            if *a == "scene.glb" {
+                "text.gltf"
+            } else if *a == "%d.png" {
+                "t%d.png"
+            } else {
+                a
+            }
+        })
+        .collect();
+    json(&radiant(&text_args, &dir));
+    for k in 0..3 {
+        assert_eq!(image(k), std::fs::read(dir.join(format!("t{k}.png"))).unwrap());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn pmm_frames_render_each_frames_solution() {
+    let dir = scratch("pmm");
+    let pmm =
+        ["--integrator", "pmm", "--photons", "2000", "--no-low-frequency", "--frames", "0..1", "--json"];
+    let o = radiant(&[SLIDE, &pmm, &["-o", "p%d.png"]].concat(), &dir);
+    let summary = json(&o);
+    assert_eq!(summary["frames_written"], 2);
+    assert!(summary["per_frame"][1]["reshot_patches"].as_u64().unwrap() > 0);
+    let plain = json(&radiant(&[SLIDE, &["--frames", "0..1", "--json", "-o", "r%d.png"]].concat(), &dir));
+    // The same solutions, drawn differently.
+    assert_eq!(summary["shots"], plain["shots"]);
+    for k in 0..2 {
+        let (a, b) = (dir.join(format!("p{k}.png")), dir.join(format!("r{k}.png")));
+        assert!(a.metadata().unwrap().len() > 100);
+        assert_ne!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn bad_input_is_refused_before_any_work() {
     let dir = scratch("bad");
     let scene = dir.join("s.toml");
@@ -164,6 +246,20 @@ fn bad_input_is_refused_before_any_work() {
             "--resume",
         ),
         (&["animate", "--builtin", "cornell-slide", "-o", "no/dir/f%d.png"], "does not exist"),
+        (
+            &[
+                "animate",
+                "--builtin",
+                "cornell-slide",
+                "-o",
+                "f%d.png",
+                "--integrator",
+                "pmm",
+                "--filter",
+                "box",
+            ],
+            "--filter-space pixels",
+        ),
         (&["animate", "--builtin", "cornell-slide", "-o", "f%d.png", "--resume"], "animate.ckpt"),
     ];
     for (args, expected) in cases {

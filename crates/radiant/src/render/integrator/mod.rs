@@ -253,7 +253,7 @@ pub enum RenderError {
 
 impl RenderOptions {
     /// Checks the integrator's settings, the budget and the filter.
-    fn check(&self) -> Result<(), RenderError> {
+    pub(crate) fn check(&self) -> Result<(), RenderError> {
         let depth = match self.integrator {
             Integrator::Path(p) => p.max_depth,
             Integrator::Light(l) => l.max_depth,

@@ -36,12 +36,14 @@
 
 mod caustic;
 pub(crate) mod estimators;
+mod given;
 pub(crate) mod photons;
 mod prr;
 pub(crate) mod sources;
 pub(crate) mod world;
 
 pub use caustic::{CausticMap, MAX_RESOLUTION, MIN_RESOLUTION};
+pub use given::{GivenRadiosity, render_with_radiosity};
 
 use super::film::{FilmLayout, LayerKind, Term};
 use super::integrator::path_loop::{Limits, walk};
@@ -202,8 +204,13 @@ impl Pmm {
     pub fn new(scene: &Scene, settings: PmmSettings) -> Result<Pmm, RenderError> {
         settings.check()?;
         let world = World::new(scene, &settings.radiosity)?;
+        Ok(Pmm::on(scene, settings, world))
+    }
+
+    /// The method on `world`, nothing solved yet.
+    fn on(scene: &Scene, settings: PmmSettings, world: World) -> Pmm {
         let patches = world.system.patches().patches().len();
-        Ok(Pmm {
+        Pmm {
             emitters: scene.emitters().to_vec(),
             settings,
             detail: None,
@@ -216,7 +223,7 @@ impl Pmm {
             sources: None,
             maps: Vec::new(),
             lookup: Vec::new(),
-        })
+        }
     }
 
     /// GSII (Rushmeier, Patterson & Veerasamy 1993): the radiosity passes

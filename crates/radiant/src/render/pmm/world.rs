@@ -40,6 +40,23 @@ impl World {
         let (patches, polygon_of_patch) = scene.mesh().subdivided_with_parents(settings.patches);
         let system = RadiosityScene::new(patches, settings.elements, &optics.reflectance, &optics.emission)
             .map_err(|e| RenderError::Prepass(e.to_string()))?;
+        World::with_system(scene, system, polygon_of_patch)
+    }
+
+    /// The world of `scene` on a radiosity system made elsewhere (an
+    /// animation frame's): `polygon_of_patch` names the polygon of
+    /// `scene`'s mesh each of its patches was cut from.
+    pub fn with_system(
+        scene: &Scene,
+        system: RadiosityScene,
+        polygon_of_patch: Vec<u32>,
+    ) -> Result<World, RenderError> {
+        let polygons = scene.mesh().patches().len();
+        if polygon_of_patch.len() != system.patches().patches().len()
+            || polygon_of_patch.iter().any(|&k| k as usize >= polygons)
+        {
+            return Err(RenderError::Prepass("the radiosity system was not cut from this scene".into()));
+        }
         let elements = Scene::new(
             system.elements().clone(),
             scene.materials().to_vec(),
