@@ -241,6 +241,10 @@ struct FrameSummary {
     shots: u64,
     rows_rasterised: usize,
     reshot_patches: Option<usize>,
+    /// Still patches re-shot through windowed rows, and the elements their
+    /// hemi-cubes drew.
+    windowed_patches: Option<usize>,
+    windowed_elements: Option<usize>,
     unshot_fraction: f64,
     seconds: f64,
     stop_reason: String,
@@ -254,6 +258,8 @@ impl FrameSummary {
             shots: r.shots,
             rows_rasterised: r.rows_rasterised,
             reshot_patches: r.update.map(|u| u.reshot_patches),
+            windowed_patches: r.update.map(|u| u.windowed_patches),
+            windowed_elements: r.update.map(|u| u.windowed_elements),
             unshot_fraction: r.unshot_fraction,
             seconds: r.seconds,
             stop_reason: format!("{:?}", r.reason),

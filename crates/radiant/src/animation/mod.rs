@@ -6,8 +6,8 @@
 //! - [`track`], [`motion`]: keyframed transforms of surfaces, point and
 //!   spot lights and the camera; [`keys`]: their TOML format;
 //! - [`pose`]: a scene and its radiosity system at a time;
-//! - [`update`], [`rows`]: each frame's solution from the previous one by
-//!   shooting only the change; [`sequence`]: frames solved in turn;
+//! - [`update`], [`rows`], [`window`]: each frame's solution from the
+//!   previous one by shooting only the change; [`sequence`]: frames solved in turn;
 //! - [`filter`]: temporal filters of element radiosities or pixels;
 //! - [`slide`]: the `cornell-slide` built-in.
 
@@ -20,6 +20,7 @@ pub mod sequence;
 pub mod slide;
 pub mod track;
 pub mod update;
+pub mod window;
 
 pub use filter::{FilterKind, TemporalFilter};
 pub use keys::{load_animated, load_animated_scene, parse_animated_scene};
@@ -29,4 +30,7 @@ pub use rows::{CachedShooter, RowCache};
 pub use sequence::{FrameReport, Sequence, SequenceError, SequenceOptions, Start};
 pub use slide::{BUILTIN_ANIMATIONS, builtin_animation, cornell_slide};
 pub use track::{Interpolation, Track, TrackError};
-pub use update::{CachedSystem, UpdateReport, carry_over, changed_rows, emitted_power, shot_radiosity};
+pub use update::{
+    CachedSystem, UpdateReport, carry_over, carry_over_windowed, changed_rows, emitted_power, shot_radiosity,
+};
+pub use window::Window;

@@ -1,7 +1,8 @@
 //! A sequence of frames solved one after the other: each frame's system is
 //! the animated scene's radiosity system posed at the frame's time
 //! ([`PosedSystem::at`]), and its solution starts either from the previous
-//! frame's, carried over by shooting only the change ([`carry_over`]), or
+//! frame's, carried over by shooting only the change
+//! ([`carry_over_windowed`]), or
 //! from scratch (for comparison and for the first frame).
 //!
 //! Either way a frame is solved until the same stop rule holds: the
@@ -11,7 +12,7 @@
 
 use super::motion::Animation;
 use super::pose::{PoseError, PosedSystem};
-use super::update::{CachedSystem, UpdateReport, carry_over};
+use super::update::{CachedSystem, UpdateReport, carry_over_windowed};
 use crate::formfactor::hemicube::{HemicubeError, HemicubeOptions};
 use crate::progress::Flow;
 use crate::radiosity::{
@@ -134,8 +135,12 @@ impl<'a> Sequence<'a> {
                 Some((old, state)) => {
                     let old_shooter = old.shooter(HemicubeShooter::new(&old.system, self.options.hemicube)?);
                     let misses = old.cache.misses();
-                    let (state, report) =
-                        carry_over((&old.system, &old_shooter), (&current.system, &shooter), state);
+                    let (state, report) = carry_over_windowed(
+                        (&old.system, &old_shooter),
+                        (&current.system, &shooter),
+                        state,
+                        self.options.hemicube,
+                    )?;
                     let old_rows = old.cache.misses() - misses;
                     (ProgressiveRefinement::resume(&current.system, &shooter, state), Some(report), old_rows)
                 }

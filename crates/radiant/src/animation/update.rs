@@ -26,9 +26,15 @@
 //! their bounding boxes), p's row is the same and is not shot again.
 //! Patches that never shot (S_p at rounding level) have nothing to take
 //! back.
+//!
+//! [`carry_over_windowed`] re-shoots a still patch through the rows of
+//! only the elements its hemi-cube can see change ([`super::window`]);
+//! [`carry_over`], through its whole old and new rows, is its slow twin.
 
 use super::rows::{CachedShooter, RowCache};
+use super::window::Window;
 use crate::formfactor::FormFactorRow;
+use crate::formfactor::hemicube::{HemicubeError, HemicubeOptions};
 use crate::geom::{Aabb, Vec3};
 use crate::radiosity::{ProgressiveRefinement, ProgressiveState, RadiosityScene, Shooter};
 use rayon::prelude::*;
@@ -51,6 +57,11 @@ pub struct UpdateReport {
     /// Of those, patches that had shot and were shot again (two rows each,
     /// old and new).
     pub reshot_patches: usize,
+    /// Of those, still patches re-shot through windowed rows
+    /// ([`carry_over_windowed`]), and the elements their hemi-cubes drew
+    /// (summed over the patches, old and new alike).
+    pub windowed_patches: usize,
+    pub windowed_elements: usize,
 }
 
 /// S_p = B̄_p - ΔB_p: the radiosity each patch has shot so far (W/m², per
@@ -126,7 +137,22 @@ pub fn carry_over<A: Shooter, B: Shooter>(
     state: ProgressiveState,
 ) -> (ProgressiveState, UpdateReport) {
     let changed = changed_rows(old.0, new.0);
-    carry_over_rows(old, new, state, &changed)
+    carry_over_rows(old, new, state, &changed, None)
+}
+
+/// [`carry_over`] with the rows of still patches restricted to what the
+/// motion can change ([`super::window`], Chen 1990): the same result up
+/// to rounding, with hemi-cubes of `options` drawing far fewer elements.
+/// The shooters give the whole rows of the patches that moved.
+pub fn carry_over_windowed<A: Shooter, B: Shooter>(
+    old: (&RadiosityScene, &A),
+    new: (&RadiosityScene, &B),
+    state: ProgressiveState,
+    options: HemicubeOptions,
+) -> Result<(ProgressiveState, UpdateReport), HemicubeError> {
+    let changed = changed_rows(old.0, new.0);
+    let window = Window::new(old.0, new.0, &moved_patches(old.0, new.0), options)?;
+    Ok(carry_over_rows(old, new, state, &changed, Some(&window)))
 }
 
 /// [`carry_over`] shooting again the patches `changed` marks (and that
@@ -136,6 +162,7 @@ fn carry_over_rows<A: Shooter, B: Shooter>(
     (new, new_shooter): (&RadiosityScene, &B),
     state: ProgressiveState,
     changed: &[bool],
+    window: Option<&Window>,
 ) -> (ProgressiveState, UpdateReport) {
     let bands = new.bands();
     let shot = shot_radiosity(old, &state);
@@ -149,21 +176,31 @@ fn carry_over_rows<A: Shooter, B: Shooter>(
     };
     let mut prr = ProgressiveRefinement::resume(new, new_shooter, state);
     let elements = new.elements().patches().len();
+    let moved = moved_patches(old, new);
+    let (mut windowed_patches, mut windowed_elements) = (0, 0);
     for chunk in todo.chunks(ROW_CHUNK) {
-        let rows: Vec<(FormFactorRow, FormFactorRow)> = chunk
+        let rows: Vec<(FormFactorRow, FormFactorRow, Option<usize>)> = chunk
             .par_iter()
             .map_init(
-                || (old_shooter.workspace(), new_shooter.workspace()),
-                |(old_ws, new_ws), &p| {
+                || (old_shooter.workspace(), new_shooter.workspace(), window.map(Window::workspace)),
+                |(old_ws, new_ws, window_ws), &p| {
                     let (mut before, mut after) =
                         (FormFactorRow::new(elements), FormFactorRow::new(elements));
+                    if let (Some(window), Some(ws), false) = (window, window_ws.as_mut(), moved[p]) {
+                        let drawn = window.rows(p, ws, &mut before, &mut after);
+                        return (before, after, Some(drawn));
+                    }
                     old_shooter.receiver_factors(old, p, old_ws, &mut before);
                     new_shooter.receiver_factors(new, p, new_ws, &mut after);
-                    (before, after)
+                    (before, after, None)
                 },
             )
             .collect();
-        for (&p, (mut before, mut after)) in chunk.iter().zip(rows) {
+        for (&p, (mut before, mut after, drawn)) in chunk.iter().zip(rows) {
+            if let Some(drawn) = drawn {
+                windowed_patches += 1;
+                windowed_elements += drawn;
+            }
             let amount = &shot[p * bands..][..bands];
             let negative: Vec<f64> = amount.iter().map(|s| -s).collect();
             prr.deliver(&negative, &mut before);
@@ -171,9 +208,11 @@ fn carry_over_rows<A: Shooter, B: Shooter>(
         }
     }
     let report = UpdateReport {
-        moved_patches: moved_patches(old, new).iter().filter(|m| **m).count(),
+        moved_patches: moved.iter().filter(|m| **m).count(),
         changed_rows: changed.iter().filter(|c| **c).count(),
         reshot_patches: todo.len(),
+        windowed_patches,
+        windowed_elements,
     };
     (prr.into_state(), report)
 }

@@ -78,7 +78,7 @@ fn updated(
         (HemicubeShooter::new(old, options()).unwrap(), HemicubeShooter::new(new, options()).unwrap());
     let (state, report) = match changed {
         None => carry_over((old, &a), (new, &b), before),
-        Some(changed) => carry_over_rows((old, &a), (new, &b), before, changed),
+        Some(changed) => carry_over_rows((old, &a), (new, &b), before, changed, None),
     };
     let mut prr = ProgressiveRefinement::resume(new, &b, state);
     let reason = prr.run(&rule(stop), |_, _| Flow::Continue);
@@ -191,4 +191,34 @@ fn shot_radiosity_is_what_the_patches_shot() {
     }
     let others = (0..system.patches().patches().len()).filter(|p| *p != first && *p != second);
     assert!(others.flat_map(|p| [s[p * 2], s[p * 2 + 1]]).all(|x| x == 0.0));
+}
+
+#[test]
+fn windowed_rows_give_the_update_of_whole_rows() {
+    // Chen 1990: the rows among the elements that can win a pixel the
+    // slider covers change as the whole rows do, pixel by pixel; the two
+    // updates differ by rounding only, with far fewer elements drawn.
+    let (posed, animation) = sliding();
+    let old = posed.at(&animation, 0.0).unwrap();
+    let new = posed.at(&animation, 0.4).unwrap();
+    let before = from_scratch(&old, 0.01);
+    let (a, b) =
+        (HemicubeShooter::new(&old, options()).unwrap(), HemicubeShooter::new(&new, options()).unwrap());
+    let (whole, whole_report) = carry_over((&old, &a), (&new, &b), before.clone());
+    let (windowed, report) = carry_over_windowed((&old, &a), (&new, &b), before, options()).unwrap();
+    assert_eq!(report.reshot_patches, whole_report.reshot_patches);
+    assert!(report.windowed_patches <= report.reshot_patches);
+    let elements = new.elements().patches().len();
+    assert!(report.windowed_patches > 0);
+    assert!(
+        report.windowed_elements < report.windowed_patches * elements / 2,
+        "{} elements drawn for {} patches of {elements}",
+        report.windowed_elements,
+        report.windowed_patches
+    );
+    let scale = whole.radiosity.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (x, y) in [(&whole.radiosity, &windowed.radiosity), (&whole.unshot, &windowed.unshot)] {
+        let worst = x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst <= 1e-12 * scale, "largest difference {worst:e} of {scale:e}");
+    }
 }

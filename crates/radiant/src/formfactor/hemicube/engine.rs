@@ -259,6 +259,25 @@ impl<'m> HemicubeEngine<'m> {
         self.transfer(ws, visible, unoccluded);
     }
 
+    /// [`HemicubeEngine::view_row`] with only the patches `ids` (ascending)
+    /// as candidates: the row the hemi-cube gives with every other patch
+    /// absent. The incremental update of an animation rasterises only the
+    /// patches that can win a pixel the moved objects cover (Chen 1990).
+    pub fn view_row_among(
+        &self,
+        frame: &HemicubeFrame,
+        ids: &[u32],
+        ws: &mut HemicubeWorkspace,
+        visible: &mut FormFactorRow,
+    ) {
+        visible.clear();
+        let row = ws.begin_row();
+        self.prepare_all(frame, ids, None, ws);
+        self.draw_faces(ids, false, ws);
+        self.merge_faces(row, ws);
+        self.transfer(ws, visible, None);
+    }
+
     /// The ids of patches listed in cells in front of the eye, ascending
     /// for the depth buffer (whose ties then resolve as in SW); the span
     /// buffer's result does not depend on the order.
