@@ -109,10 +109,13 @@ fn node_channels_move_meshes_lights_and_the_camera_as_gltf_says() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A change that breaks the generated file.
+type Edit = dyn Fn(&mut Value);
+
 #[test]
 fn broken_channels_are_errors_naming_the_channel() {
     let dir = scratch("broken");
-    let cases: Vec<(&str, Box<dyn Fn(&mut Value)>, &str)> = vec![
+    let cases: Vec<(&str, Box<Edit>, &str)> = vec![
         (
             "cubic",
             Box::new(|j| j["animations"][0]["samplers"][0]["interpolation"] = "CUBICSPLINE".into()),

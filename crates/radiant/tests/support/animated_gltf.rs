@@ -35,7 +35,7 @@ impl Buffers {
     /// Adds `bytes` as a view and an accessor of `count` `kind` values of
     /// `component`; returns the accessor's index.
     fn add(&mut self, bytes: &[u8], component: u32, kind: &str, count: usize, extra: Value) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -146,11 +146,11 @@ impl Gltf {
     /// The scene as a `.glb` (JSON and BIN chunks).
     pub fn glb(&self) -> Vec<u8> {
         let mut text = serde_json::to_vec(&self.json).unwrap();
-        while text.len() % 4 != 0 {
+        while !text.len().is_multiple_of(4) {
             text.push(b' ');
         }
         let mut bin = self.bin.clone();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = 12 + 8 + text.len() + 8 + bin.len();
