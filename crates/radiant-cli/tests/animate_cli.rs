@@ -205,6 +205,13 @@ fn pmm_frames_render_each_frames_solution() {
         assert!(a.metadata().unwrap().len() > 100);
         assert_ne!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
     }
+    // A resumed pmm sequence renders the same frames.
+    let pmm = &pmm[..pmm.len() - 3];
+    let first = radiant(&[SLIDE, pmm, &["--frames", "0..0", "-o", "q%d.png"]].concat(), &dir);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let resumed = radiant(&[SLIDE, pmm, &["--frames", "0..1", "-o", "q%d.png", "--resume"]].concat(), &dir);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    assert_eq!(std::fs::read(dir.join("p1.png")).unwrap(), std::fs::read(dir.join("q1.png")).unwrap());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
