@@ -134,29 +134,11 @@ fn filters_write_every_frame() {
 fn a_gltf_animation_is_played_frame_by_frame() {
     let dir = scratch("gltf");
     std::fs::write(dir.join("scene.glb"), animated_gltf::animated_scene().glb()).unwrap();
-    let args = [
-        "animate",
-        "scene.glb",
-        "--frames",
-        "0..2",
-        "--fps",
-        "1",
-        "-r",
-        "32",
-        "--subdivide",
-        "2",
-        "--elements",
-        "1",
-        "--width",
-        "32",
-        "--height",
-        "32",
-        "--threads",
-        "2",
-        "-o",
-        "%d.png",
-        "--json",
-    ];
+    // The small settings of SLIDE (after its scene, before its --fps).
+    let small = &SLIDE[3..SLIDE.len() - 2];
+    let args =
+        [&["animate", "scene.glb", "--frames", "0..2", "--fps", "1"], small, &["-o", "%d.png", "--json"]]
+            .concat();
     let o = radiant(&args, &dir);
     let summary = json(&o);
     assert!(stderr(&o).contains("morph target weights"), "{}", stderr(&o));
