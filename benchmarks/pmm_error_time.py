@@ -22,11 +22,12 @@ import argparse
 import json
 import math
 import os
-import resource
 import subprocess
 import sys
 
 import numpy as np
+
+from image_error import light_mask, read_exr, rmse, run_json
 
 
 def parse_args():
@@ -43,28 +44,6 @@ def parse_args():
     p.add_argument("--pmm-args", default="")
     p.add_argument("--camera", help="eye;target;fov_x_deg;width;height for --mask-quad")
     return p.parse_args()
-
-
-def read_exr(mi, path):
-    return np.array(mi.Bitmap(path).convert(mi.Bitmap.PixelFormat.RGB, mi.Struct.Type.Float32, False))[:, :, :3]
-
-
-def luminance(img):
-    return 0.2126 * img[:, :, 0] + 0.7152 * img[:, :, 1] + 0.0722 * img[:, :, 2]
-
-
-def light_mask(ref, halo=3):
-    lit = luminance(ref) > 1.0
-    near = np.zeros_like(lit)
-    h, w = lit.shape
-    for dy in range(-halo, halo + 1):
-        for dx in range(-halo, halo + 1):
-            shifted = np.zeros_like(lit)
-            ys, yd = slice(max(0, dy), h + min(0, dy)), slice(max(0, -dy), h + min(0, -dy))
-            xs, xd = slice(max(0, dx), w + min(0, dx)), slice(max(0, -dx), w + min(0, -dx))
-            shifted[yd, xd] = lit[ys, xs]
-            near |= shifted
-    return ~near
 
 
 def project(camera, p):
@@ -93,24 +72,11 @@ def quad_mask(shape, camera, quads, margin=2.0):
     return keep
 
 
-def rmse(img, ref, mask):
-    d = (img - ref)[mask]
-    return float(np.sqrt(np.mean(d * d)))
-
-
-def cpu_of_children():
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
-
-
 def radiant_run(args, integrator, budget, extra):
     exr = os.path.join(args.out_dir, f"{integrator}_{budget:g}s.exr")
     cmd = [args.radiant, "render", "--builtin", args.builtin, "--integrator", integrator, "--time", str(budget),
            "--output", exr, "--json", "--quiet"] + extra
-    before = cpu_of_children()
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True)
-    cpu = cpu_of_children() - before
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    summary, cpu = run_json(cmd)
     return exr, cpu, summary
 
 

@@ -30,6 +30,7 @@ mod render;
 mod render_checkpoint;
 mod render_gsii;
 mod render_output;
+mod render_phases;
 mod render_pmm;
 mod render_watch;
 mod scene_args;

@@ -288,6 +288,7 @@ pub fn run(args: Args) -> Result<()> {
     watch.stop_fraction = stop_fraction(&plan.options);
     let result = render_scene(&plan.scene, &plan.options, Start { from, ..Start::default() }, &mut watch);
     watch.finish();
+    watch.timeline.close();
     let write_error = watch.write_error.take();
     let output = result.input()?;
     if let Some(e) = write_error {
@@ -305,7 +306,7 @@ pub fn run(args: Args) -> Result<()> {
             .inspect_err(crate::render_checkpoint::warn_unsaved)
             .is_ok()
     });
-    let summary = Summary::new(&output, &plan, args.integrator);
+    let summary = Summary::new(&output, &plan, args.integrator).with_phases(watch.timeline.phases());
     summary.print(args.common.json, args.common.quiet)?;
     preview.iter().for_each(Preview::finish);
     if interrupted {

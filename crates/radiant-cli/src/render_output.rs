@@ -3,6 +3,7 @@
 
 use crate::failure::{InputContext, bad_input_msg};
 use crate::render::{Args, IntegratorArg, Plan};
+use crate::render_phases::{Phase, TrialError, trial_errors};
 use anyhow::{Context, Result};
 use radiant::material::Rgb;
 use radiant::render::{Film, RenderOutput};
@@ -129,6 +130,10 @@ pub struct Summary {
     mean_rgb: [f64; 3],
     stopped: bool,
     outputs: Vec<String>,
+    /// Wall and CPU seconds of each pre-pass stage and camera pass.
+    phases: Vec<Phase>,
+    /// Each trial layer's mean `I_dev / I`.
+    trials: Vec<TrialError>,
 }
 
 impl Summary {
@@ -158,7 +163,15 @@ impl Summary {
             mean_rgb: mean.to_array(),
             stopped: output.stopped,
             outputs: plan.outputs.all().map(|p| p.display().to_string()).collect(),
+            phases: Vec::new(),
+            trials: trial_errors(film),
         }
+    }
+
+    /// The summary with the render's phases.
+    pub fn with_phases(mut self, phases: &[Phase]) -> Summary {
+        self.phases = phases.to_vec();
+        self
     }
 
     pub fn print(&self, json: bool, quiet: bool) -> Result<()> {

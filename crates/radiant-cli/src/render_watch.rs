@@ -9,6 +9,7 @@
 use crate::progress::Bar;
 use crate::render_checkpoint::Key;
 use crate::render_output::Outputs;
+use crate::render_phases::Timeline;
 use crate::serve::{Gate, Preview};
 use radiant::progress::Progress as _;
 use radiant::render::{Camera, Film, Filter, Flow, Observer, PassPlan, Progress, Stage, StageFlow};
@@ -30,6 +31,8 @@ pub struct Watch<'a> {
     /// The unshot fraction a radiosity pre-pass stops at.
     pub stop_fraction: f64,
     pub write_error: Option<anyhow::Error>,
+    /// The phases so far (`--json`'s `phases`).
+    pub timeline: Timeline,
     bar: Option<Bar>,
     started: Instant,
     stage_start: Instant,
@@ -55,6 +58,7 @@ impl<'a> Watch<'a> {
             view,
             stop_fraction: 0.0,
             write_error: None,
+            timeline: Timeline::default(),
             bar: None,
             started: now,
             stage_start: now,
@@ -131,6 +135,7 @@ impl Observer for Watch<'_> {
         match stage {
             Stage::Begin { name, .. } => {
                 self.finish();
+                self.timeline.mark((*name).to_string());
                 self.stage_start = Instant::now();
                 if *name == "radiosity"
                     && let Some(p) = self.preview
@@ -160,6 +165,7 @@ impl Observer for Watch<'_> {
 
     fn pass_begins(&mut self, pass: usize, plan: &PassPlan) {
         self.finish();
+        self.timeline.mark(format!("pass {}", plan.name));
         if let Some(p) = self.preview {
             p.begin_pass(pass, plan.name);
         }
