@@ -121,7 +121,7 @@ def passes(args):
     for label, integrator, s in rows:
         if integrator == "path":
             hires, hdev = "", ""
-            lores, ldev = phase_cpu(s, "pass path"), trial_error(s, "path", "mean_rel_error_display")
+            lores, ldev = phase_cpu(s, "pass path tracing"), trial_error(s, "final", "mean_rel_error_display")
             prr = ""
         else:
             hires = f"{phase_cpu(s, 'sources', 'pass high frequency'):.1f}"
@@ -178,16 +178,17 @@ def error(args):
         images[integrator] = img
         print(f"| {integrator} | {budget} | {s['spp']:.1f} | {s['cpu_s']:.1f} | {e:.5f} | {clean:.5f} | "
               f"{e * math.sqrt(s['cpu_s']):.4f} |", flush=True)
-    paper_path = [(s["cpu_s"], rmse(read_exr(mi, s["exr"]), ref, mask)) for i, b, s in runs
-                  if i == "path" and b == "paper rule"]
-    targets = [e for _, e in paper_path] or [e for _, e in sorted(points["path"])[len(points["path"]) // 2:][:1]]
-    for target in targets:
-        t_path = interpolate_time(points["path"], target)
-        print(f"\nCPU seconds to reach path's paper-rule error {target:.5f}:")
-        for integrator in ["path", "pmm", "gsii"]:
-            t = interpolate_time(points[integrator], target)
-            ratio = f" ({t / t_path:.2f} x path's)" if t and t_path else ""
-            print(f"  {integrator}: {t:.1f}{ratio}" if t else f"  {integrator}: not reached within its runs")
+    print("\nCPU seconds each method needs for path's error at each path budget (log-log interpolation):")
+    print("| path budget | path RMSE | path CPU s | pmm CPU s | gsii CPU s | gsii / path |")
+    print("|---|---|---|---|---|---|")
+    for integrator, budget, s in runs:
+        if integrator != "path":
+            continue
+        target = rmse(read_exr(mi, s["exr"]), ref, mask)
+        t = {k: interpolate_time(points[k], target) for k in ["pmm", "gsii"]}
+        show = {k: f"{v:.1f}" if v else "not reached" for k, v in t.items()}
+        ratio = f"{t['gsii'] / s['cpu_s']:.2f}" if t["gsii"] else ""
+        print(f"| {budget} | {target:.5f} | {s['cpu_s']:.1f} | {show['pmm']} | {show['gsii']} | {ratio} |")
     if args.strip:
         write_strip(args.strip, ref, images, mask)
 
