@@ -14,7 +14,8 @@ docs/BENCHMARKS-gsii.md.
   error   masked RMSE of path (--spp N), pmm and gsii (N trials per pixel
           in both passes) against a reference EXR, CPU seconds and
           k = RMSE sqrt(CPU s); the CPU time each needs for path's error at
-          the paper's rule (log-log interpolation); the artifact strip.
+          the paper's rule (log-log interpolation); the local bias (the
+          difference blurred over 9 x 9 px, relative) and its image.
 
 Every command run is echoed (`$ ...`) to stderr. CPU seconds are the
 child's user + system time (all threads); state `uptime` beside them.
@@ -22,7 +23,8 @@ child's user + system time (all threads); state `uptime` beside them.
 Usage: gsii_tables.py RADIANT OUT_DIR table1 [--patch-area 0.139]
        gsii_tables.py RADIANT OUT_DIR passes [--size 160x120] [--builtins office,office-bright]
        gsii_tables.py RADIANT OUT_DIR error --reference REF.exr --reference-stddev SD.exr
-                      [--size 160x120] [--path-spp 4,16,64] [--trials 2,4,8,16] [--strip PNG]
+                      [--size 160x120] [--path-spp 4,16,64,256] [--trials 4,16,64] [--pmm-trials 16]
+                      [--strip PNG] [--reuse]
 Needs numpy, Pillow and the mitsuba package (its Bitmap reads the EXRs).
 """
 
@@ -35,7 +37,7 @@ import sys
 
 import numpy as np
 
-from image_error import light_mask, read_exr, rmse, run_json
+from image_error import light_mask, luminance, read_exr, rmse, run_json
 
 OFFICES = [("low (0.41)", "office"), ("high (0.56)", "office-bright")]
 PAPER_RULE = ["--accuracy", "0.05", "--min-spp", "10", "--max-spp", "30"]
@@ -51,8 +53,10 @@ def parse_args():
     p.add_argument("--builtins", default="office,office-bright")
     p.add_argument("--reference")
     p.add_argument("--reference-stddev")
-    p.add_argument("--path-spp", default="4,16,64")
-    p.add_argument("--trials", default="2,4,8,16")
+    p.add_argument("--path-spp", default="4,16,64,256")
+    p.add_argument("--trials", default="4,16,64", help="error: gsii's trials per pixel")
+    p.add_argument("--pmm-trials", default="16", help="error: pmm's (each run repeats its long radiosity pass)")
+    p.add_argument("--reuse", action="store_true", help="take a render's summary from OUT_DIR when it is there")
     p.add_argument("--strip", help="error: write the artifact strip PNG here")
     return p.parse_args()
 
@@ -89,6 +93,9 @@ def size_args(args):
 def render(args, builtin, integrator, tag, extra):
     """One render: its EXR and the summary with the CPU seconds."""
     exr = os.path.join(args.out_dir, f"{builtin}_{integrator}_{tag}.exr")
+    if args.reuse and os.path.exists(exr[:-4] + ".json"):
+        with open(exr[:-4] + ".json") as f:
+            return json.load(f)
     cmd = [args.radiant, "render", "--builtin", builtin, "--integrator", integrator, "--output", exr,
            "--json", "--quiet"] + size_args(args) + extra
     summary, cpu = run_json(cmd, sys.stderr)
@@ -155,10 +162,10 @@ def error(args):
     runs = []
     for n in [int(x) for x in args.path_spp.split(",")]:
         runs.append(("path", f"{n}spp", render(args, builtin, "path", f"{n}spp", ["--spp", str(n)])))
-    for n in [int(x) for x in args.trials.split(",")]:
-        fixed = ["--accuracy", "1e-9", "--min-spp", str(n), "--max-spp", str(n)]
-        for integrator in ["pmm", "gsii"]:
-            runs.append((integrator, f"{n}trials", render(args, builtin, integrator, f"{n}t", fixed)))
+    for integrator, trials in [("pmm", args.pmm_trials), ("gsii", args.trials)]:
+        for n in [int(x) for x in trials.split(",")]:
+            fixed = ["--accuracy", "1e-9", "--min-spp", str(n), "--max-spp", str(n)]
+            runs.append((integrator, f"{n} trials", render(args, builtin, integrator, f"{n}t", fixed)))
     for integrator in ["path", "pmm", "gsii"]:
         paper = os.path.join(args.out_dir, f"{builtin}_{integrator}_paper.json")
         if os.path.exists(paper):
@@ -166,18 +173,22 @@ def error(args):
                 runs.append((integrator, "paper rule", json.load(f)))
     print(f"\nmasked pixels: {int(mask.sum())} of {mask.size} (lights seen directly, luminance > 1, and a 3 px halo "
           f"left out); the reference's own RMSE (its standard error, masked): {own:.5f}")
-    print("| method | budget | mean spp | CPU s | masked RMSE | RMSE without the reference's noise | k = RMSE sqrt(CPU s) |")
-    print("|---|---|---|---|---|---|---|")
+    print("| method | budget | mean spp | CPU s | masked RMSE | RMSE without the reference's noise | k = RMSE sqrt(CPU s) "
+          "| pixels with local bias > 5 % | largest local bias |")
+    print("|---|---|---|---|---|---|---|---|---|")
     points = {"path": [], "pmm": [], "gsii": []}
-    images = {}
+    images, best = {}, {}
     for integrator, budget, s in runs:
         img = read_exr(mi, s["exr"])
         e = rmse(img, ref, mask)
         clean = math.sqrt(max(e * e - own * own, 0.0))
         points[integrator].append((s["cpu_s"], e))
-        images[integrator] = img
+        if e < best.get(integrator, math.inf):
+            images[integrator], best[integrator] = img, e
+        bias = local_bias(img, ref)
         print(f"| {integrator} | {budget} | {s['spp']:.1f} | {s['cpu_s']:.1f} | {e:.5f} | {clean:.5f} | "
-              f"{e * math.sqrt(s['cpu_s']):.4f} |", flush=True)
+              f"{e * math.sqrt(s['cpu_s']):.4f} | {np.mean(np.abs(bias) > 0.05):.3f} | {np.abs(bias).max():.3f} |",
+              flush=True)
     print("\nCPU seconds each method needs for path's error at each path budget (log-log interpolation):")
     print("| path budget | path RMSE | path CPU s | pmm CPU s | gsii CPU s | gsii / path |")
     print("|---|---|---|---|---|---|")
@@ -190,7 +201,7 @@ def error(args):
         ratio = f"{t['gsii'] / s['cpu_s']:.2f}" if t["gsii"] else ""
         print(f"| {budget} | {target:.5f} | {s['cpu_s']:.1f} | {show['pmm']} | {show['gsii']} | {ratio} |")
     if args.strip:
-        write_strip(args.strip, ref, images, mask)
+        write_strip(args.strip, ref, images)
 
 
 def srgb(img, exposure=2.0):
@@ -199,12 +210,33 @@ def srgb(img, exposure=2.0):
     return (x * 255 + 0.5).astype(np.uint8)
 
 
-def write_strip(path, ref, images, mask):
-    """reference | pmm | gsii on top, |pmm - ref| and |gsii - ref| (x8) below."""
+def box_blur(x, r=4):
+    """Mean over the (2r+1)² pixels around each pixel (edges repeated)."""
+    k = 2 * r + 1
+    c = np.pad(np.pad(x, r, mode="edge").cumsum(0).cumsum(1), ((1, 0), (1, 0)))
+    return (c[k:, k:] - c[:-k, k:] - c[k:, :-k] + c[:-k, :-k]) / (k * k)
+
+
+def local_bias(img, ref):
+    """The luminance difference blurred over 9 x 9 px over the blurred
+    reference: the local relative bias, with the noise averaged away."""
+    return box_blur(luminance(img) - luminance(ref)) / np.maximum(box_blur(luminance(ref)), 1e-9)
+
+
+def signed(rel, full=0.1):
+    """Red where too bright, blue where too dark, full at +-`full`."""
+    x = np.clip(rel / full, -1, 1)
+    out = np.zeros(rel.shape + (3,), np.uint8)
+    out[..., 0], out[..., 2] = (255 * np.clip(x, 0, 1)).astype(np.uint8), (255 * np.clip(-x, 0, 1)).astype(np.uint8)
+    return out
+
+
+def write_strip(path, ref, images):
+    """Top: reference | pmm | gsii; bottom: the local relative bias of
+    path | pmm | gsii (red +, blue -, full scale 10 %)."""
     from PIL import Image
     top = np.concatenate([srgb(ref), srgb(images["pmm"]), srgb(images["gsii"])], axis=1)
-    diff = [np.abs(images[k] - ref) * mask[:, :, None] for k in ["pmm", "gsii"]]
-    bottom = np.concatenate([np.zeros_like(top[:, : ref.shape[1]])] + [srgb(d, 5.0) for d in diff], axis=1)
+    bottom = np.concatenate([signed(local_bias(images[k], ref)) for k in ["path", "pmm", "gsii"]], axis=1)
     Image.fromarray(np.concatenate([top, bottom], axis=0)).save(path, optimize=True)
     print(f"wrote {path}")
 
