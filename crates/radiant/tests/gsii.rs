@@ -1,7 +1,7 @@
 //! GSII (`Integrator::Gsii`, Rushmeier, Patterson & Veerasamy 1993) as a
 //! whole: on a scene with no complex surfaces and `r_close = 0` it is the
-//! multi-pass method, bit for bit; simplification is deterministic; a
-//! scene with a cluster renders with every pixel finite.
+//! multi-pass method, bit for bit; simplification is deterministic (a
+//! scene with a cluster rendered end to end: `gsii_render.rs`).
 
 use radiant::geom::Subdivision;
 use radiant::render::gsii::{GsiiSettings, SimplifyOptions, SurfaceClass, simplify};
