@@ -4,6 +4,7 @@
 mod cache;
 mod image;
 mod preview;
+pub mod shard;
 mod specular;
 
 use crate::Common;
@@ -104,6 +105,8 @@ pub struct Args {
     pub picture: image::ImageArgs,
     #[command(flatten)]
     pub serve: ServeArgs,
+    #[command(flatten)]
+    pub shard: crate::shard::ShardArgs,
     #[command(flatten)]
     pub common: Common,
 }
@@ -211,6 +214,9 @@ pub fn run(args: Args) -> Result<()> {
         args.picture.camera(&patches)?;
     }
     let (options, ff_choice) = args.flags().resolve(patches.patches().len(), FLAG_NAMES)?;
+    if let Some(target) = args.shard.target(args.output.as_deref())? {
+        return shard::run(&patches, &options, target, args.shard.shard_resume, &args.common);
+    }
     if !args.common.quiet {
         eprintln!("{}", ff_choice.reason);
     }
@@ -290,7 +296,7 @@ fn solve_cached(
     }
     let engine = AnyEngine::new(patches, options)?;
     let dense = dense_of(&engine, run.args.common.quiet)?;
-    let stored = cache::store(dir, key, &dense, patches.patches().len())?;
+    let stored = cache::store(dir, key, dense.factors(), patches.patches().len())?;
     let note = format!("view factors computed and cached in {}", stored.display());
     Ok((solve_generic(problem, &dense, run)?, Some(note)))
 }

@@ -24,6 +24,7 @@ mod bench;
 mod camera;
 mod fit_brdf;
 mod heat;
+mod merge;
 mod progress;
 mod radiosity;
 mod render;
@@ -31,9 +32,11 @@ mod render_checkpoint;
 mod render_gsii;
 mod render_output;
 mod render_pmm;
+mod render_shard;
 mod render_watch;
 mod scene_args;
 mod serve;
+mod shard;
 mod simplify;
 mod viewfactors;
 
@@ -75,6 +78,10 @@ enum Command {
     /// small surfaces become boxes; writes OBJ or TOML and a report.
     #[command(after_help = simplify::EXAMPLES)]
     Simplify(Box<simplify::Args>),
+    /// Joins the parts of a sharded run (--shard I/N) into exactly what
+    /// one machine would have written.
+    #[command(after_help = merge::EXAMPLES)]
+    Merge(Box<merge::Args>),
     /// Reproduces a table of the source document on this machine.
     #[command(after_help = bench::EXAMPLES)]
     Bench(Box<bench::Args>),
@@ -137,6 +144,7 @@ fn sandbox(command: &Command) -> Option<std::path::PathBuf> {
         Command::Heat(a) => (&a.common, false, None),
         Command::FitBrdf(a) => (&a.common, false, None),
         Command::Bench(a) => (&a.common, false, None),
+        Command::Merge(a) => (&a.common, false, None),
         Command::Simplify(a) => (&a.common, false, a.scene.as_ref()),
     };
     let scene_dir = || scene.and_then(|s| s.parent()).filter(|d| !d.as_os_str().is_empty());
@@ -156,6 +164,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Animate(args) => animate::run(*args),
         Command::FitBrdf(args) => fit_brdf::run(*args),
         Command::Bench(args) => bench::run(*args),
+        Command::Merge(args) => merge::run(*args),
         Command::Simplify(args) => simplify::run(*args),
     }
 }

@@ -162,6 +162,8 @@ pub struct Args {
     #[command(flatten)]
     pub serve: ServeArgs,
     #[command(flatten)]
+    pub shard: crate::shard::ShardArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -242,7 +244,10 @@ fn plan(args: &Args) -> Result<Plan> {
     if let Some(path) = &args.checkpoint {
         writable_dir(path)?;
     }
-    let outputs = Outputs::from_args(args)?;
+    let outputs = match args.shard.shard {
+        Some(_) => Outputs::default(), // the part is written instead
+        None => Outputs::from_args(args)?,
+    };
     Ok(Plan { scene, options, outputs, progress_every, checkpoint_every })
 }
 
@@ -272,7 +277,11 @@ pub fn run(args: Args) -> Result<()> {
         }
         return Ok(());
     }
+    let target = crate::render_shard::target(&args)?;
     let plan = plan(&args)?;
+    if let Some(target) = target {
+        return crate::render_shard::run(&args, &plan, target);
+    }
     let key = Key::new(&RenderScene::new(&plan.scene), &plan.options);
     let from = args.resume.as_ref().map(|path| key.read(path)).transpose()?;
     let preview = Preview::start(&args.serve, args.accuracy)?;

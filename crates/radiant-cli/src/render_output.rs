@@ -19,8 +19,13 @@ pub struct Outputs {
 
 impl Outputs {
     pub fn from_args(args: &Args) -> Result<Outputs> {
+        Outputs::for_paths(&args.output, args.stddev.as_ref())
+    }
+
+    /// The images `--output paths` and `--stddev stddev` name.
+    pub fn for_paths(paths: &[PathBuf], stddev: Option<&PathBuf>) -> Result<Outputs> {
         let mut out = Outputs::default();
-        for path in &args.output {
+        for path in paths {
             match extension(path).as_deref() {
                 Some("exr") => out.exr.push(path.clone()),
                 Some("png") => out.png.push(path.clone()),
@@ -37,7 +42,7 @@ impl Outputs {
                 }
             }
         }
-        if let Some(path) = &args.stddev {
+        if let Some(path) = stddev {
             if extension(path).as_deref() != Some("exr") {
                 return Err(bad_input_msg(format!("--stddev {}: give an .exr file", path.display())));
             }

@@ -14,6 +14,7 @@ use radiant::scene::{self, LoadOptions, SurfaceMode};
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod shard;
 mod stream;
 
 pub const EXAMPLES: &str = "Examples:
@@ -120,6 +121,8 @@ pub struct Args {
     #[arg(long)]
     pub write_mesh: Option<PathBuf>,
     #[command(flatten)]
+    pub shard: crate::shard::ShardArgs,
+    #[command(flatten)]
     pub common: Common,
 }
 
@@ -212,7 +215,11 @@ const AUTO_CHECK_ROWS: usize = 4;
 pub fn run(args: Args) -> Result<()> {
     validate(&args)?;
     args.common.thread_pool()?;
-    if let Some(path) = &args.output {
+    let target = args.shard.target(args.output.as_deref())?;
+    if target.is_some() && args.plot.is_some() {
+        return Err(bad_input_msg("--plot with --shard: a shard holds part of the matrix; plot the merged file"));
+    }
+    if let (Some(path), None) = (&args.output, target) {
         MatrixFormat::from_path(path).input()?;
     }
     crate::preflight::writable(
@@ -229,7 +236,10 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(path) = &args.write_mesh {
         radiant::io::write_obj(path, &mesh).input()?;
     }
-    let format = args.output.as_ref().map(|p| MatrixFormat::from_path(p)).transpose().input()?;
+    let format = match target {
+        Some(_) => Some(MatrixFormat::Npz), // a part may hold a streamed matrix
+        None => args.output.as_ref().map(|p| MatrixFormat::from_path(p)).transpose().input()?,
+    };
     let subdivision = Subdivision { factor: args.subdivide, max_area: args.max_area };
     crate::preflight::subdivision(&mesh, subdivision, 1, "--subdivide/--max-area")?;
     let patches = mesh.subdivided(subdivision);
@@ -237,6 +247,16 @@ pub fn run(args: Args) -> Result<()> {
     let streamed = plan_memory(&args, &patches, format)?;
     if !args.common.quiet {
         eprintln!("{}", choice.reason);
+    }
+    if let Some((which, path)) = target {
+        let header = shard::header(&args, &patches, &options, streamed, which)?;
+        if args.shard.shard_resume && crate::shard::already_done(path, &header, args.common.quiet) {
+            return Ok(());
+        }
+        let engine = AnyEngine::new(&patches, &options)?;
+        let limits = (args.threshold, args.repair);
+        let header = shard::compute(&engine, &patches, streamed, limits, which, header, path, args.common.quiet)?;
+        return crate::shard::report(&header, path, args.common.json, args.common.quiet);
     }
     let engine = AnyEngine::new(&patches, &options)?;
     let start = Instant::now();

@@ -160,7 +160,7 @@ fn interrupted_and_resumed_pmm_is_bit_identical() {
     let scene = sized("pmm-mirror-caustic", 20, 15);
     let trials = Adaptive { accuracy: 0.2, min_samples: 2, max_samples: 8 };
     let options = pmm_options(quick(&scene, trials, Some(trials)));
-    let every = || Start { from: None, report_every: Duration::ZERO };
+    let every = || Start { from: None, report_every: Duration::ZERO, ..Start::default() };
     let (whole, _, _) = run(&scene, &options, every(), 0);
     // The report numbers (1-based) of the second report of each pass.
     let mut passes = Vec::new();

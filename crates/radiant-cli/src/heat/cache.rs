@@ -68,15 +68,15 @@ pub fn load(dir: &Path, key: u64, mesh: &Mesh) -> Option<DenseEngine> {
     DenseEngine::new(mesh.clone(), values.collect()).ok()
 }
 
-/// Stores `engine`'s factors under `key` (atomically).
-pub fn store(dir: &Path, key: u64, engine: &DenseEngine, patches: usize) -> Result<PathBuf> {
+/// Stores the factors (row-major, `patches`²) under `key` (atomically).
+pub fn store(dir: &Path, key: u64, factors: &[f64], patches: usize) -> Result<PathBuf> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating the cache directory {}", dir.display()))?;
-    let mut bytes = Vec::with_capacity(32 + 8 * engine.factors().len());
+    let mut bytes = Vec::with_capacity(32 + 8 * factors.len());
     bytes.extend_from_slice(MAGIC);
     bytes.extend_from_slice(&key.to_le_bytes());
     bytes.extend_from_slice(&(patches as u64).to_le_bytes());
-    engine.factors().iter().for_each(|f| bytes.extend_from_slice(&f.to_le_bytes()));
+    factors.iter().for_each(|f| bytes.extend_from_slice(&f.to_le_bytes()));
     let check = fnv(&bytes, FNV_START);
     bytes.extend_from_slice(&check.to_le_bytes());
     let target = path(dir, key);

@@ -11,6 +11,7 @@ use radiant::formfactor::{FormFactorEngine, FormFactorRow, Interrupted, visit_ro
 use radiant::geom::Mesh;
 use radiant::io::NpzWriter;
 use radiant::progress::Progress;
+use std::ops::Range;
 use std::path::Path;
 
 /// What a streamed run wrote.
@@ -52,44 +53,72 @@ pub fn to_npz(
     threshold: f64,
     progress: &dyn Progress,
 ) -> Result<Result<StreamReport>, Interrupted> {
-    struct Stream<'a> {
-        mesh: &'a Mesh,
-        path: &'a Path,
-        threshold: f64,
-        progress: &'a dyn Progress,
-    }
-    impl EngineVisitor for Stream<'_> {
-        type Output = Result<Result<StreamReport>, Interrupted>;
-        fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
-            stream(engine, self.mesh, self.path, self.threshold, self.progress)
-        }
-    }
-    engine.visit(Stream { mesh, path, threshold, progress })
-}
-
-fn stream<E: FormFactorEngine>(
-    engine: &E,
-    mesh: &Mesh,
-    path: &Path,
-    threshold: f64,
-    progress: &dyn Progress,
-) -> Result<Result<StreamReport>, Interrupted> {
     let names: Vec<String> = mesh.surfaces().iter().map(|s| s.name.clone()).collect();
     let mut writer = match NpzWriter::create(path, names, threshold).input() {
         Ok(w) => w,
         Err(e) => return Ok(Err(e)),
     };
+    let all = 0..mesh.surfaces().len();
+    let sums = match surface_rows(engine, mesh, all, progress, &mut |row| writer.write_sparse_row(row).input())? {
+        Ok(sums) => sums,
+        Err(e) => return Ok(Err(e)),
+    };
+    let (rows, kept) = (mesh.surfaces().len(), writer.kept());
+    Ok(writer.finish().input().map(|dropped| StreamReport {
+        rows,
+        kept,
+        row_sum_min: sums.0,
+        row_sum_max: sums.1,
+        dropped_max: dropped.iter().copied().fold(0.0, f64::max),
+    }))
+}
+
+/// Hands the rows of surfaces `surfaces` (their entries in ascending
+/// column) to `sink` in order, each summed from its patch rows; returns
+/// the smallest and largest row sum. The outer error is an interruption,
+/// the inner one the first failure of `sink` (later rows are not given).
+pub fn surface_rows(
+    engine: &AnyEngine,
+    mesh: &Mesh,
+    surfaces: Range<usize>,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+) -> Result<Result<(f64, f64)>, Interrupted> {
+    struct Stream<'a> {
+        mesh: &'a Mesh,
+        surfaces: Range<usize>,
+        progress: &'a dyn Progress,
+        sink: &'a mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+    }
+    impl EngineVisitor for Stream<'_> {
+        type Output = Result<Result<(f64, f64)>, Interrupted>;
+        fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
+            stream(engine, self.mesh, self.surfaces, self.progress, self.sink)
+        }
+    }
+    engine.visit(Stream { mesh, surfaces, progress, sink })
+}
+
+fn stream<E: FormFactorEngine>(
+    engine: &E,
+    mesh: &Mesh,
+    surfaces: Range<usize>,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+) -> Result<Result<(f64, f64)>, Interrupted> {
     let mut row = SurfaceRow::new(mesh.surfaces().len());
     let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut failure = None;
-    let order: Vec<usize> = (0..mesh.patches().len()).collect();
     let patches = mesh.patches();
-    let mut flush = |row: &mut SurfaceRow, writer: &mut NpzWriter, failure: &mut Option<anyhow::Error>| {
+    let order: Vec<usize> =
+        (0..patches.len()).filter(|&i| surfaces.contains(&(patches[i].surface as usize))).collect();
+    let mut flush = |row: &mut SurfaceRow, failure: &mut Option<anyhow::Error>| {
         let sum = row.sum();
         min = min.min(sum);
         max = max.max(sum);
+        let entries = row.take();
         if failure.is_none()
-            && let Err(e) = writer.write_sparse_row(&row.take()).input()
+            && let Err(e) = sink(&entries)
         {
             *failure = Some(e);
         }
@@ -97,24 +126,17 @@ fn stream<E: FormFactorEngine>(
     visit_rows_in(engine, false, &order, progress, &mut |i, patch_row: &mut FormFactorRow| {
         let surface = patches[i].surface;
         if row.surface.is_some_and(|s| s != surface) {
-            flush(&mut row, &mut writer, &mut failure);
+            flush(&mut row, &mut failure);
         }
         row.add(surface, patches[i].area / mesh.surfaces()[surface as usize].area, patch_row, patches);
     })?;
     if row.surface.is_some() {
-        flush(&mut row, &mut writer, &mut failure);
+        flush(&mut row, &mut failure);
     }
-    if let Some(e) = failure {
-        return Ok(Err(e));
-    }
-    let (rows, kept) = (mesh.surfaces().len(), writer.kept());
-    Ok(writer.finish().input().map(|dropped| StreamReport {
-        rows,
-        kept,
-        row_sum_min: min,
-        row_sum_max: max,
-        dropped_max: dropped.iter().copied().fold(0.0, f64::max),
-    }))
+    Ok(match failure {
+        Some(e) => Err(e),
+        None => Ok((min, max)),
+    })
 }
 
 /// One surface row being summed from its patch rows.

@@ -14,6 +14,7 @@
 
 use super::{FormFactorEngine, FormFactorRow};
 use crate::progress::{Flow, Progress};
+use crate::geom::Mesh;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -194,37 +195,93 @@ pub fn surface_matrix<E: FormFactorEngine>(
     engine: &E,
     progress: &dyn Progress,
 ) -> Result<SurfaceMatrix, Interrupted> {
-    let mesh = engine.mesh();
-    let patches = mesh.patches();
-    let surfaces = mesh.surfaces();
-    let s = surfaces.len();
-    let area = |i: usize| surfaces[patches[i].surface as usize].area;
-    let mut values = vec![0.0; s * s];
-    let mut errors = vec![0.0; s];
-    let upper = engine.reciprocal();
-    visit_rows(engine, upper, progress, &mut |i, row| {
-        let from = patches[i].surface as usize;
-        let a_i = patches[i].area;
-        for (j, f, e) in row.estimates() {
-            if upper && j <= i {
+    let mut sums = SurfaceSums::of_mesh(engine.mesh(), engine.reciprocal());
+    let upper = sums.upper;
+    visit_rows(engine, upper, progress, &mut |i, row| sums.add_row(i, row.estimates()))?;
+    Ok(sums.finish())
+}
+
+/// The sums of [`surface_matrix`]: patch rows, handed over in
+/// [`row_order`], become the surface matrix F_IJ = Σ_{i∈I} A_i Σ_{j∈J}
+/// F_ij / A_I (and, for a reciprocal engine's upper rows, F_JI gets
+/// A_i F_ij / A_J). Patch rows computed elsewhere (a sharded run) and
+/// added in the same order give the same matrix bit for bit.
+#[derive(Clone, Debug)]
+pub struct SurfaceSums {
+    names: Vec<String>,
+    surface_areas: Vec<f64>,
+    patch_surfaces: Vec<u32>,
+    patch_areas: Vec<f64>,
+    upper: bool,
+    values: Vec<f64>,
+    errors: Vec<f64>,
+}
+
+impl SurfaceSums {
+    /// Empty sums over `mesh`'s surfaces; `upper` when the rows hold
+    /// only the entries j > i of a reciprocal engine.
+    pub fn of_mesh(mesh: &Mesh, upper: bool) -> SurfaceSums {
+        let surfaces = mesh.surfaces();
+        SurfaceSums::new(
+            surfaces.iter().map(|x| x.name.clone()).collect(),
+            surfaces.iter().map(|x| x.area).collect(),
+            mesh.patches().iter().map(|p| p.surface).collect(),
+            mesh.patches().iter().map(|p| p.area).collect(),
+            upper,
+        )
+    }
+
+    /// Empty sums from the surfaces' names and areas and each patch's
+    /// surface and area (length unit squared).
+    pub fn new(
+        names: Vec<String>,
+        surface_areas: Vec<f64>,
+        patch_surfaces: Vec<u32>,
+        patch_areas: Vec<f64>,
+        upper: bool,
+    ) -> SurfaceSums {
+        let s = names.len();
+        SurfaceSums {
+            names,
+            surface_areas,
+            patch_surfaces,
+            patch_areas,
+            upper,
+            values: vec![0.0; s * s],
+            errors: vec![0.0; s],
+        }
+    }
+
+    /// Adds patch row `i`: its entries (j, F_ij, error estimate of F_ij);
+    /// with upper rows, those with j <= i are skipped.
+    pub fn add_row(&mut self, i: usize, entries: impl Iterator<Item = (usize, f64, f64)>) {
+        let s = self.names.len();
+        let from = self.patch_surfaces[i] as usize;
+        let a_i = self.patch_areas[i];
+        for (j, f, e) in entries {
+            if self.upper && j <= i {
                 continue;
             }
-            let to = patches[j].surface as usize;
+            let to = self.patch_surfaces[j] as usize;
             let (exchange, error) = (a_i * f, a_i * e);
-            values[from * s + to] += exchange / area(i);
-            errors[from] += error / area(i);
-            if upper {
-                values[to * s + from] += exchange / area(j);
-                errors[to] += error / area(j);
+            self.values[from * s + to] += exchange / self.surface_areas[from];
+            self.errors[from] += error / self.surface_areas[from];
+            if self.upper {
+                self.values[to * s + from] += exchange / self.surface_areas[to];
+                self.errors[to] += error / self.surface_areas[to];
             }
         }
-    })?;
-    Ok(SurfaceMatrix {
-        names: surfaces.iter().map(|x| x.name.clone()).collect(),
-        areas: surfaces.iter().map(|x| x.area).collect(),
-        values,
-        row_errors: errors,
-    })
+    }
+
+    /// The surface matrix of the rows added.
+    pub fn finish(self) -> SurfaceMatrix {
+        SurfaceMatrix {
+            names: self.names,
+            areas: self.surface_areas,
+            values: self.values,
+            row_errors: self.errors,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -387,7 +387,7 @@ pub(crate) mod tests {
         let scene = small_box(24, 21);
         let opts = options(12);
         let whole = run(&scene, &opts, 2, Start::default(), 0);
-        let every_chunk = Start { from: None, report_every: Duration::ZERO };
+        let every_chunk = Start { from: None, report_every: Duration::ZERO, ..Start::default() };
         let cut = run(&scene, &opts, 2, every_chunk, 9);
         assert!(cut.position.bands_done > 0, "stopped between waves: {:?}", cut.position);
         assert_ne!(cut.film, whole.film);

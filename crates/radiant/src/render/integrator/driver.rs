@@ -70,6 +70,15 @@ pub fn drive(
         },
     };
     let layers = plans.iter().map(|p| pass_layers(&film, p)).collect::<Result<Vec<_>, _>>()?;
+    let band_range = match &start.rows {
+        None => 0..bands,
+        Some(_) if layers.iter().any(|l| l.light.is_some()) => {
+            return Err(RenderError::Settings(
+                "a render of some rows only (a shard) cannot trace light paths: they reach every row".into(),
+            ));
+        }
+        Some(rows) => bands_reaching(rows, options.filter.radius(), height),
+    };
     let clock = Clock { start: Instant::now(), before: at.elapsed, limit: time_limit(options.budget) };
     if resumed {
         let finished = at.pass as usize + usize::from(at.prepared);
@@ -97,6 +106,7 @@ pub fn drive(
         }
         observer.pass_begins(k, &plans[k]);
         let pass = PassRun {
+            band_range: band_range.clone(),
             technique: &*technique,
             plans: &plans,
             layers: &layers,
@@ -155,6 +165,8 @@ fn total_samples(film: &Film, layers: &[PassLayers]) -> u64 {
 
 /// One pass being run.
 struct PassRun<'a> {
+    /// The bands rendered (all but for a shard of rows).
+    band_range: std::ops::Range<usize>,
     technique: &'a dyn Technique,
     plans: &'a [PassPlan],
     layers: &'a [PassLayers],
@@ -177,7 +189,7 @@ impl PassRun<'_> {
         let plan = &self.plans[self.k];
         let layers = &self.layers[self.k];
         let (width, height) = (film.width() as usize, film.height() as usize);
-        let bands = if layers.camera.is_empty() { 0 } else { height.div_ceil(BAND_ROWS) };
+        let bands = if layers.camera.is_empty() { 0 } else { self.band_range.end.min(height.div_ceil(BAND_ROWS)) };
         let pixels = (width * height) as f64;
         let camera_pass = CameraPassRef {
             technique: self.technique,
@@ -197,6 +209,7 @@ impl PassRun<'_> {
             }
             let wave = Wave::new(plan.budget, at.wave_size);
             let (whole, mut added) = (at.bands_done == 0, 0u64);
+            at.bands_done = at.bands_done.max(self.band_range.start.min(bands) as u32);
             while (at.bands_done as usize) < bands {
                 let first = at.bands_done as usize;
                 let per_band = wave.size as f64 * (width * BAND_ROWS) as f64;
@@ -337,6 +350,16 @@ fn check_state(
         layers: film.layers().iter().map(|l| l.name().to_string()).collect(),
         position: at,
     })
+}
+
+/// The bands whose samples reach image rows `rows` of an image `height`
+/// rows high through a pixel filter of radius `radius` (px): those within
+/// `ceil(radius)` rows of them.
+fn bands_reaching(rows: &std::ops::Range<u32>, radius: f64, height: u32) -> std::ops::Range<usize> {
+    let reach = radius.ceil() as u32;
+    let first = rows.start.saturating_sub(reach) as usize / BAND_ROWS;
+    let last = ((rows.end.saturating_add(reach)).min(height) as usize).div_ceil(BAND_ROWS);
+    first..last.max(first)
 }
 
 /// Bands in the next chunk: what takes about `every` at the measured

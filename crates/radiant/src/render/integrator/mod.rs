@@ -208,11 +208,18 @@ pub struct Start {
     /// Longest wall time between two progress reports while a wave runs
     /// (up to one chunk of bands, sized from the measured throughput).
     pub report_every: Duration,
+    /// Renders only the image rows `rows` exactly (a shard of a render
+    /// split by rows): the bands that reach them (theirs and those within
+    /// the pixel filter's radius) are rendered as in a whole render and
+    /// merged in the same order, so these rows' pixels are bit-identical
+    /// to the whole render's; rows outside are incomplete. Light paths
+    /// splat anywhere, so a technique with them is refused. `None`: all.
+    pub rows: Option<std::ops::Range<u32>>,
 }
 
 impl Default for Start {
     fn default() -> Self {
-        Start { from: None, report_every: Duration::from_millis(250) }
+        Start { from: None, report_every: Duration::from_millis(250), rows: None }
     }
 }
 
@@ -402,7 +409,7 @@ mod tests {
             reports += 1;
             Flow::Continue
         };
-        let often = Start { from: None, report_every: Duration::ZERO };
+        let often = Start { from: None, report_every: Duration::ZERO, ..Start::default() };
         let chunked = render_from(&scene, &bvh, &options, often, &mut count).unwrap();
         let plain = render(&scene, &bvh, &options, &mut |_, _| Flow::Continue).unwrap();
         assert_eq!(chunked.film, plain.film);
