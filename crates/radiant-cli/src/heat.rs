@@ -168,7 +168,7 @@ fn validate(args: &Args) -> Result<()> {
     if !(args.tolerance.is_finite() && args.tolerance > 0.0) {
         return Err(bad_input_msg(format!("--tolerance {}: give a positive number", args.tolerance)));
     }
-    if let Some(path) = &args.output {
+    if let (Some(path), None) = (&args.output, args.shard.shard) {
         output_format(path)?;
     }
     args.picture.validate(args.serve.serve.is_some())
