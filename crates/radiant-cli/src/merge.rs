@@ -46,14 +46,25 @@ pub fn run(args: Args) -> Result<()> {
         "heat" => crate::heat::shard::merge(&parts, &args.output)?,
         "render" => crate::render_shard::merge(&parts, &args.output)?,
         other => {
-            return Err(bad_input_msg(format!("{}: parts of an unknown command {other:?}", parts[0].path.display())));
+            return Err(bad_input_msg(format!(
+                "{}: parts of an unknown command {other:?}",
+                parts[0].path.display()
+            )));
         }
     };
     if args.common.json {
-        println!("{}", serde_json::json!({"command": first.command, "parts": parts.len(), "fingerprint": first.fingerprint, "wrote": what}));
+        println!(
+            "{}",
+            serde_json::json!({"command": first.command, "parts": parts.len(), "fingerprint": first.fingerprint, "wrote": what})
+        );
     }
     if !args.common.quiet {
-        eprintln!("merged {} shards of {} (inputs {}): wrote {what}", parts.len(), first.command, first.fingerprint);
+        eprintln!(
+            "merged {} shards of {} (inputs {}): wrote {what}",
+            parts.len(),
+            first.command,
+            first.fingerprint
+        );
     }
     Ok(())
 }
@@ -74,7 +85,8 @@ fn check_complete(parts: &mut [Part]) -> Result<()> {
     }
     if parts.len() as u32 != count {
         let have: Vec<u32> = parts.iter().map(|p| p.header.shard).collect();
-        let missing: Vec<String> = (0..count).filter(|k| !have.contains(k)).take(20).map(|k| k.to_string()).collect();
+        let missing: Vec<String> =
+            (0..count).filter(|k| !have.contains(k)).take(20).map(|k| k.to_string()).collect();
         return Err(bad_input_msg(format!(
             "missing shard(s) {} of {count}: got {} of the {count} parts",
             missing.join(", "),

@@ -107,8 +107,12 @@ pub fn merge(parts: &[Part], out: &Path) -> Result<String> {
             .map_err(|e| bad_input_msg(format!("{}: its film: {e}", part.path.display())))?;
         let piece = checkpoint.state.film;
         let whole = film.get_or_insert_with(|| piece.clone());
-        if (whole.width(), whole.height(), whole.layout()) != (piece.width(), piece.height(), piece.layout()) {
-            return Err(bad_input_msg(format!("{}: its film differs in size or layers", part.path.display())));
+        if (whole.width(), whole.height(), whole.layout()) != (piece.width(), piece.height(), piece.layout())
+        {
+            return Err(bad_input_msg(format!(
+                "{}: its film differs in size or layers",
+                part.path.display()
+            )));
         }
         let w = piece.width() as usize;
         let pixels = part.header.start as usize * w..part.header.end as usize * w;

@@ -360,7 +360,10 @@ impl Reader<'_> {
     pub fn count(&mut self, item_bytes: usize) -> Result<usize> {
         let n = self.u64()? as usize;
         if n.saturating_mul(item_bytes.max(1)) > self.bytes.len() - self.at {
-            return Err(bad_input_msg(format!("{}: corrupt: a count exceeds the payload", self.path.display())));
+            return Err(bad_input_msg(format!(
+                "{}: corrupt: a count exceeds the payload",
+                self.path.display()
+            )));
         }
         Ok(n)
     }

@@ -217,7 +217,9 @@ pub fn run(args: Args) -> Result<()> {
     args.common.thread_pool()?;
     let target = args.shard.target(args.output.as_deref())?;
     if target.is_some() && args.plot.is_some() {
-        return Err(bad_input_msg("--plot with --shard: a shard holds part of the matrix; plot the merged file"));
+        return Err(bad_input_msg(
+            "--plot with --shard: a shard holds part of the matrix; plot the merged file",
+        ));
     }
     if let (Some(path), None) = (&args.output, target) {
         MatrixFormat::from_path(path).input()?;
@@ -255,7 +257,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         let engine = AnyEngine::new(&patches, &options)?;
         let limits = (args.threshold, args.repair);
-        let header = shard::compute(&engine, &patches, streamed, limits, which, header, path, args.common.quiet)?;
+        let header =
+            shard::compute(&engine, &patches, streamed, limits, which, header, path, args.common.quiet)?;
         return crate::shard::report(&header, path, args.common.json, args.common.quiet);
     }
     let engine = AnyEngine::new(&patches, &options)?;

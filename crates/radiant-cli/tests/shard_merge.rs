@@ -60,14 +60,22 @@ fn merge(dir: &Path, parts: &[String], out: &str) -> Output {
 #[test]
 fn merged_view_factors_equal_the_single_run_in_every_format() {
     let dir = scratch("vf");
-    for (label, method) in [("exact", &["--method", "exact"][..]), ("hemicube", &["--method", "hemicube", "-r", "32"])] {
-        let base = with(&["viewfactors", "--builtin", "geometry2", "--subdivide", "3", "--threshold", "1e-4"], method);
+    for (label, method) in
+        [("exact", &["--method", "exact"][..]), ("hemicube", &["--method", "hemicube", "-r", "32"])]
+    {
+        let base = with(
+            &["viewfactors", "--builtin", "geometry2", "--subdivide", "3", "--threshold", "1e-4"],
+            method,
+        );
         let parts = shards(&dir, &base, label, 3);
         for ext in ["csv", "npy", "txt", "npz"] {
             let (single, merged) = (format!("{label}_single.{ext}"), format!("{label}_merged.{ext}"));
             ok(&radiant(&with(&base, &["-o", &single, "-q"]), &dir));
             ok(&merge(&dir, &parts, &merged));
-            assert!(bytes(&dir, &single) == bytes(&dir, &merged), "{label} .{ext}: merged differs from single");
+            assert!(
+                bytes(&dir, &single) == bytes(&dir, &merged),
+                "{label} .{ext}: merged differs from single"
+            );
             if ext == "npy" || ext == "npz" {
                 let names = |f: &str| bytes(&dir, &format!("{label}_{f}.names.txt"));
                 assert_eq!(names("single"), names("merged"));
@@ -86,7 +94,8 @@ fn merged_view_factors_equal_the_single_run_in_every_format() {
 fn streamed_sparse_view_factors_merge_to_the_single_npz() {
     let dir = scratch("vf-stream");
     let base = ["viewfactors", "--builtin", "geometry2", "--subdivide", "4", "--surfaces", "faces"];
-    let base = with(&base, &["--method", "hemicube", "-r", "24", "--threshold", "1e-3", "--max-memory", "1e-9"]);
+    let base =
+        with(&base, &["--method", "hemicube", "-r", "24", "--threshold", "1e-3", "--max-memory", "1e-9"]);
     let parts = shards(&dir, &base, "s", 4);
     ok(&radiant(&with(&base, &["-o", "single.npz", "-q"]), &dir));
     ok(&merge(&dir, &parts, "merged.npz"));
@@ -109,7 +118,8 @@ fn merged_heat_cache_equals_the_single_runs_and_gives_its_results() {
     let parts = shards(&dir, &base, "h", 3);
     ok(&merge(&dir, &parts, "merged"));
     let files = |d: &str| {
-        let mut f: Vec<PathBuf> = std::fs::read_dir(dir.join(d)).unwrap().map(|e| e.unwrap().path()).collect();
+        let mut f: Vec<PathBuf> =
+            std::fs::read_dir(dir.join(d)).unwrap().map(|e| e.unwrap().path()).collect();
         f.sort();
         f
     };
@@ -167,7 +177,12 @@ fn merge_refuses_parts_that_are_not_one_runs_shards() {
     refused(&dir, &[parts[0].clone(), other[1].clone(), parts[2].clone()], "b1.part", "different runs");
     refused(&dir, &parts[..2], "missing shard(s) 2", "of 3");
     refused(&dir, &[parts[0].clone(), parts[1].clone(), parts[1].clone()], "a1.part", "duplicate shard");
-    refused(&dir, &[parts[0].clone(), two[1].clone(), parts[2].clone()], "c1.part", "mismatched shard counts");
+    refused(
+        &dir,
+        &[parts[0].clone(), two[1].clone(), parts[2].clone()],
+        "c1.part",
+        "mismatched shard counts",
+    );
     let mut damaged = bytes(&dir, &parts[1]);
     let k = damaged.len() - 30;
     damaged[k] ^= 0x10;
@@ -176,7 +191,12 @@ fn merge_refuses_parts_that_are_not_one_runs_shards() {
     std::fs::write(dir.join("cut.part"), &damaged[..damaged.len() / 2]).unwrap();
     refused(&dir, &[parts[0].clone(), "cut.part".into(), parts[2].clone()], "cut.part", "truncated");
     std::fs::write(dir.join("junk.part"), b"not a part").unwrap();
-    refused(&dir, &[parts[0].clone(), "junk.part".into(), parts[2].clone()], "junk.part", "not a radiant shard");
+    refused(
+        &dir,
+        &[parts[0].clone(), "junk.part".into(), parts[2].clone()],
+        "junk.part",
+        "not a radiant shard",
+    );
     ok(&merge(&dir, &parts, "out.csv"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -57,7 +57,9 @@ pub fn run(
     let order: Vec<usize> = rows.collect();
     let done = engine.visit(Rows { order: &order, bar: &bar, part: &mut part });
     bar.finish();
-    done.map_err(|e| Stopped(format!("interrupted: view factors {e}; no part was written (run the shard again)")))??;
+    done.map_err(|e| {
+        Stopped(format!("interrupted: view factors {e}; no part was written (run the shard again)"))
+    })??;
     part.finish()?;
     crate::shard::report(&header, path, common.json, common.quiet)
 }
@@ -93,7 +95,10 @@ pub fn merge(parts: &[Part], dir: &Path) -> Result<String> {
         let (k, size) = (r.u64()?, r.u64()?);
         let rows = (part.header.end - part.header.start) as usize;
         let corrupt = |why: &str| bad_input_msg(format!("{}: corrupt: {why}", part.path.display()));
-        if size as usize != n || key.is_some_and(|first| first != k) || format!("{k:016x}") != part.header.fingerprint {
+        if size as usize != n
+            || key.is_some_and(|first| first != k)
+            || format!("{k:016x}") != part.header.fingerprint
+        {
             return Err(corrupt("its cache key or size does not match its header"));
         }
         key = Some(k);
@@ -110,5 +115,9 @@ pub fn merge(parts: &[Part], dir: &Path) -> Result<String> {
     }
     let stored = cache::store(dir, key.unwrap_or_default(), &factors, n)
         .map_err(|e| bad_input_msg(format!("{}: {e:#}", dir.display())))?;
-    Ok(format!("the view-factor cache {} ({n} patches); use it with radiant heat CASE --cache {}", stored.display(), dir.display()))
+    Ok(format!(
+        "the view-factor cache {} ({n} patches); use it with radiant heat CASE --cache {}",
+        stored.display(),
+        dir.display()
+    ))
 }

@@ -4,10 +4,12 @@
 //! shard I computes the patch rows of its block (contiguous in patch
 //! order, balanced by the pairs each row evaluates: N - 1 - i for the
 //! upper rows of a reciprocal engine, N - 1 otherwise) and stores each
-//! row's entries (j, F_ij, error estimate) bit-exactly, with the mesh's
-//! surface and patch table. The merge adds the rows into the surface
-//! sums in the single run's [`row_order`], so the sums, and the file
-//! written from them, are the single run's bit for bit.
+//! row's partial sums per receiving surface (what a single run adds to
+//! the cells, [`PatchTable::partials`]; at most one per surface, however
+//! finely the surfaces are subdivided) bit-exactly, with the mesh's
+//! surface and patch table. The merge adds them into the surface sums in
+//! the single run's [`row_order`], so the sums, and the file written from
+//! them, are the single run's bit for bit.
 //!
 //! A matrix streamed to a sparse `.npz` (too large to hold) is sharded by
 //! **surface rows**, balanced by patch count (each patch row costs about
@@ -21,7 +23,9 @@ use crate::failure::{InputContext, Stopped, bad_input_msg};
 use crate::progress::Bar;
 use crate::shard::{Fnv, Header, Part, PartWriter, Shard, balanced_range};
 use anyhow::{Context, Result};
-use radiant::formfactor::{FormFactorEngine, SurfaceMatrix, SurfaceSums, row_order, visit_rows_in};
+use radiant::formfactor::{
+    FormFactorEngine, PatchTable, SurfaceMatrix, SurfacePartial, SurfaceSums, row_order, visit_rows_in,
+};
 use radiant::geom::Mesh;
 use std::path::Path;
 
@@ -65,7 +69,9 @@ pub fn compute(
         part.finish()?;
     } else {
         let upper = engine.visit(Reciprocal);
-        let costs: Vec<u64> = (0..n).map(|i| if upper { (n - 1 - i) as u64 } else { n as u64 - 1 } + 1).collect();
+        let table = PatchTable::of_mesh(patches, upper);
+        let costs: Vec<u64> =
+            (0..n).map(|i| if upper { (n - 1 - i) as u64 } else { n as u64 - 1 } + 1).collect();
         let rows = balanced_range(&costs, shard);
         header.units = PATCH_ROWS.into();
         (header.start, header.end, header.total) = (rows.start as u64, rows.end as u64, n as u64);
@@ -83,7 +89,7 @@ pub fn compute(
         part.u32(repair as u32)?;
         let bar = Bar::new(rows.len(), "patch rows", quiet);
         let order: Vec<usize> = rows.collect();
-        let done = patch_rows(engine, upper, &order, &bar, &mut part);
+        let done = patch_rows(engine, &table, &order, &bar, &mut part);
         bar.finish();
         done.map_err(interrupted)??;
         part.finish()?;
@@ -117,17 +123,17 @@ fn write_names(part: &mut PartWriter, mesh: &Mesh) -> Result<()> {
     mesh.surfaces().iter().try_for_each(|s| part.text(&s.name))
 }
 
-/// Computes patch rows `order` and writes each one's entries (j > i only
-/// for upper rows: those the sums use).
+/// Computes patch rows `order` and writes each one's partial sums per
+/// receiving surface ([`PatchTable::partials`]).
 fn patch_rows(
     engine: &AnyEngine,
-    upper: bool,
+    table: &PatchTable,
     order: &[usize],
     bar: &Bar,
     part: &mut PartWriter,
 ) -> Result<Result<()>, radiant::formfactor::Interrupted> {
     struct Rows<'a> {
-        upper: bool,
+        table: &'a PatchTable,
         order: &'a [usize],
         bar: &'a Bar,
         part: &'a mut PartWriter,
@@ -136,26 +142,29 @@ fn patch_rows(
         type Output = Result<Result<()>, radiant::formfactor::Interrupted>;
         fn visit<E: FormFactorEngine>(self, engine: &E) -> Self::Output {
             let mut failure = Ok(());
-            let part = self.part;
-            visit_rows_in(engine, self.upper, self.order, self.bar, &mut |i, row| {
-                let entries: Vec<(usize, f64, f64)> =
-                    row.estimates().filter(|&(j, _, _)| !self.upper || j > i).collect();
+            let (part, table) = (self.part, self.table);
+            visit_rows_in(engine, table.upper, self.order, self.bar, &mut |i, row| {
+                let partials = table.partials(i, row.estimates());
                 if failure.is_ok() {
-                    failure = write_row(part, &entries);
+                    failure = write_partials(part, &partials);
                 }
             })?;
             Ok(failure)
         }
     }
-    engine.visit(Rows { upper, order, bar, part })
+    engine.visit(Rows { table, order, bar, part })
 }
 
-fn write_row(part: &mut PartWriter, entries: &[(usize, f64, f64)]) -> Result<()> {
-    part.u64(entries.len() as u64)?;
-    for &(j, f, e) in entries {
-        part.u32(j as u32)?;
-        part.f64(f)?;
-        part.f64(e)?;
+/// Bytes of one stored partial: surface u32, four f64.
+const PARTIAL_BYTES: usize = 4 + 4 * 8;
+
+fn write_partials(part: &mut PartWriter, partials: &[SurfacePartial]) -> Result<()> {
+    part.u64(partials.len() as u64)?;
+    for p in partials {
+        part.u32(p.surface)?;
+        for x in p.forward.iter().chain(&p.reciprocal) {
+            part.f64(*x)?;
+        }
     }
     Ok(())
 }
@@ -197,7 +206,10 @@ fn merge_patch_rows(parts: &[Part]) -> Result<(SurfaceMatrix, f64, bool)> {
     for _ in 0..n {
         let surface = r.u32()?;
         if surface as usize >= s {
-            return Err(bad_input_msg(format!("{}: corrupt: patch of surface {surface}", parts[0].path.display())));
+            return Err(bad_input_msg(format!(
+                "{}: corrupt: patch of surface {surface}",
+                parts[0].path.display()
+            )));
         }
         surfaces.push(surface);
         patch_areas.push(r.f64()?);
@@ -214,9 +226,9 @@ fn merge_patch_rows(parts: &[Part]) -> Result<(SurfaceMatrix, f64, bool)> {
         let start = part.payload.len() - r.rest_len();
         let mut at = start;
         for row in rows.iter_mut().take(part.header.end as usize).skip(part.header.start as usize) {
-            let m = r.count(20)?;
+            let m = r.count(PARTIAL_BYTES)?;
             *row = Some((k, at));
-            r.skip(m * 20)?;
+            r.skip(m * PARTIAL_BYTES)?;
             at = part.payload.len() - r.rest_len();
         }
         if !r.is_done() {
@@ -224,21 +236,29 @@ fn merge_patch_rows(parts: &[Part]) -> Result<(SurfaceMatrix, f64, bool)> {
         }
         readers.push(part);
     }
-    let mut sums = SurfaceSums::new(names, areas, surfaces, patch_areas, upper);
+    let table = PatchTable { names, surface_areas: areas, patch_surfaces: surfaces, patch_areas, upper };
+    let mut sums = SurfaceSums::new(table);
     for i in row_order(n) {
         let (k, at) = rows[i].ok_or_else(|| bad_input_msg(format!("patch row {i} is in no part")))?;
         let mut r = readers[k].reader();
         r.skip(at)?;
-        let m = r.count(20)?;
-        let mut entries = Vec::with_capacity(m);
+        let m = r.count(PARTIAL_BYTES)?;
+        let mut partials = Vec::with_capacity(m);
         for _ in 0..m {
-            let j = r.u32()? as usize;
-            if j >= n {
-                return Err(bad_input_msg(format!("{}: corrupt: column {j}", readers[k].path.display())));
+            let surface = r.u32()?;
+            if surface as usize >= s {
+                return Err(bad_input_msg(format!(
+                    "{}: corrupt: surface {surface}",
+                    readers[k].path.display()
+                )));
             }
-            entries.push((j, r.f64()?, r.f64()?));
+            let mut x = [0.0; 4];
+            for v in &mut x {
+                *v = r.f64()?;
+            }
+            partials.push(SurfacePartial { surface, forward: [x[0], x[1]], reciprocal: [x[2], x[3]] });
         }
-        sums.add_row(i, entries.into_iter());
+        sums.add(i, &partials);
     }
     Ok((sums.finish(), threshold, repair))
 }
@@ -266,10 +286,11 @@ fn merge_surface_rows(parts: &[Part], out: &Path) -> Result<String> {
         r.f64()?;
         for _ in part.header.start..part.header.end {
             let m = r.count(12)?;
-            let entries = (0..m)
-                .map(|_| Ok((r.u32()? as usize, r.f64()?)))
-                .collect::<Result<Vec<(usize, f64)>>>()?;
-            writer.write_sparse_row(&entries).map_err(|e| bad_input_msg(format!("{}: {e}", part.path.display())))?;
+            let entries =
+                (0..m).map(|_| Ok((r.u32()? as usize, r.f64()?))).collect::<Result<Vec<(usize, f64)>>>()?;
+            writer
+                .write_sparse_row(&entries)
+                .map_err(|e| bad_input_msg(format!("{}: {e}", part.path.display())))?;
         }
         if !r.is_done() {
             return Err(bad_input_msg(format!("{}: corrupt: bytes after the last row", part.path.display())));
@@ -283,7 +304,13 @@ fn merge_surface_rows(parts: &[Part], out: &Path) -> Result<String> {
 /// The header of this run's parts: the fingerprint of the input (file
 /// bytes or built-in name), the patches and every option that changes the
 /// matrix or its file.
-pub fn header(args: &super::Args, patches: &Mesh, options: &crate::engines::MethodOptions, streamed: bool, shard: Shard) -> Result<Header> {
+pub fn header(
+    args: &super::Args,
+    patches: &Mesh,
+    options: &crate::engines::MethodOptions,
+    streamed: bool,
+    shard: Shard,
+) -> Result<Header> {
     let text = format!(
         "{options:?} surfaces={:?} non_planar={:?} subdivide={} max_area={:?} threshold={} repair={} streamed={streamed}",
         args.surfaces, args.non_planar, args.subdivide, args.max_area, args.threshold, args.repair

@@ -59,10 +59,11 @@ pub fn to_npz(
         Err(e) => return Ok(Err(e)),
     };
     let all = 0..mesh.surfaces().len();
-    let sums = match surface_rows(engine, mesh, all, progress, &mut |row| writer.write_sparse_row(row).input())? {
-        Ok(sums) => sums,
-        Err(e) => return Ok(Err(e)),
-    };
+    let sums =
+        match surface_rows(engine, mesh, all, progress, &mut |row| writer.write_sparse_row(row).input())? {
+            Ok(sums) => sums,
+            Err(e) => return Ok(Err(e)),
+        };
     let (rows, kept) = (mesh.surfaces().len(), writer.kept());
     Ok(writer.finish().input().map(|dropped| StreamReport {
         rows,

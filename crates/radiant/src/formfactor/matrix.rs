@@ -13,8 +13,8 @@
 //! Memory: one block of patch rows and the S x S output.
 
 use super::{FormFactorEngine, FormFactorRow};
-use crate::progress::{Flow, Progress};
 use crate::geom::Mesh;
+use crate::progress::{Flow, Progress};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -195,80 +195,127 @@ pub fn surface_matrix<E: FormFactorEngine>(
     engine: &E,
     progress: &dyn Progress,
 ) -> Result<SurfaceMatrix, Interrupted> {
-    let mut sums = SurfaceSums::of_mesh(engine.mesh(), engine.reciprocal());
-    let upper = sums.upper;
-    visit_rows(engine, upper, progress, &mut |i, row| sums.add_row(i, row.estimates()))?;
+    let table = PatchTable::of_mesh(engine.mesh(), engine.reciprocal());
+    let upper = table.upper;
+    let mut sums = SurfaceSums::new(table);
+    visit_rows(engine, upper, progress, &mut |i, row| {
+        let partials = sums.table().partials(i, row.estimates());
+        sums.add(i, &partials);
+    })?;
     Ok(sums.finish())
 }
 
-/// The sums of [`surface_matrix`]: patch rows, handed over in
-/// [`row_order`], become the surface matrix F_IJ = Σ_{i∈I} A_i Σ_{j∈J}
-/// F_ij / A_I (and, for a reciprocal engine's upper rows, F_JI gets
-/// A_i F_ij / A_J). Patch rows computed elsewhere (a sharded run) and
-/// added in the same order give the same matrix bit for bit.
+/// What the surface sums need of a mesh: each patch's surface and area,
+/// each surface's name and area, and whether rows are upper rows (a
+/// reciprocal engine's entries j > i only).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PatchTable {
+    pub names: Vec<String>,
+    /// Surface areas (length unit squared).
+    pub surface_areas: Vec<f64>,
+    pub patch_surfaces: Vec<u32>,
+    /// Patch areas (length unit squared).
+    pub patch_areas: Vec<f64>,
+    pub upper: bool,
+}
+
+/// Patch row i's contribution to the cells of one surface J: the row's
+/// entries into J summed in ascending j, (Σ_j A_i F_ij / A_I, its error
+/// estimate) for cell (I, J) and, for upper rows, (Σ_j A_i F_ij / A_J,
+/// error) for the reciprocal cell (J, I).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SurfacePartial {
+    pub surface: u32,
+    pub forward: [f64; 2],
+    pub reciprocal: [f64; 2],
+}
+
+impl PatchTable {
+    pub fn of_mesh(mesh: &Mesh, upper: bool) -> PatchTable {
+        let surfaces = mesh.surfaces();
+        PatchTable {
+            names: surfaces.iter().map(|x| x.name.clone()).collect(),
+            surface_areas: surfaces.iter().map(|x| x.area).collect(),
+            patch_surfaces: mesh.patches().iter().map(|p| p.surface).collect(),
+            patch_areas: mesh.patches().iter().map(|p| p.area).collect(),
+            upper,
+        }
+    }
+
+    /// Patch row `i` (entries (j, F_ij, error of F_ij), ascending j; with
+    /// upper rows those with j <= i are skipped) summed per receiving
+    /// surface, in ascending surface order.
+    pub fn partials(
+        &self,
+        i: usize,
+        entries: impl Iterator<Item = (usize, f64, f64)>,
+    ) -> Vec<SurfacePartial> {
+        let from = self.patch_surfaces[i] as usize;
+        let a_i = self.patch_areas[i];
+        let mut out: Vec<SurfacePartial> = Vec::new();
+        let mut slot: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+        for (j, f, e) in entries {
+            if self.upper && j <= i {
+                continue;
+            }
+            let to = self.patch_surfaces[j];
+            // A surface's patches are usually consecutive: the last slot.
+            let k = match out.last() {
+                Some(last) if last.surface == to => out.len() - 1,
+                _ => *slot.entry(to).or_insert_with(|| {
+                    out.push(SurfacePartial { surface: to, ..SurfacePartial::default() });
+                    out.len() - 1
+                }),
+            };
+            let (exchange, error) = (a_i * f, a_i * e);
+            let p = &mut out[k];
+            p.forward[0] += exchange / self.surface_areas[from];
+            p.forward[1] += error / self.surface_areas[from];
+            if self.upper {
+                p.reciprocal[0] += exchange / self.surface_areas[to as usize];
+                p.reciprocal[1] += error / self.surface_areas[to as usize];
+            }
+        }
+        out.sort_unstable_by_key(|p| p.surface);
+        out
+    }
+}
+
+/// The sums of [`surface_matrix`]: F_IJ = Σ_{i∈I} A_i Σ_{j∈J} F_ij / A_I
+/// (and, for a reciprocal engine's upper rows, F_JI gets A_i F_ij / A_J),
+/// each patch row first summed per receiving surface
+/// ([`PatchTable::partials`]), those partial sums added to the cells
+/// with the rows in [`row_order`]. Partials computed elsewhere (a sharded
+/// run) and added in the same order give the same matrix bit for bit.
 #[derive(Clone, Debug)]
 pub struct SurfaceSums {
-    names: Vec<String>,
-    surface_areas: Vec<f64>,
-    patch_surfaces: Vec<u32>,
-    patch_areas: Vec<f64>,
-    upper: bool,
+    table: PatchTable,
     values: Vec<f64>,
     errors: Vec<f64>,
 }
 
 impl SurfaceSums {
-    /// Empty sums over `mesh`'s surfaces; `upper` when the rows hold
-    /// only the entries j > i of a reciprocal engine.
-    pub fn of_mesh(mesh: &Mesh, upper: bool) -> SurfaceSums {
-        let surfaces = mesh.surfaces();
-        SurfaceSums::new(
-            surfaces.iter().map(|x| x.name.clone()).collect(),
-            surfaces.iter().map(|x| x.area).collect(),
-            mesh.patches().iter().map(|p| p.surface).collect(),
-            mesh.patches().iter().map(|p| p.area).collect(),
-            upper,
-        )
+    /// Empty sums over the table's surfaces.
+    pub fn new(table: PatchTable) -> SurfaceSums {
+        let s = table.names.len();
+        SurfaceSums { table, values: vec![0.0; s * s], errors: vec![0.0; s] }
     }
 
-    /// Empty sums from the surfaces' names and areas and each patch's
-    /// surface and area (length unit squared).
-    pub fn new(
-        names: Vec<String>,
-        surface_areas: Vec<f64>,
-        patch_surfaces: Vec<u32>,
-        patch_areas: Vec<f64>,
-        upper: bool,
-    ) -> SurfaceSums {
-        let s = names.len();
-        SurfaceSums {
-            names,
-            surface_areas,
-            patch_surfaces,
-            patch_areas,
-            upper,
-            values: vec![0.0; s * s],
-            errors: vec![0.0; s],
-        }
+    pub fn table(&self) -> &PatchTable {
+        &self.table
     }
 
-    /// Adds patch row `i`: its entries (j, F_ij, error estimate of F_ij);
-    /// with upper rows, those with j <= i are skipped.
-    pub fn add_row(&mut self, i: usize, entries: impl Iterator<Item = (usize, f64, f64)>) {
-        let s = self.names.len();
-        let from = self.patch_surfaces[i] as usize;
-        let a_i = self.patch_areas[i];
-        for (j, f, e) in entries {
-            if self.upper && j <= i {
-                continue;
-            }
-            let to = self.patch_surfaces[j] as usize;
-            let (exchange, error) = (a_i * f, a_i * e);
-            self.values[from * s + to] += exchange / self.surface_areas[from];
-            self.errors[from] += error / self.surface_areas[from];
-            if self.upper {
-                self.values[to * s + from] += exchange / self.surface_areas[to];
-                self.errors[to] += error / self.surface_areas[to];
+    /// Adds patch row `i`'s partial sums.
+    pub fn add(&mut self, i: usize, partials: &[SurfacePartial]) {
+        let s = self.table.names.len();
+        let from = self.table.patch_surfaces[i] as usize;
+        for p in partials {
+            let to = p.surface as usize;
+            self.values[from * s + to] += p.forward[0];
+            self.errors[from] += p.forward[1];
+            if self.table.upper {
+                self.values[to * s + from] += p.reciprocal[0];
+                self.errors[to] += p.reciprocal[1];
             }
         }
     }
@@ -276,8 +323,8 @@ impl SurfaceSums {
     /// The surface matrix of the rows added.
     pub fn finish(self) -> SurfaceMatrix {
         SurfaceMatrix {
-            names: self.names,
-            areas: self.surface_areas,
+            names: self.table.names,
+            areas: self.table.surface_areas,
             values: self.values,
             row_errors: self.errors,
         }

@@ -31,7 +31,10 @@ pub use compare::{MatrixError, matrix_error};
 pub use dense::{DenseEngine, DenseError};
 pub use exact::{ExactEngine, ExactOptions};
 pub use hemicube::{Coherence, HemicubeEngine, HemicubeError, HemicubeOptions, HemicubeWorkspace};
-pub use matrix::{Interrupted, SurfaceMatrix, SurfaceSums, row_order, surface_matrix, visit_rows, visit_rows_in};
+pub use matrix::{
+    Interrupted, PatchTable, SurfaceMatrix, SurfacePartial, SurfaceSums, row_order, surface_matrix,
+    visit_rows, visit_rows_in,
+};
 pub use raycast::RayCastEngine;
 pub use repair::{RepairError, RepairReport, RowRepairError, repair_closure, repair_exchange};
 pub use row::FormFactorRow;

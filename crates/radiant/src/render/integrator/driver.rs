@@ -189,7 +189,8 @@ impl PassRun<'_> {
         let plan = &self.plans[self.k];
         let layers = &self.layers[self.k];
         let (width, height) = (film.width() as usize, film.height() as usize);
-        let bands = if layers.camera.is_empty() { 0 } else { self.band_range.end.min(height.div_ceil(BAND_ROWS)) };
+        let bands =
+            if layers.camera.is_empty() { 0 } else { self.band_range.end.min(height.div_ceil(BAND_ROWS)) };
         let pixels = (width * height) as f64;
         let camera_pass = CameraPassRef {
             technique: self.technique,

@@ -420,4 +420,27 @@ mod tests {
             assert!(reports > 3, "{reports} reports");
         }
     }
+
+    /// A render of some rows only (a shard) gives those rows' pixel
+    /// statistics and splat sums bit-identical to the whole render's,
+    /// across a band boundary and with the Gaussian filter's 2-row reach,
+    /// and leaves rows beyond the reach unrendered.
+    #[test]
+    fn a_render_of_some_rows_matches_the_whole_render_there() {
+        let scene = small_box(16, 15);
+        let bvh = Bvh::new(scene.triangles());
+        let options = RenderOptions { budget: Budget::Samples(5), ..RenderOptions::default() };
+        let whole = render(&scene, &bvh, &options, &mut |_, _| Flow::Continue).unwrap().film;
+        let rows = Start { rows: Some(5..9), ..Start::default() };
+        let part = render_from(&scene, &bvh, &options, rows, &mut |_, _| Flow::Continue).unwrap().film;
+        let (a, b) = (&whole.layers()[0], &part.layers()[0]);
+        let w = 16;
+        assert_eq!(a.pixels()[5 * w..9 * w], b.pixels()[5 * w..9 * w]);
+        assert_eq!(a.splats()[5 * w..9 * w], b.splats()[5 * w..9 * w]);
+        // Bands 1..6 (rows 2..12) were rendered; rows 0..2 and 12.. were not.
+        assert!(b.pixels()[..2 * w].iter().chain(&b.pixels()[12 * w..]).all(|p| p.count() == 0));
+        assert!(b.pixels()[2 * w..12 * w].iter().all(|p| p.count() == 5));
+        // Rows 3 and 10 are rendered but miss splats from outside: not the whole's.
+        assert_ne!(a.splats()[3 * w..4 * w], b.splats()[3 * w..4 * w]);
+    }
 }
