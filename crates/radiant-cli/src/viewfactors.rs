@@ -258,7 +258,7 @@ pub fn run(args: Args) -> Result<()> {
         let engine = AnyEngine::new(&patches, &options)?;
         let limits = (args.threshold, args.repair);
         let header =
-            shard::compute(&engine, &patches, streamed, limits, which, header, path, args.common.quiet)?;
+            shard::compute(&engine, &patches, streamed, limits, (which, path), header, args.common.quiet)?;
         return crate::shard::report(&header, path, args.common.json, args.common.quiet);
     }
     let engine = AnyEngine::new(&patches, &options)?;

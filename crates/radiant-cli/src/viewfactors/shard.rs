@@ -42,9 +42,8 @@ pub fn compute(
     patches: &Mesh,
     streamed: bool,
     (threshold, repair): (f64, bool),
-    shard: Shard,
+    (shard, path): (Shard, &Path),
     mut header: Header,
-    path: &Path,
     quiet: bool,
 ) -> Result<Header> {
     let n = patches.patches().len();

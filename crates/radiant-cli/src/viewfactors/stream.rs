@@ -74,6 +74,9 @@ pub fn to_npz(
     }))
 }
 
+/// Takes one finished surface row: its entries in ascending column.
+pub type RowSink<'a> = dyn FnMut(&[(usize, f64)]) -> Result<()> + 'a;
+
 /// Hands the rows of surfaces `surfaces` (their entries in ascending
 /// column) to `sink` in order, each summed from its patch rows; returns
 /// the smallest and largest row sum. The outer error is an interruption,
@@ -83,13 +86,13 @@ pub fn surface_rows(
     mesh: &Mesh,
     surfaces: Range<usize>,
     progress: &dyn Progress,
-    sink: &mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+    sink: &mut RowSink,
 ) -> Result<Result<(f64, f64)>, Interrupted> {
     struct Stream<'a> {
         mesh: &'a Mesh,
         surfaces: Range<usize>,
         progress: &'a dyn Progress,
-        sink: &'a mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+        sink: &'a mut RowSink<'a>,
     }
     impl EngineVisitor for Stream<'_> {
         type Output = Result<Result<(f64, f64)>, Interrupted>;
@@ -105,7 +108,7 @@ fn stream<E: FormFactorEngine>(
     mesh: &Mesh,
     surfaces: Range<usize>,
     progress: &dyn Progress,
-    sink: &mut dyn FnMut(&[(usize, f64)]) -> Result<()>,
+    sink: &mut RowSink,
 ) -> Result<Result<(f64, f64)>, Interrupted> {
     let mut row = SurfaceRow::new(mesh.surfaces().len());
     let (mut min, mut max) = (f64::INFINITY, f64::NEG_INFINITY);
