@@ -8,9 +8,11 @@
 use radiant::accel::{Hit, Ray, RayCaster, Vec3f};
 use radiant::geom::{Mesh, Vec3};
 use radiant::material::{Material, Rgb};
-use radiant::render::{Budget, Camera, Film, Flow, FovAxis, RenderOptions, RenderScene, render};
+use radiant::render::{
+    Budget, Camera, Film, Flow, FovAxis, RenderOptions, RenderScene, Start, render, render_from,
+};
 use radiant::scene::{Emitter, NamedMaterial, Scene, cornell_box_mitsuba};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Every triangle, every ray (Möller & Trumbore 1997), both sides.
 struct BruteForce {
@@ -167,7 +169,10 @@ fn progress_callback_can_stop_and_sees_snapshots() {
         seen.push((p.wave, p.min_spp, film.sample_count("final")));
         if p.wave == 2 { Flow::Stop } else { Flow::Continue }
     };
-    let out = render(&rs, &caster, &options(100, 1), &mut stop_after_two).unwrap();
+    // Reports at wave ends only: mid-wave reports come by wall time (a
+    // wave slower than `report_every` on a loaded machine adds one).
+    let waves_only = Start { report_every: Duration::from_secs(3600), ..Start::default() };
+    let out = render_from(&rs, &caster, &options(100, 1), waves_only, &mut stop_after_two).unwrap();
     assert!(out.stopped);
     // Waves double: 1 then 2 more samples per pixel.
     assert_eq!(seen, vec![(1, 1, 256), (2, 3, 768)]);
