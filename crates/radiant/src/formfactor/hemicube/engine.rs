@@ -91,6 +91,8 @@ struct Candidates<'a> {
     ids: &'a [u32],
     local: &'a [LocalPolygon],
     skip: &'a [u16],
+    /// The candidates that some face draws, in drawing order.
+    order: &'a [u32],
     /// Whether to sum the coverage (unoccluded) factors.
     coverage: bool,
 }
@@ -111,6 +113,11 @@ pub struct HemicubeWorkspace {
     /// half-spaces that every vertex lies outside).
     local: Vec<LocalPolygon>,
     skip: Vec<u16>,
+    /// Per candidate: its solid angle from the eye, roughly (the drawing
+    /// order of the span buffer, largest first).
+    size: Vec<f32>,
+    /// The candidates that some face draws, in drawing order.
+    order: Vec<u32>,
     /// Per face: (id, coverage factor) of every polygon that covered a
     /// pixel centre, in drawing order.
     face_drawn: [Vec<(u32, f64)>; 5],
@@ -253,6 +260,7 @@ impl<'m> HemicubeEngine<'m> {
         }
         let ids: &[u32] = if self.grid.is_some() { &list } else { &self.all };
         self.prepare_all(frame, ids, exclude, ws);
+        order_candidates(ws);
         self.draw_faces(ids, coverage, ws);
         ws.list = list;
         self.merge_faces(row, ws);
@@ -282,39 +290,48 @@ impl<'m> HemicubeEngine<'m> {
         let cull = self.options.coherence.face_culling;
         ws.local.resize(ids.len(), LocalPolygon::default());
         ws.skip.resize(ids.len(), SKIP_ALL);
-        let chunk = |((local, skip), ids): ((&mut [LocalPolygon], &mut [u16]), &[u32])| {
-            for ((local, skip), &j) in local.iter_mut().zip(skip).zip(ids) {
+        ws.size.resize(ids.len(), 0.0);
+        type Chunk<'c> = (((&'c mut [LocalPolygon], &'c mut [u16]), &'c mut [f32]), &'c [u32]);
+        let chunk = |(((local, skip), size), ids): Chunk| {
+            for (((local, skip), size), &j) in local.iter_mut().zip(skip).zip(size).zip(ids) {
                 let j = j as usize;
                 *skip = SKIP_ALL;
                 if Some(j) != exclude
-                    && let Some((polygon, outside)) = self.prepare(j, frame)
+                    && let Some((polygon, outside, solid_angle)) = self.prepare(j, frame)
                 {
                     *local = polygon;
                     *skip = if cull { outside } else { 0 };
+                    *size = solid_angle;
                 }
             }
         };
-        let (local, skip) = (ws.local.as_mut_slice(), ws.skip.as_mut_slice());
+        let (local, skip, size) = (ws.local.as_mut_slice(), ws.skip.as_mut_slice(), ws.size.as_mut_slice());
         if nested() {
-            chunk(((local, skip), ids));
+            chunk((((local, skip), size), ids));
         } else {
             let chunks = local.par_chunks_mut(PREPARE_CHUNK).zip(skip.par_chunks_mut(PREPARE_CHUNK));
+            let chunks = chunks.zip(size.par_chunks_mut(PREPARE_CHUNK));
             chunks.zip(ids.par_chunks(PREPARE_CHUNK)).for_each(chunk);
         }
     }
 
     /// Patch j in the row's frame if the eye is in front of j's plane (the
     /// back-face test, Rushmeier, Baum & Hall 1991), with the frustum half-spaces its
-    /// vertices all miss. A convex polygon with every vertex outside one
+    /// vertices all miss and its solid angle from the eye as a point
+    /// source would subtend it, A h / d³ (h the eye's height over j's
+    /// plane, d its distance to j's centroid; only an ordering key). A convex polygon with every vertex outside one
     /// of a face's frustum planes misses the face, and the clipper would
     /// drop it; the tolerance (the engine's, plus 1e-12 of the vertex's
     /// size for the rounding of the two evaluations) keeps the test
     /// conservative.
-    fn prepare(&self, j: usize, frame: &HemicubeFrame) -> Option<(LocalPolygon, u16)> {
+    fn prepare(&self, j: usize, frame: &HemicubeFrame) -> Option<(LocalPolygon, u16, f32)> {
         let patch = &self.mesh.patches()[j];
-        if (frame.eye - patch.centroid).dot(patch.normal) <= self.tolerance {
+        let height = (frame.eye - patch.centroid).dot(patch.normal);
+        if height <= self.tolerance {
             return None;
         }
+        let distance = (frame.eye - patch.centroid).length();
+        let solid_angle = (patch.area * height / (distance * distance * distance)) as f32;
         let v = patch.polygon.vertices();
         let mut local = LocalPolygon { len: v.len(), ..LocalPolygon::default() };
         let mut outside = u16::MAX;
@@ -324,14 +341,14 @@ impl<'m> HemicubeEngine<'m> {
             outside &= !frustum_mask(*out, self.tolerance + 1e-12 * size);
         }
         local.normal = frame.direction_to_local(patch.normal);
-        Some((local, outside))
+        Some((local, outside, solid_angle))
     }
 
     /// Clears the faces and draws the prepared candidates into them: the
     /// span buffer's faces in parallel, the depth buffer's in turn.
     fn draw_faces(&self, ids: &[u32], coverage: bool, ws: &mut HemicubeWorkspace) {
-        let HemicubeWorkspace { buffers, local, skip, face_drawn, .. } = ws;
-        let candidates = Candidates { ids, local, skip, coverage };
+        let HemicubeWorkspace { buffers, local, skip, order, face_drawn, .. } = ws;
+        let candidates = Candidates { ids, local, skip, order, coverage };
         match buffers {
             Buffers::Raster(buffer) => {
                 for (face, drawn) in Face::ALL.into_iter().zip(face_drawn) {
@@ -367,8 +384,9 @@ impl<'m> HemicubeEngine<'m> {
         let pixel = self.options.coherence.pixel;
         let bits = face.frustum_bits();
         drawn.clear();
-        for (k, &skip) in candidates.skip.iter().enumerate() {
-            if skip & bits != 0 {
+        for &k in candidates.order {
+            let k = k as usize;
+            if candidates.skip[k] & bits != 0 {
                 continue;
             }
             let Some((polygon, plane)) = self.project(&candidates.local[k], face) else { continue };
@@ -468,6 +486,21 @@ impl<'m> HemicubeEngine<'m> {
     }
 }
 
+/// The drawing order (`ws.order`): the candidates that some face draws,
+/// in list order for the depth buffer (ascending ids: its ties go to the
+/// first drawn), by decreasing solid angle for the span buffer, whose
+/// result does not depend on the order: the big occluders first, so that
+/// most of what they hide is rejected whole, against a single segment,
+/// instead of being cut in and cut out again.
+fn order_candidates(ws: &mut HemicubeWorkspace) {
+    let HemicubeWorkspace { skip, size, order, buffers, .. } = ws;
+    order.clear();
+    order.extend((0..skip.len() as u32).filter(|&k| skip[k as usize] != SKIP_ALL));
+    if matches!(buffers, Buffers::Spans(..)) {
+        order.sort_unstable_by(|&a, &b| size[b as usize].total_cmp(&size[a as usize]));
+    }
+}
+
 /// True on a thread of the rayon pool: the caller is already parallel.
 fn nested() -> bool {
     rayon::current_thread_index().is_some()
@@ -494,6 +527,8 @@ impl FormFactorEngine for HemicubeEngine<'_> {
             list: Vec::with_capacity(n),
             local: Vec::with_capacity(n),
             skip: Vec::with_capacity(n),
+            size: Vec::with_capacity(n),
+            order: Vec::with_capacity(n),
             face_drawn: Default::default(),
             drawn: Vec::with_capacity(n),
             visible: vec![0.0; n],

@@ -43,32 +43,128 @@ pub struct Segment {
 
 /// The segment lists of every scan line of the five faces, in
 /// [`Face::ALL`] order (R rows on the top, R/2 on each side), each face
-/// with its own scratch so that the faces can be drawn in parallel.
+/// with its own storage and scratch so that the faces can be drawn in
+/// parallel.
 #[derive(Clone, Debug)]
 pub struct SpanBuffer {
     resolution: usize,
     faces: Box<[FaceLines; 5]>,
 }
 
-/// The scan lines of one face.
-#[derive(Clone, Debug, Default)]
+/// The scan lines of one face in one flat allocation: row r's segments are
+/// `segments[r * stride..r * stride + lens[r]]`. The stride grows (the
+/// rows are laid out again) when a row outgrows it, so a workspace stops
+/// allocating once it has met the scene's busiest row.
+#[derive(Clone, Debug)]
 struct FaceLines {
-    rows: Vec<Vec<Segment>>,
+    segments: Vec<Segment>,
+    lens: Vec<u32>,
+    stride: usize,
     scratch: Vec<Segment>,
 }
+
+/// Segments per row reserved at first (doubled whenever a row needs more).
+const INITIAL_STRIDE: usize = 16;
 
 /// One face's scan lines, borrowed for drawing.
 pub struct FaceSpans<'a> {
     width: usize,
-    rows: &'a mut [Vec<Segment>],
-    scratch: &'a mut Vec<Segment>,
+    lines: &'a mut FaceLines,
+}
+
+/// The segment of an empty scan line of `width` pixels.
+fn empty_line(width: usize) -> Segment {
+    Segment { start: 0, end: width as u32, id: NONE, depth: SpanDepth::EMPTY }
+}
+
+impl FaceLines {
+    /// `rows` scan lines with no segments.
+    fn new(rows: usize) -> FaceLines {
+        let filler = empty_line(0);
+        FaceLines {
+            segments: vec![filler; rows * INITIAL_STRIDE],
+            lens: vec![0; rows],
+            stride: INITIAL_STRIDE,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// The segments of scan line `row`.
+    #[inline]
+    fn row(&self, row: usize) -> &[Segment] {
+        let base = row * self.stride;
+        &self.segments[base..base + self.lens[row] as usize]
+    }
+
+    /// Every scan line reset to one empty segment of `width` pixels.
+    fn clear(&mut self, width: usize) {
+        let empty = empty_line(width);
+        for (row, len) in self.lens.iter_mut().enumerate() {
+            self.segments[row * self.stride] = empty;
+            *len = 1;
+        }
+    }
+
+    /// Lays the rows out again with room for at least `needed` segments each.
+    #[cold]
+    fn grow(&mut self, needed: usize) {
+        let stride = needed.max(2 * self.stride);
+        let mut segments = vec![empty_line(0); self.lens.len() * stride];
+        for (row, &len) in self.lens.iter().enumerate() {
+            let from = row * self.stride;
+            segments[row * stride..row * stride + len as usize]
+                .copy_from_slice(&self.segments[from..from + len as usize]);
+        }
+        (self.segments, self.stride) = (segments, stride);
+    }
+
+    /// Row `row`'s segment k replaced by the first `count` (1 to 3) of
+    /// `pieces`: [`FaceLines::replace`] (its slow twin in the tests) with
+    /// the pieces stored one by one, not by a copy of variable length.
+    #[inline]
+    fn cut(&mut self, row: usize, k: usize, pieces: [Segment; 3], count: usize) {
+        let len = self.lens[row] as usize;
+        let new_len = len + count - 1;
+        if new_len > self.stride {
+            self.grow(new_len);
+        }
+        let base = row * self.stride;
+        let line = &mut self.segments[base..base + self.stride];
+        if count > 1 && k + 1 < len {
+            line.copy_within(k + 1..len, k + count);
+        }
+        line[k] = pieces[0];
+        if count > 1 {
+            line[k + 1] = pieces[1];
+        }
+        if count > 2 {
+            line[k + 2] = pieces[2];
+        }
+        self.lens[row] = new_len as u32;
+    }
+
+    /// Row `row`'s `segments[range] = with`, shifting the tail once.
+    #[inline]
+    fn replace(&mut self, row: usize, range: std::ops::Range<usize>, with: &[Segment]) {
+        let len = self.lens[row] as usize;
+        let new_len = len + with.len() - range.len();
+        if new_len > self.stride {
+            self.grow(new_len);
+        }
+        let base = row * self.stride;
+        let line = &mut self.segments[base..base + self.stride];
+        if with.len() != range.len() {
+            line.copy_within(range.end..len, range.start + with.len());
+        }
+        line[range.start..range.start + with.len()].copy_from_slice(with);
+        self.lens[row] = new_len as u32;
+    }
 }
 
 impl SpanBuffer {
     /// Empty scan lines (no segments) for resolution R.
     pub fn new(resolution: usize) -> SpanBuffer {
-        let faces = Face::ALL
-            .map(|face| FaceLines { rows: vec![Vec::new(); face.rows(resolution)], scratch: Vec::new() });
+        let faces = Face::ALL.map(|face| FaceLines::new(face.rows(resolution)));
         SpanBuffer { resolution, faces: Box::new(faces) }
     }
 
@@ -76,30 +172,40 @@ impl SpanBuffer {
     /// single empty segment: disjoint borrows, to draw in parallel.
     pub fn clear_faces(&mut self) -> [FaceSpans<'_>; 5] {
         let width = self.resolution;
-        let empty = Segment { start: 0, end: width as u32, id: NONE, depth: SpanDepth::EMPTY };
         self.faces.each_mut().map(|lines| {
-            for row in &mut lines.rows {
-                row.clear();
-                row.push(empty);
-            }
-            FaceSpans { width, rows: &mut lines.rows, scratch: &mut lines.scratch }
+            lines.clear(width);
+            FaceSpans { width, lines }
         })
     }
 
     /// The segments of scan line `row` of a face (empty before any row).
     pub fn segments(&self, face: Face, row: usize) -> &[Segment] {
-        &self.faces[face.index()].rows[row]
+        self.faces[face.index()].row(row)
+    }
+
+    /// Calls `line(row, segments)` for every scan line of a face, in order;
+    /// the segments tile the line (0..R).
+    pub fn for_each_line(&self, face: Face, mut line: impl FnMut(usize, &[Segment])) {
+        let lines = &self.faces[face.index()];
+        for row in 0..lines.lens.len() {
+            line(row, lines.row(row));
+        }
     }
 
     /// Calls `run(start, end, id)` with the face-local pixel range of
     /// every segment of a face that shows a polygon.
     pub fn for_each_visible(&self, face: Face, mut run: impl FnMut(usize, usize, u32)) {
         let width = self.resolution;
-        for (row, segments) in self.faces[face.index()].rows.iter().enumerate() {
+        self.for_each_line(face, |row, segments| {
             for s in segments.iter().filter(|s| s.id != NONE) {
                 run(row * width + s.start as usize, row * width + s.end as usize, s.id);
             }
-        }
+        });
+    }
+
+    /// The resolution R.
+    pub fn resolution(&self) -> usize {
+        self.resolution
     }
 
     /// The item buffer these segments describe.
@@ -129,74 +235,65 @@ impl FaceSpans<'_> {
         mut span: impl FnMut(usize, usize),
     ) {
         let width = self.width;
-        for_each_span(polygon, width, self.rows.len(), |row, c0, c1| {
+        for_each_span(polygon, width, self.lines.lens.len(), |row, c0, c1| {
             let depth = plane.along(row, c0);
             let new = Segment { start: c0 as u32, end: c1 as u32, id, depth };
-            insert(&mut self.rows[row], new, self.scratch);
+            insert(self.lines, row, new);
             span(row * width + c0, row * width + c1);
         });
     }
 }
 
-/// Inserts span `new` into the tiling `segments` of one scan line.
+/// Inserts span `new` into the tiling of scan line `row`.
 #[inline]
-fn insert(segments: &mut Vec<Segment>, new: Segment, scratch: &mut Vec<Segment>) {
+fn insert(lines: &mut FaceLines, row: usize, new: Segment) {
+    let segments = lines.row(row);
     let first = segments.partition_point(|s| s.end <= new.start);
     // The common case: the span lies in one segment and is wholly in
     // front of it or behind it.
     if let Some(&old) = segments.get(first).filter(|s| new.end <= s.end) {
         match decided(&old, &new, new.start, new.end) {
-            Some(true) => return cut(segments, first, new),
+            Some(true) => return cut(lines, row, first, old, new),
             Some(false) => return,
             None => {}
         }
     }
-    insert_general(segments, first, new, scratch);
+    insert_general(lines, row, first, new);
 }
 
-/// Puts `new` over the part of `segments[k]` that it covers. No neighbour
-/// can carry new's id (a polygon has one span per scan line), so there is
-/// nothing to merge.
+/// Puts `new` over the part of segment `k` (`old`) of scan line `row`
+/// that it covers. No neighbour can carry new's id (a polygon has one
+/// span per scan line), so there is nothing to merge.
 #[inline]
-fn cut(segments: &mut Vec<Segment>, k: usize, new: Segment) {
-    let old = segments[k];
+fn cut(lines: &mut FaceLines, row: usize, k: usize, old: Segment, new: Segment) {
     let (left, right) = (old.start < new.start, new.end < old.end);
-    let pieces = [Segment { end: new.start, ..old }, new, Segment { start: new.end, ..old }];
-    let pieces = &pieces[usize::from(!left)..3 - usize::from(!right)];
-    replace(segments, k..k + 1, pieces);
+    let (before, after) = (Segment { end: new.start, ..old }, Segment { start: new.end, ..old });
+    // The pieces that exist, first; the rest of the array is filler.
+    let pieces = if left { [before, new, after] } else { [new, after, after] };
+    lines.cut(row, k, pieces, 1 + usize::from(left) + usize::from(right));
 }
 
 /// Insertion in general: over several segments, or with a depth band to
-/// resolve; `first` is the first segment that `new` overlaps.
+/// resolve; `first` is the first segment of scan line `row` that `new`
+/// overlaps.
 #[cold]
-fn insert_general(segments: &mut Vec<Segment>, first: usize, new: Segment, scratch: &mut Vec<Segment>) {
-    let mut last = first;
+fn insert_general(lines: &mut FaceLines, row: usize, first: usize, new: Segment) {
+    let mut scratch = std::mem::take(&mut lines.scratch);
     scratch.clear();
+    let segments = lines.row(row);
+    let mut last = first;
     while let Some(&old) = segments.get(last).filter(|s| s.start < new.end) {
         if old.start < new.start {
-            push(scratch, Segment { end: new.start, ..old });
+            push(&mut scratch, Segment { end: new.start, ..old });
         }
-        resolve(&old, &new, old.start.max(new.start), old.end.min(new.end), scratch);
+        resolve(&old, &new, old.start.max(new.start), old.end.min(new.end), &mut scratch);
         if old.end > new.end {
-            push(scratch, Segment { start: new.end, ..old });
+            push(&mut scratch, Segment { start: new.end, ..old });
         }
         last += 1;
     }
-    replace(segments, first..last, scratch);
-}
-
-/// `segments[range] = with`, shifting the tail once.
-#[inline]
-fn replace(segments: &mut Vec<Segment>, range: std::ops::Range<usize>, with: &[Segment]) {
-    let (removed, added, len) = (range.len(), with.len(), segments.len());
-    if added > removed {
-        segments.resize(len + added - removed, with[0]);
-        segments.copy_within(range.end..len, range.end + added - removed);
-    } else if added < removed {
-        segments.copy_within(range.end..len, range.start + added);
-        segments.truncate(len + added - removed);
-    }
-    segments[range.start..range.start + added].copy_from_slice(with);
+    lines.replace(row, first..last, &scratch);
+    lines.scratch = scratch;
 }
 
 /// Appends a run, merged with the previous one when it continues it.
@@ -322,11 +419,12 @@ mod tests {
 
     /// Ids per pixel after inserting `spans` into an empty line.
     fn line(spans: &[Segment]) -> Vec<u32> {
-        let mut segments = vec![Segment { start: 0, end: W as u32, id: NONE, depth: SpanDepth::EMPTY }];
-        let mut scratch = Vec::new();
+        let mut lines = FaceLines::new(1);
+        lines.clear(W);
         for &s in spans {
-            insert(&mut segments, s, &mut scratch);
+            insert(&mut lines, 0, s);
         }
+        let segments = lines.row(0);
         assert_eq!(segments.first().map(|s| s.start), Some(0));
         assert!(segments.windows(2).all(|w| w[0].end == w[1].start && w[0].id != w[1].id));
         segments.iter().flat_map(|s| (s.start..s.end).map(move |_| s.id)).collect()
@@ -350,6 +448,66 @@ mod tests {
 
     fn span(start: u32, end: u32, id: u32, base: f32, step: f32) -> Segment {
         Segment { start, end, id, depth: depth(start, base, step) }
+    }
+
+    #[test]
+    fn many_spans_in_one_line_grow_it_and_match_the_buffer() {
+        // Narrow spans at scattered columns and depths: rows far longer
+        // than the initial stride, cuts with long tails and with none.
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            rng
+        };
+        for _ in 0..50 {
+            let spans: Vec<Segment> = (0..60)
+                .map(|id| {
+                    let start = (next() % (W as u64 - 1)) as u32;
+                    let end = start + 1 + (next() % 4) as u32;
+                    let base = 0.1 + (next() % 1000) as f32 * 1e-3;
+                    span(start, end.min(W as u32), id, base, (next() % 21) as f32 * 1e-4 - 1e-3)
+                })
+                .collect();
+            assert_eq!(line(&spans), buffered(&spans));
+        }
+    }
+
+    #[test]
+    fn cuts_store_what_replace_stores() {
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            rng
+        };
+        for _ in 0..200 {
+            // Three rows (so that growing moves rows), the middle one cut.
+            let (mut fast, mut slow) = (FaceLines::new(3), FaceLines::new(3));
+            let width = 40 + (next() % 40) as usize;
+            for lines in [&mut fast, &mut slow] {
+                lines.clear(width);
+                for row in 0..3 {
+                    for c in 1..width as u32 {
+                        let piece = Segment { start: c, end: width as u32, id: c, depth: SpanDepth::EMPTY };
+                        let len = lines.row(row).len();
+                        let last = Segment { end: c, ..lines.row(row)[len - 1] };
+                        lines.replace(row, len - 1..len, &[last, piece]);
+                    }
+                }
+            }
+            let k = (next() % (width as u64)) as usize;
+            let old = fast.row(1)[k];
+            let pieces: [Segment; 3] = std::array::from_fn(|m| Segment { id: 1000 + m as u32, ..old });
+            let count = 1 + (next() % 3) as usize;
+            fast.cut(1, k, pieces, count);
+            slow.replace(1, k..k + 1, &pieces[..count]);
+            for row in 0..3 {
+                assert_eq!(fast.row(row), slow.row(row), "k {k}, count {count}, row {row}");
+            }
+        }
     }
 
     #[test]

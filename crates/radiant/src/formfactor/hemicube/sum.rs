@@ -54,8 +54,31 @@ pub(super) fn by_segments(
     pixel: bool,
     acc: &mut [f64],
 ) {
-    spans.for_each_visible(face, |start, end, id| {
-        acc[id as usize] += span(delta, cumulative, start, end, pixel);
+    if pixel {
+        by_segment_boundaries(spans, face, cumulative, acc);
+    } else {
+        spans.for_each_visible(face, |start, end, id| {
+            acc[id as usize] += span(delta, cumulative, start, end, false)
+        });
+    }
+}
+
+/// The pixel-coherent sums of [`by_segments`], reading each cumulative
+/// factor once: the segments tile their scan line, so C(end-1) of one is
+/// C(start-1) of the next. The same two numbers and the same difference
+/// per segment as [`span`], hence the same sums bit for bit.
+fn by_segment_boundaries(spans: &SpanBuffer, face: Face, cumulative: &[f64], acc: &mut [f64]) {
+    let width = spans.resolution();
+    spans.for_each_line(face, |row, segments| {
+        let line = &cumulative[row * width..(row + 1) * width];
+        let mut before = if row == 0 { 0.0 } else { cumulative[row * width - 1] };
+        for s in segments {
+            let after = line[s.end as usize - 1];
+            if s.id != NONE {
+                acc[s.id as usize] += after - before;
+            }
+            before = after;
+        }
     });
 }
 
@@ -116,6 +139,31 @@ mod tests {
         let (delta, cumulative) = (d.face(Face::Top), d.cumulative(Face::Top));
         assert!((span(delta, cumulative, 3, 6, true) - span(delta, cumulative, 3, 6, false)).abs() < 1e-15);
         assert_eq!(span(delta, cumulative, 0, 2, true), cumulative[1]);
+    }
+
+    #[test]
+    fn shared_boundaries_give_the_segment_sums_bit_for_bit() {
+        let d = DeltaFormFactors::new(24).unwrap();
+        let mut spans = SpanBuffer::new(24);
+        for (f, mut target) in spans.clear_faces().into_iter().enumerate() {
+            for id in 0..6u32 {
+                let (x, y) = ((id * 3 + f as u32) as f64 * 0.9, (id * 2) as f64 * 0.7);
+                let plane =
+                    DepthPlane { x_coef: 0.01 * id as f64, y_coef: -0.003, constant: 0.2 + 0.05 * id as f64 };
+                target.draw(&rectangle([x, x + 9.3], [y, y + 6.1]), &plane, id, |_, _| {});
+            }
+        }
+        for face in Face::ALL {
+            let cumulative = d.cumulative(face);
+            let mut fast = [0.0; 6];
+            by_segments(&spans, face, (d.face(face), cumulative), true, &mut fast);
+            let mut slow = [0.0; 6];
+            spans.for_each_visible(face, |start, end, id| {
+                slow[id as usize] += span(d.face(face), cumulative, start, end, true)
+            });
+            assert!(slow.iter().filter(|&&f| f > 0.0).count() >= 2, "{face:?}: {slow:?}");
+            assert_eq!(fast, slow, "{face:?}");
+        }
     }
 
     #[test]
