@@ -34,7 +34,7 @@ use super::{DeltaFormFactors, HemicubeError, HemicubeOptions, sum};
 use crate::formfactor::{FormFactorEngine, FormFactorRow};
 use crate::geom::{Mesh, Vec3};
 use rayon::prelude::*;
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// Near-plane distance as a fraction of the mesh diagonal (see [`super::clip`]).
 pub const NEAR_FRACTION: f64 = 1e-7;
@@ -56,7 +56,18 @@ pub struct HemicubeEngine<'m> {
     all: Vec<u32>,
     near: f64,
     tolerance: f64,
+    spare: Spare,
 }
+
+/// The span buffers of dropped workspaces, handed to the next
+/// [`FormFactorEngine::workspace`]: callers such as `visit_rows` make a
+/// workspace per parallel job, and the scan lines are then allocated and
+/// grown to the scene's busiest once per thread, not once per job. Holds
+/// at most as many buffers as workspaces were alive at once, until the
+/// engine is dropped. (Depth and item buffers are not kept: measured on
+/// geometry 1 at R = 300, SW ran 20-30 % slower on reused ones than on
+/// fresh allocations, and SW stays as it was.)
+type Spare = Arc<Mutex<Vec<Buffers>>>;
 
 /// A polygon in the hemi-cube frame of the current row.
 #[derive(Clone, Copy, Debug, Default)]
@@ -124,6 +135,18 @@ pub struct HemicubeWorkspace {
     drawn: Vec<u32>,
     visible: Vec<f64>,
     unoccluded: Vec<f64>,
+    /// Where the buffers go when the workspace is dropped.
+    spare: Spare,
+}
+
+impl Drop for HemicubeWorkspace {
+    fn drop(&mut self) {
+        if matches!(self.buffers, Buffers::Spans(..))
+            && let Ok(mut spare) = self.spare.lock()
+        {
+            spare.push(std::mem::replace(&mut self.buffers, Buffers::Raster(ItemBuffer::new(0))));
+        }
+    }
 }
 
 impl HemicubeWorkspace {
@@ -185,6 +208,7 @@ impl<'m> HemicubeEngine<'m> {
             all: (0..n as u32).collect(),
             near: NEAR_FRACTION * diagonal,
             tolerance: TOLERANCE_FRACTION * diagonal,
+            spare: Spare::default(),
         })
     }
 
@@ -515,12 +539,15 @@ impl FormFactorEngine for HemicubeEngine<'_> {
 
     fn workspace(&self) -> HemicubeWorkspace {
         let (n, r) = (self.mesh.patches().len(), self.delta.resolution() as usize);
+        let spare = self.spare.lock().ok().and_then(|mut spare| spare.pop());
         HemicubeWorkspace {
-            buffers: if self.options.coherence.span_buffer {
-                Buffers::Spans(SpanBuffer::new(r), OnceLock::new())
-            } else {
-                Buffers::Raster(ItemBuffer::new(r))
-            },
+            buffers: spare.unwrap_or_else(|| {
+                if self.options.coherence.span_buffer {
+                    Buffers::Spans(SpanBuffer::new(r), OnceLock::new())
+                } else {
+                    Buffers::Raster(ItemBuffer::new(r))
+                }
+            }),
             front: FrontCells::default(),
             generation: 0,
             drawn_at: vec![0; n],
@@ -533,6 +560,7 @@ impl FormFactorEngine for HemicubeEngine<'_> {
             drawn: Vec::with_capacity(n),
             visible: vec![0.0; n],
             unoccluded: vec![0.0; n],
+            spare: Arc::clone(&self.spare),
         }
     }
 
