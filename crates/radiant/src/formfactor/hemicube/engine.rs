@@ -305,6 +305,7 @@ impl<'m> HemicubeEngine<'m> {
         visible.clear();
         let row = ws.begin_row();
         self.prepare_all(frame, ids, None, ws);
+        order_candidates(ws);
         self.draw_faces(ids, false, ws);
         self.merge_faces(row, ws);
         self.transfer(ws, visible, None);
