@@ -196,8 +196,12 @@ fn track<V: crate::animation::track::Keyed>(
 /// no node on it is keyed.
 fn chain(placed: &Placed, keyed: &Keyed, node: usize) -> Option<Motion> {
     let mut path = vec![node];
-    while let Some(parent) = placed.parents[*path.last().expect("not empty")] {
+    let mut current = node;
+    // At most one step per node: the walk that recorded the parents
+    // refuses cycles, and the bound keeps it so.
+    while let Some(parent) = placed.parents[current].filter(|_| path.len() <= placed.parents.len()) {
         path.push(parent);
+        current = parent;
     }
     path.reverse();
     if !path.iter().any(|n| keyed.contains_key(n)) {
