@@ -446,6 +446,16 @@ mod tests {
         id
     }
 
+    /// Marsaglia's xorshift64 from `seed`: the tests' reproducible numbers.
+    fn xorshift(mut rng: u64) -> impl FnMut() -> u64 {
+        move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            rng
+        }
+    }
+
     fn span(start: u32, end: u32, id: u32, base: f32, step: f32) -> Segment {
         Segment { start, end, id, depth: depth(start, base, step) }
     }
@@ -454,13 +464,7 @@ mod tests {
     fn many_spans_in_one_line_grow_it_and_match_the_buffer() {
         // Narrow spans at scattered columns and depths: rows far longer
         // than the initial stride, cuts with long tails and with none.
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15u64);
         for _ in 0..50 {
             let spans: Vec<Segment> = (0..60)
                 .map(|id| {
@@ -476,13 +480,7 @@ mod tests {
 
     #[test]
     fn cuts_store_what_replace_stores() {
-        let mut rng = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
         for _ in 0..200 {
             // Three rows (so that growing moves rows), the middle one cut.
             let (mut fast, mut slow) = (FaceLines::new(3), FaceLines::new(3));
@@ -534,13 +532,7 @@ mod tests {
     fn nearly_equal_depths_follow_the_f32_test_pixel_by_pixel() {
         // Slopes differing in the last bits: the f32 comparison flips back
         // and forth over many pixels, and every flip must be kept.
-        let mut rng = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
         for _ in 0..200 {
             let base = 1.0 + (next() % 1000) as f32 * 1e-3;
             let step = (next() % 2001) as f32 * 1e-5 - 0.01;
